@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.25)
+project(navforge VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+add_compile_options(-Wall -Wextra)
+# All executables in one place: build/bin/sample-paths, build/bin/navforge_tests, ...
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+enable_testing()
+
+add_subdirectory(formats)
+add_subdirectory(sampler)
+add_subdirectory(examples)
+add_subdirectory(tests)
+add_subdirectory(benchmarks)

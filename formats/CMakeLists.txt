@@ -1,0 +1,21 @@
+configure_file(include/navforge/formats/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/navforge/formats/version.h @ONLY)
+
+add_library(navforge_formats
+  src/error.cpp
+  src/atomic_file.cpp
+  src/sha256.cpp
+  src/json_io.cpp
+  src/shard.cpp
+  src/manifest.cpp
+  src/r2r.cpp
+  src/connectivity.cpp
+  src/r2r_tokenizer.cpp
+  src/unicode.cpp
+  src/wordpiece.cpp
+  src/cli.cpp
+)
+target_include_directories(navforge_formats PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)

@@ -1,0 +1,35 @@
+#pragma once
+// Atomic output: write to "<path>.tmp-<pid>", fsync, rename over <path> on commit().
+// An AtomicFile destroyed without commit() (an exception, an early return) removes its
+// temporary, so a failed run leaves no output behind and never a torn file.
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace navforge {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, size_t size);
+  void write(std::string_view text) { write(text.data(), text.size()); }
+  // Flushes, fsyncs and renames into place. After it, the object is inert.
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, tmp_path_;
+  std::FILE* file_ = nullptr;
+};
+
+// The whole file in one call.
+void write_file_atomic(const std::string& path, std::string_view contents);
+
+// Reads a whole file; InputError naming the path when it cannot.
+std::string read_file(const std::string& path);
+
+}  // namespace navforge

@@ -1,0 +1,61 @@
+#include "navforge/formats/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "navforge/formats/error.h"
+
+namespace navforge {
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  tmp_path_ = path_ + ".tmp-" + std::to_string(::getpid());
+  file_ = std::fopen(tmp_path_.c_str(), "wb");
+  if (!file_) throw InputError(path_, "", std::string("cannot create output: ") + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(tmp_path_.c_str());
+  }
+}
+
+void AtomicFile::write(const void* data, size_t size) {
+  if (!file_) throw std::logic_error("AtomicFile::write after commit");
+  if (size && std::fwrite(data, 1, size, file_) != size)
+    throw InputError(path_, "", std::string("write failed: ") + std::strerror(errno));
+}
+
+void AtomicFile::commit() {
+  if (!file_) throw std::logic_error("AtomicFile::commit twice");
+  bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  ok = (std::fclose(file_) == 0) && ok;
+  file_ = nullptr;
+  if (!ok || std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    int err = errno;
+    std::remove(tmp_path_.c_str());
+    throw InputError(path_, "", std::string("cannot finish output: ") + std::strerror(err));
+  }
+}
+
+void write_file_atomic(const std::string& path, std::string_view contents) {
+  AtomicFile out(path);
+  out.write(contents);
+  out.commit();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "read failed");
+  return std::move(buf).str();
+}
+
+}  // namespace navforge

@@ -1,0 +1,100 @@
+#include "navforge/formats/cli.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "navforge/formats/error.h"
+#include "navforge/formats/version.h"
+
+namespace navforge {
+
+int tool_main(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  app.set_version_flag("--version", std::string(app.get_name()) + " (navforge) " + NAVFORGE_VERSION);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 1;
+  }
+  try {
+    body();
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", app.get_name().c_str(), e.what());
+    return 2;
+  }
+}
+
+void parallel_for(size_t n, int threads, const std::function<void(size_t)>& fn) {
+  if (threads <= 1 || n <= 1) {
+    for (size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (size_t i; !failed && (i = next++) < n;) {
+      try {
+        fn(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads && size_t(t) < n; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+double now_seconds() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+Progress::Progress(std::string what, int64_t total)
+    : what_(std::move(what)), total_(total), start_(now_seconds()), last_print_(start_), tty_(::isatty(2)) {}
+
+void Progress::add(int64_t n) {
+  done_ += n;
+  double t = now_seconds();
+  if (t - last_print_ >= (tty_ ? 0.5 : 10.0)) {
+    last_print_ = t;
+    print(false);
+  }
+}
+
+void Progress::finish() { print(true); }
+
+void Progress::print(bool final) {
+  double elapsed = now_seconds() - start_;
+  double rate = elapsed > 0 ? done_ / elapsed : 0;
+  char line[256];
+  if (final)
+    std::snprintf(line, sizeof line, "%s: %lld done in %.2f s (%.0f/s)", what_.c_str(), (long long)done_, elapsed, rate);
+  else if (total_ > 0)
+    std::snprintf(line, sizeof line, "%s: %lld/%lld, %.0f/s, ETA %.0f s", what_.c_str(), (long long)done_,
+                  (long long)total_, rate, rate > 0 ? (total_ - done_) / rate : 0.0);
+  else
+    std::snprintf(line, sizeof line, "%s: %lld, %.0f/s", what_.c_str(), (long long)done_, rate);
+  if (tty_) std::fprintf(stderr, "\r%-79s%s", line, final ? "\n" : "");
+  else std::fprintf(stderr, "%s\n", line);
+}
+
+}  // namespace navforge

@@ -1,0 +1,81 @@
+#include "navforge/formats/r2r.h"
+
+#include <unordered_map>
+
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
+
+namespace navforge {
+namespace {
+const char* kFields[] = {"distance", "scan", "path_id", "path", "heading", "instructions"};
+}
+
+std::vector<R2RPath> parse_r2r(const std::string& text, const std::string& file) {
+  nlohmann::json j = parse_json_text(text, file);
+  if (!j.is_array()) throw InputError(file, "", "an R2R file is a JSON array, found " + json_type_name(j));
+  std::vector<R2RPath> out;
+  out.reserve(j.size());
+  std::unordered_map<int64_t, size_t> first_of;
+  for (size_t i = 0; i < j.size(); ++i) {
+    std::string rec = "record " + std::to_string(i);
+    if (j[i].is_object() && j[i].contains("path_id") && j[i]["path_id"].is_number_integer())
+      rec += " (path_id " + std::to_string(j[i]["path_id"].get<int64_t>()) + ")";
+    RecordReader r(file, rec, j[i]);
+    R2RPath p;
+    p.distance = r.number("distance");
+    if (p.distance < 0) r.fail("distance is negative");
+    p.scan = r.string("scan");
+    if (p.scan.empty()) r.fail("scan is empty");
+    p.path_id = r.integer("path_id");
+    p.heading = r.number("heading");
+    const auto& path = r.array("path");
+    if (path.empty()) r.fail("path is empty");
+    for (size_t k = 0; k < path.size(); ++k) {
+      if (!path[k].is_string() || path[k].get_ref<const std::string&>().empty())
+        r.fail("path[" + std::to_string(k) + "] must be a viewpoint id string");
+      p.path.push_back(path[k].get<std::string>());
+    }
+    const auto& ins = r.array("instructions");
+    for (size_t k = 0; k < ins.size(); ++k) {
+      if (!ins[k].is_string()) r.fail("instructions[" + std::to_string(k) + "] must be a string");
+      p.instructions.push_back(ins[k].get<std::string>());
+    }
+    for (auto it = j[i].begin(); it != j[i].end(); ++it) {
+      bool known = false;
+      for (auto* f : kFields) known |= it.key() == f;
+      if (!known) p.extra[it.key()] = *it;
+    }
+    auto [pos, fresh] = first_of.emplace(p.path_id, i);
+    if (!fresh) r.fail("duplicate path_id, first used by record " + std::to_string(pos->second));
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::vector<R2RPath> read_r2r(const std::string& file) { return parse_r2r(read_file(file), file); }
+
+std::string r2r_to_json(const std::vector<R2RPath>& paths) {
+  std::string out = "[";
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const auto& p = paths[i];
+    nlohmann::ordered_json j;
+    j["distance"] = p.distance;
+    j["scan"] = p.scan;
+    j["path_id"] = p.path_id;
+    j["path"] = p.path;
+    j["heading"] = p.heading;
+    j["instructions"] = p.instructions;
+    for (auto it = p.extra.begin(); it != p.extra.end(); ++it) j[it.key()] = *it;
+    out += i ? ",\n" : "\n";
+    out += j.dump();
+  }
+  out += "\n]\n";
+  return out;
+}
+
+void write_r2r(const std::string& file, const std::vector<R2RPath>& paths) {
+  write_file_atomic(file, r2r_to_json(paths));
+}
+
+}  // namespace navforge

@@ -1,0 +1,114 @@
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/tokenizer.h"
+#include "unicode.h"
+
+namespace navforge {
+namespace {
+constexpr size_t kMaxWordChars = 100;  // BERT's max_input_chars_per_word
+
+// str.split(): runs of non-space code points.
+void split_python_space(const std::u32string& s, std::vector<std::u32string>* out) {
+  size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && unicode::is_python_space(s[i])) ++i;
+    size_t j = i;
+    while (j < s.size() && !unicode::is_python_space(s[j])) ++j;
+    if (j > i) out->push_back(s.substr(i, j - i));
+    i = j;
+  }
+}
+
+std::vector<std::u32string> basic_words(std::string_view text) {
+  // _clean_text and _tokenize_chinese_chars
+  std::u32string cleaned;
+  for (char32_t cp : unicode::decode_utf8(text)) {
+    if (cp == 0 || cp == 0xFFFD || unicode::is_control(cp)) continue;
+    if (unicode::is_cjk(cp)) { cleaned += ' '; cleaned += cp; cleaned += ' '; }
+    else cleaned += unicode::is_whitespace(cp) ? char32_t(' ') : cp;
+  }
+  std::vector<std::u32string> tokens, out;
+  split_python_space(cleaned, &tokens);
+  for (auto& tok : tokens) {
+    std::u32string lower, stripped;
+    for (char32_t cp : tok) unicode::append_lower(lower, cp);
+    for (char32_t cp : lower) unicode::append_stripped(stripped, cp);
+    // _run_split_on_punc: every punctuation character stands alone.
+    std::u32string piece;
+    for (char32_t cp : stripped) {
+      if (unicode::is_punctuation(cp)) {
+        if (!piece.empty()) split_python_space(piece, &out), piece.clear();
+        out.push_back(std::u32string(1, cp));
+      } else {
+        piece += cp;
+      }
+    }
+    if (!piece.empty()) split_python_space(piece, &out);
+  }
+  return out;
+}
+}  // namespace
+
+WordPiece::WordPiece(std::vector<std::string> tokens, const std::string& file) : tokens_(std::move(tokens)) {
+  for (size_t i = 0; i < tokens_.size(); ++i) index_.emplace(tokens_[i], int32_t(i));
+  auto find = [&](const char* t) { auto it = index_.find(t); return it == index_.end() ? -1 : it->second; };
+  pad_ = find("[PAD]"); unk_ = find("[UNK]"); cls_ = find("[CLS]"); sep_ = find("[SEP]"); mask_ = find("[MASK]");
+  if (unk_ < 0 || cls_ < 0 || sep_ < 0 || pad_ < 0 || mask_ < 0)
+    throw InputError(file, "", "a WordPiece vocabulary needs [PAD], [UNK], [CLS], [SEP] and [MASK]");
+}
+
+WordPiece WordPiece::read(const std::string& vocab_file) {
+  std::string text = read_file(vocab_file);
+  std::vector<std::string> tokens;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    tokens.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return WordPiece(std::move(tokens), vocab_file);
+}
+
+std::vector<std::string> WordPiece::basic_tokenize(std::string_view text) {
+  std::vector<std::string> out;
+  for (auto& w : basic_words(text)) out.push_back(unicode::encode_utf8(w));
+  return out;
+}
+
+void WordPiece::wordpiece(const std::u32string& word, std::vector<std::string>* out) const {
+  if (word.size() > kMaxWordChars) { out->push_back("[UNK]"); return; }
+  std::vector<std::string> pieces;
+  for (size_t start = 0; start < word.size();) {
+    size_t end = word.size();
+    std::string found;
+    for (; end > start; --end) {
+      std::string sub = start ? "##" : "";
+      sub += unicode::encode_utf8(std::u32string_view(word).substr(start, end - start));
+      if (index_.count(sub)) { found = std::move(sub); break; }
+    }
+    if (found.empty()) { out->push_back("[UNK]"); return; }
+    pieces.push_back(std::move(found));
+    start = end;
+  }
+  out->insert(out->end(), pieces.begin(), pieces.end());
+}
+
+std::vector<std::string> WordPiece::tokenize(std::string_view text) const {
+  std::vector<std::string> out;
+  for (auto& w : basic_words(text)) wordpiece(w, &out);
+  return out;
+}
+
+std::vector<int32_t> WordPiece::encode(std::string_view text) const {
+  std::vector<int32_t> ids;
+  for (auto& t : tokenize(text)) ids.push_back(id(t));
+  return ids;
+}
+
+int32_t WordPiece::id(const std::string& token) const {
+  auto it = index_.find(token);
+  return it == index_.end() ? unk_ : it->second;
+}
+
+}  // namespace navforge

@@ -1,0 +1,174 @@
+#include "navforge/sampler/sampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "navforge/formats/cli.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/random.h"
+#include "navforge/sampler/geometry.h"
+
+namespace navforge {
+namespace {
+struct Pair {
+  uint64_t key;
+  int32_t scan, start, goal;
+  bool operator<(const Pair& o) const {
+    return std::tie(key, scan, start, goal) < std::tie(o.key, o.scan, o.start, o.goal);
+  }
+};
+
+double round_to(double x, double scale) { return std::round(x * scale) / scale; }
+}  // namespace
+
+void check_sample_options(const SampleOptions& o) {
+  auto bad = [](const std::string& what) { throw InputError("", "options", what); };
+  if (o.min_edges < 1) bad("--min-edges must be at least 1");
+  if (o.max_edges < o.min_edges) bad("--max-edges is smaller than --min-edges");
+  if (o.max_edges > 1000) bad("--max-edges above 1000");
+  if (!(o.min_distance >= 0)) bad("--min-distance must be non-negative");
+  if (!(o.max_distance >= o.min_distance)) bad("--max-distance is smaller than --min-distance");
+  if (!o.enumerate_all && o.num_paths <= 0) bad("give --num-paths N (N > 0) or --all");
+  if (o.num_shards < 1 || o.shard < 0 || o.shard >= o.num_shards) bad("--shard must be in [0, --num-shards)");
+  if (o.path_id_base < 0) bad("--path-id-base must be non-negative");
+}
+
+SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOptions& o) {
+  check_sample_options(o);
+  const int num_scans = int(graphs.size());
+  std::vector<std::unique_ptr<AllPairs>> apsp(static_cast<size_t>(num_scans));
+  std::vector<std::vector<Pair>> per_scan(static_cast<size_t>(num_scans));
+  parallel_for(size_t(num_scans), o.threads, [&](size_t s) {
+    const HouseGraph& g = graphs[s];
+    apsp[s] = std::make_unique<AllPairs>(g);
+    const AllPairs& ap = *apsp[s];
+    const uint64_t scan_hash = hash_string(g.scan(), o.seed);
+    for (int a = 0; a < g.size(); ++a) {
+      if (!g.included(a)) continue;
+      const uint64_t start_hash = hash_string(g.id(a), scan_hash);
+      for (int b = 0; b < g.size(); ++b) {
+        if (a == b || !ap.reachable(a, b)) continue;
+        int h = ap.hops(a, b);
+        double d = ap.distance(a, b);
+        if (h < o.min_edges || h > o.max_edges || d < o.min_distance || d > o.max_distance) continue;
+        if (!o.excluded_pairs.empty() &&
+            (o.excluded_pairs.count({g.scan(), g.id(a), g.id(b)}) ||
+             (o.exclude_reversed && o.excluded_pairs.count({g.scan(), g.id(b), g.id(a)}))))
+          continue;
+        per_scan[s].push_back({hash_string(g.id(b), start_hash), int32_t(s), a, b});
+      }
+    }
+  });
+
+  std::vector<Pair> pairs;
+  for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
+  per_scan.clear();
+  SampleResult result;
+  result.qualifying_pairs = int64_t(pairs.size());
+  if (!o.enumerate_all) {
+    if (o.num_paths > result.qualifying_pairs)
+      throw InputError("", "options",
+                       "asked for " + std::to_string(o.num_paths) + " paths but only " +
+                           std::to_string(result.qualifying_pairs) + " (start, goal) pairs meet the constraints");
+    auto nth = pairs.begin() + o.num_paths;
+    std::nth_element(pairs.begin(), nth, pairs.end());
+    pairs.resize(size_t(o.num_paths));
+    std::sort(pairs.begin(), pairs.end());
+  }
+  if (pairs.empty()) throw InputError("", "options", "no (start, goal) pair meets the constraints");
+  result.selected = int64_t(pairs.size());
+
+  const int64_t n = result.selected;
+  const int64_t lo = n * o.shard / o.num_shards, hi = n * (o.shard + 1) / o.num_shards;
+  result.paths.resize(size_t(hi - lo));
+  parallel_for(size_t(hi - lo), o.threads, [&](size_t k) {
+    const Pair& p = pairs[size_t(lo) + k];
+    const HouseGraph& g = graphs[size_t(p.scan)];
+    R2RPath& r = result.paths[k];
+    r.scan = g.scan();
+    r.path_id = o.path_id_base + lo + int64_t(k);
+    for (int v : apsp[size_t(p.scan)]->path(p.start, p.goal)) r.path.push_back(g.id(v));
+    r.distance = round_to(apsp[size_t(p.scan)]->distance(p.start, p.goal), 100);
+    r.heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
+    if (r.heading >= 2 * kPi) r.heading = 0;
+  });
+  return result;
+}
+
+void add_excluded_pairs(const std::string& file, const std::vector<HouseGraph>& graphs,
+                        std::set<std::tuple<std::string, std::string, std::string>>* pairs) {
+  std::map<std::string, const HouseGraph*> by_scan;
+  for (auto& g : graphs) by_scan[g.scan()] = &g;
+  auto records = read_r2r(file);
+  for (size_t i = 0; i < records.size(); ++i) {
+    const R2RPath& r = records[i];
+    auto it = by_scan.find(r.scan);
+    if (it == by_scan.end()) continue;
+    for (size_t k = 0; k < r.path.size(); ++k)
+      if (it->second->index(r.path[k]) < 0)
+        throw InputError(file, "record " + std::to_string(i) + " (path_id " + std::to_string(r.path_id) + ")",
+                         "viewpoint '" + r.path[k] + "' (path[" + std::to_string(k) + "]) is not in scan " + r.scan);
+    pairs->insert({r.scan, r.path.front(), r.path.back()});
+  }
+}
+
+std::string path_statistics(const std::vector<R2RPath>& paths, const std::vector<R2RPath>* ref,
+                            const std::string& ref_name) {
+  auto histograms = [](const std::vector<R2RPath>& ps, std::map<int, int64_t>* edges, std::map<int, int64_t>* dist,
+                       double* mean_edges, double* mean_dist) {
+    double se = 0, sd = 0;
+    for (auto& p : ps) {
+      int e = int(p.path.size()) - 1;
+      ++(*edges)[e];
+      ++(*dist)[std::min(int(std::floor(p.distance)), 30)];
+      se += e;
+      sd += p.distance;
+    }
+    *mean_edges = ps.empty() ? 0 : se / double(ps.size());
+    *mean_dist = ps.empty() ? 0 : sd / double(ps.size());
+  };
+  std::map<int, int64_t> e1, d1, e2, d2;
+  double me1, md1, me2 = 0, md2 = 0;
+  histograms(paths, &e1, &d1, &me1, &md1);
+  if (ref) histograms(*ref, &e2, &d2, &me2, &md2);
+  std::string out;
+  char line[256];
+  auto pct = [](int64_t k, size_t n) { return n ? 100.0 * double(k) / double(n) : 0.0; };
+  auto table = [&](const char* title, std::map<int, int64_t>& a, std::map<int, int64_t>& b, bool metres) {
+    std::snprintf(line, sizeof line, "%-12s %10s %7s", title, "sampled", "%");
+    out += line;
+    if (ref) { std::snprintf(line, sizeof line, " %10s %7s", ref_name.substr(0, 10).c_str(), "%"); out += line; }
+    out += "\n";
+    std::set<int> keys;
+    for (auto& kv : a) keys.insert(kv.first);
+    for (auto& kv : b) keys.insert(kv.first);
+    for (int k : keys) {
+      char label[32];
+      if (metres) std::snprintf(label, sizeof label, k >= 30 ? "%d+ m" : "%d-%d m", k, k + 1);
+      else std::snprintf(label, sizeof label, "%d", k);
+      std::snprintf(line, sizeof line, "%-12s %10lld %6.1f%%", label, (long long)a[k], pct(a[k], paths.size()));
+      out += line;
+      if (ref) { std::snprintf(line, sizeof line, " %10lld %6.1f%%", (long long)b[k], pct(b[k], ref->size())); out += line; }
+      out += "\n";
+    }
+  };
+  table("edges", e1, e2, false);
+  table("distance", d1, d2, true);
+  std::snprintf(line, sizeof line, "%-12s %10zu %7s", "paths", paths.size(), "");
+  out += line;
+  if (ref) { std::snprintf(line, sizeof line, " %10zu", ref->size()); out += line; }
+  out += "\n";
+  std::snprintf(line, sizeof line, "%-12s %10.2f %7s", "mean edges", me1, "");
+  out += line;
+  if (ref) { std::snprintf(line, sizeof line, " %10.2f", me2); out += line; }
+  out += "\n";
+  std::snprintf(line, sizeof line, "%-12s %10.2f %7s", "mean metres", md1, "");
+  out += line;
+  if (ref) { std::snprintf(line, sizeof line, " %10.2f", md2); out += line; }
+  return out + "\n";
+}
+
+}  // namespace navforge

@@ -1,0 +1,104 @@
+// sample-paths: R2R-style shortest-path trajectories on house graphs.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include "navforge/formats/cli.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/sampler/sampling.h"
+
+using namespace navforge;
+
+namespace {
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Sample R2R-style shortest-path trajectories on house graphs (Matterport connectivity JSON).\n"
+               "Output: an R2R-format JSON file with empty instructions.",
+               "sample-paths"};
+  std::string conn_dir, output, scans_csv, scans_file, exclude_csv, exclude_file, stats_ref, heading = "random";
+  std::vector<std::string> exclude_pairs;
+  bool stats = false;
+  SampleOptions o;
+  o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--connectivity", conn_dir, "folder of <scan>_connectivity.json files")->required();
+  app.add_option("-o,--output", output, "output R2R JSON")->required();
+  app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder, scans.txt if present)");
+  app.add_option("--scans-file", scans_file, "file of scan ids, one per line (a split)");
+  app.add_option("--exclude-scans", exclude_csv, "comma-separated scans to leave out");
+  app.add_option("--exclude-scans-file", exclude_file, "file of scan ids to leave out");
+  app.add_option("--exclude-pairs", exclude_pairs, "R2R files whose (start, goal) pairs are not sampled");
+  app.add_flag("--exclude-reversed", o.exclude_reversed, "with --exclude-pairs, also leave out (goal, start)");
+  app.add_option("--min-edges", o.min_edges, "fewest edges on a path")->capture_default_str();
+  app.add_option("--max-edges", o.max_edges, "most edges on a path")->capture_default_str();
+  app.add_option("--min-distance", o.min_distance, "shortest geodesic distance, metres")->capture_default_str();
+  app.add_option("--max-distance", o.max_distance, "longest geodesic distance, metres (default: none)");
+  auto* n_opt = app.add_option("-n,--num-paths", o.num_paths, "paths to sample, uniformly without replacement");
+  auto* all_opt = app.add_flag("--all", o.enumerate_all, "every qualifying (start, goal) pair instead");
+  n_opt->excludes(all_opt);
+  app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  app.add_option("--heading", heading, "start heading: 'random' (uniform, 3 decimals) or radians")->capture_default_str();
+  app.add_option("--path-id-base", o.path_id_base, "first path_id (R2R's are below 8,000)")->capture_default_str();
+  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  app.add_option("--shard", o.shard, "this shard's index")->capture_default_str();
+  app.add_option("--num-shards", o.num_shards, "number of shards")->capture_default_str();
+  app.add_flag("--stats", stats, "print histograms of edges and distances");
+  app.add_option("--stats-reference", stats_ref, "R2R file to show beside them (implies --stats)");
+
+  return tool_main(app, argc, argv, [&] {
+    if (heading != "random") {
+      char* end = nullptr;
+      double h = std::strtod(heading.c_str(), &end);
+      if (end == heading.c_str() || *end || !std::isfinite(h))
+        throw InputError("", "--heading", "'" + heading + "' is neither 'random' nor a number of radians");
+      o.fixed_heading = h;
+    }
+    check_sample_options(o);
+    std::vector<std::string> scans;
+    if (!scans_csv.empty()) scans = split_commas(scans_csv);
+    if (!scans_file.empty()) {
+      auto more = read_scan_list(scans_file);
+      scans.insert(scans.end(), more.begin(), more.end());
+    }
+    if (scans.empty()) scans = list_scans(conn_dir);
+    std::set<std::string> excluded;
+    for (auto& s : split_commas(exclude_csv)) excluded.insert(s);
+    if (!exclude_file.empty())
+      for (auto& s : read_scan_list(exclude_file)) excluded.insert(s);
+    std::set<std::string> seen;
+    std::vector<std::string> kept;
+    for (auto& s : scans)
+      if (!excluded.count(s) && seen.insert(s).second) kept.push_back(s);
+    if (kept.empty()) throw InputError("", "options", "no scans left to sample from");
+
+    double t0 = now_seconds();
+    auto graphs = load_graphs(conn_dir, kept, o.threads);
+    for (auto& f : exclude_pairs) add_excluded_pairs(f, graphs, &o.excluded_pairs);
+    double t1 = now_seconds();
+    SampleResult r = sample_paths(graphs, o);
+    double t2 = now_seconds();
+    write_r2r(output, r.paths);
+    std::fprintf(stderr,
+                 "sample-paths: %zu scans, %lld qualifying pairs, %lld selected, %zu written to %s "
+                 "(load %.2f s, sample %.2f s, write %.2f s)\n",
+                 graphs.size(), (long long)r.qualifying_pairs, (long long)r.selected, r.paths.size(), output.c_str(),
+                 t1 - t0, t2 - t1, now_seconds() - t2);
+    if (stats || !stats_ref.empty()) {
+      std::vector<R2RPath> ref;
+      if (!stats_ref.empty()) ref = read_r2r(stats_ref);
+      std::string name = stats_ref.empty() ? "" : stats_ref.substr(stats_ref.find_last_of('/') + 1);
+      std::fputs(path_statistics(r.paths, stats_ref.empty() ? nullptr : &ref, name).c_str(), stdout);
+    }
+  });
+}

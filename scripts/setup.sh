@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The one place packages arrive from. Idempotent: installs only what is missing.
+# Debian 12 packages only (see DESIGN.md's dependency table). Run as root, or with sudo available.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build ccache pkg-config git
+  # linear algebra, images/CNN, sparse graphs, meshes
+  libeigen3-dev libopencv-dev libsuitesparse-dev libgraphblas-dev libassimp-dev
+  # trained models; without OpenBLAS Debian's libtorch uses a ~30x slower reference BLAS
+  libtorch-dev libopenblas0-pthread
+  # JSON, CLI, compression, interchange, scale-out, ray casting
+  nlohmann-json3-dev libsimdjson-dev libcli11-dev libzstd-dev libhdf5-dev
+  libopenmpi-dev openmpi-bin libembree-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # Python: the reader package and reference peers in benchmarks
+  python3-numpy python3-networkx python3-torch python3-torchvision
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  exit 0
+fi
+
+echo "setup: installing ${#missing[@]} missing package(s): ${missing[*]}" >&2
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

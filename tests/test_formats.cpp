@@ -1,0 +1,213 @@
+// Atomic files, SHA-256, shards (safetensors) and manifests.
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/manifest.h"
+#include "navforge/formats/sha256.h"
+#include "navforge/formats/shard.h"
+#include "test_util.h"
+
+using namespace navforge;
+using navforge::test::TempDir;
+
+TEST(Sha256, MatchesPublishedVectors) {
+  // FIPS 180-4 examples.
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  Sha256 h;  // one million 'a', fed in uneven pieces to exercise the buffering
+  std::string chunk(997, 'a');
+  size_t left = 1000000;
+  while (left) {
+    size_t k = std::min(left, chunk.size());
+    h.update(chunk.data(), k);
+    left -= k;
+  }
+  EXPECT_EQ(h.hex_digest(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Sha256, FileAgreesWithCoreutils) {
+  TempDir dir;
+  std::string text;
+  for (int i = 0; i < 100000; ++i) text += char('a' + i % 26);
+  test::write_text(dir.file("f"), text);
+  auto r = test::run("sha256sum " + dir.file("f"));
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_EQ(sha256_file(dir.file("f")), r.output.substr(0, 64));
+}
+
+TEST(AtomicFile, CommitRenamesAndAbandonLeavesNothing) {
+  TempDir dir;
+  {
+    AtomicFile f(dir.file("out.txt"));
+    f.write("half");
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out.txt")));
+  }  // destroyed without commit
+  EXPECT_EQ(test::count_files(dir.path()), 0);
+  write_file_atomic(dir.file("out.txt"), "whole");
+  EXPECT_EQ(read_file(dir.file("out.txt")), "whole");
+  EXPECT_EQ(test::count_files(dir.path()), 1);
+}
+
+TEST(AtomicFile, UnwritableDirectoryIsAnInputError) {
+  EXPECT_THROW(write_file_atomic("/nonexistent-dir/x.json", "x"), InputError);
+}
+
+namespace {
+ShardWriter sample_shard() {
+  ShardWriter w;
+  std::vector<float> f(6);
+  for (int i = 0; i < 6; ++i) f[size_t(i)] = 0.5f * float(i);
+  std::vector<int64_t> ids = {7, -1, 1LL << 40};
+  std::vector<uint8_t> flags = {1, 0, 1, 1, 0};
+  std::vector<int16_t> small = {-3, 4};
+  w.add("features", {3, 2}, f);
+  w.add("ids", {3}, ids);
+  w.add("flags", {5}, flags);
+  w.add("small", {2}, small);
+  w.set_metadata("schema", "navforge.test");
+  w.set_metadata("schema_version", "1");
+  return w;
+}
+}  // namespace
+
+TEST(Shard, RoundTripsWithRowAccess) {
+  TempDir dir;
+  std::string p = dir.file("a.safetensors");
+  sample_shard().write(p);
+  ShardReader r(p);
+  EXPECT_EQ(r.metadata("schema"), "navforge.test");
+  auto f = r.tensor("features").as<float>();
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_FLOAT_EQ(f[5], 2.5f);
+  const auto& t = r.tensor("features");
+  EXPECT_EQ(t.rows(), 3);
+  EXPECT_EQ(t.row_bytes(), 8u);
+  EXPECT_FLOAT_EQ(reinterpret_cast<const float*>(t.row(2))[1], 2.5f);
+  EXPECT_THROW(t.row(3), std::out_of_range);
+  EXPECT_EQ(r.tensor("ids").as<int64_t>()[2], 1LL << 40);
+  EXPECT_EQ(r.tensor("small").as<int16_t>()[0], -3);
+  EXPECT_THROW(r.tensor("ids").as<float>(), std::invalid_argument);
+  EXPECT_THROW(r.tensor("missing"), InputError);
+  // Same content, same bytes.
+  EXPECT_EQ(read_file(p), sample_shard().serialize());
+}
+
+TEST(Shard, ReadableByNumpyAlone) {
+  // The documented layout, parsed by an independent reader: Python with numpy only.
+  TempDir dir;
+  std::string p = dir.file("a.safetensors");
+  sample_shard().write(p);
+  std::string script = dir.file("read.py");
+  test::write_text(script, R"(
+import json, struct, sys
+import numpy as np
+raw = open(sys.argv[1], 'rb').read()
+n = struct.unpack('<Q', raw[:8])[0]
+header = json.loads(raw[8:8 + n])
+assert header['__metadata__']['schema'] == 'navforge.test'
+types = {'F32': '<f4', 'I64': '<i8', 'U8': 'u1', 'I16': '<i2'}
+t = {}
+for k, v in header.items():
+    if k == '__metadata__': continue
+    b, e = v['data_offsets']
+    t[k] = np.frombuffer(raw[8 + n + b:8 + n + e], dtype=types[v['dtype']]).reshape(v['shape'])
+print(t['features'][2, 1], t['ids'].tolist(), t['flags'].tolist(), t['small'].tolist())
+)");
+  auto r = test::run("/usr/bin/python3 " + script + " " + p);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "2.5 [7, -1, 1099511627776] [1, 0, 1, 1, 0] [-3, 4]\n");
+}
+
+namespace {
+// Rewrites a valid shard's header with `edit` applied, keeping the data bytes.
+std::string with_header(const std::string& shard, const std::function<void(nlohmann::json&)>& edit) {
+  uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= uint64_t(uint8_t(shard[size_t(i)])) << (8 * i);
+  auto h = nlohmann::json::parse(shard.substr(8, n));
+  edit(h);
+  std::string hs = h.dump();
+  std::string out(8, '\0');
+  for (int i = 0; i < 8; ++i) out[size_t(i)] = char((hs.size() >> (8 * i)) & 0xff);
+  return out + hs + shard.substr(8 + n);
+}
+
+std::string shard_error(const std::string& path, const std::string& bytes) {
+  test::write_text(path, bytes);
+  try {
+    ShardReader r(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Shard, CorruptFilesAreClearErrors) {
+  TempDir dir;
+  const std::string good = sample_shard().serialize();
+  const std::string p = dir.file("bad.safetensors");
+  auto expect_error = [&](const std::string& bytes, const std::string& needle) {
+    std::string msg = shard_error(p, bytes);
+    EXPECT_NE(msg.find(p), std::string::npos) << "message must name the file: " << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << "expected '" << needle << "' in: " << msg;
+  };
+  expect_error("", "shorter than");
+  expect_error(good.substr(0, good.size() - 3), "truncated");
+  std::string huge = good;
+  huge[6] = 1;  // header length far past the end
+  expect_error(huge, "does not fit");
+  expect_error(good.substr(0, 8) + std::string(good.size() - 8, 'x'), "not valid JSON");
+  expect_error(with_header(good, [](auto& h) { h["ids"]["data_offsets"][1] = 1 << 20; }), "outside");
+  expect_error(with_header(good, [](auto& h) { h["ids"]["dtype"] = "F128"; }), "unknown dtype");
+  expect_error(with_header(good, [](auto& h) { h["ids"]["dtype"] = "F32"; }), "does not match shape and dtype");
+  expect_error(with_header(good, [](auto& h) { h["ids"]["shape"] = {-3}; }), "non-negative");
+  expect_error(with_header(good, [](auto& h) {
+                 // Point "small" into "ids": same length, overlapping range.
+                 auto b = h["ids"]["data_offsets"][0].template get<int>();
+                 h["small"]["data_offsets"] = {b, b + 4};
+               }),
+               "overlap");
+  expect_error(with_header(good, [](auto& h) { h["__metadata__"]["schema"] = 3; }), "must be a string");
+  EXPECT_EQ(test::count_files(dir.path()), 1);
+}
+
+TEST(Manifest, RoundTripsAndVerifiesShards) {
+  TempDir dir;
+  sample_shard().write(dir.file("shard-00000.safetensors"));
+  Manifest m;
+  m.schema = "navforge.test";
+  m.schema_version = 1;
+  m.shards.push_back(describe_shard(dir.path().string(), "shard-00000.safetensors", 3));
+  m.provenance.tool = "test";
+  m.provenance.version = "0";
+  m.provenance.seed = 42;
+  m.provenance.arguments["min_edges"] = 4;
+  write_manifest(dir.path().string(), m);
+  Manifest back = read_manifest(dir.path().string());
+  EXPECT_EQ(manifest_to_json(back), manifest_to_json(m));
+  EXPECT_EQ(back.total_records(), 3);
+  EXPECT_EQ(back.shards[0].sha256, sha256_file(dir.file("shard-00000.safetensors")));
+  verify_shard(dir.path().string(), back.shards[0], true);
+
+  // A changed shard of the same size fails the hash check; a shorter one the size check.
+  std::string bytes = read_file(dir.file("shard-00000.safetensors"));
+  bytes.back() ^= 1;
+  test::write_text(dir.file("shard-00000.safetensors"), bytes);
+  verify_shard(dir.path().string(), back.shards[0], false);
+  EXPECT_THROW(verify_shard(dir.path().string(), back.shards[0], true), InputError);
+  test::write_text(dir.file("shard-00000.safetensors"), bytes.substr(1));
+  EXPECT_THROW(verify_shard(dir.path().string(), back.shards[0], false), InputError);
+
+  // A manifest whose totals disagree is rejected.
+  std::string text = read_file(manifest_path(dir.path().string()));
+  auto pos = text.find("\"total_records\": 3");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 18, "\"total_records\": 4");
+  test::write_text(manifest_path(dir.path().string()), text);
+  EXPECT_THROW(read_manifest(dir.path().string()), InputError);
+}

@@ -1,0 +1,117 @@
+// The executables as users call them: exit codes, messages, outputs, nothing left on failure.
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/r2r.h"
+#include "test_util.h"
+
+using namespace navforge;
+using navforge::test::run;
+using navforge::test::TempDir;
+
+namespace {
+std::string sample_paths() { return test::tool("sample-paths"); }
+
+// A world of grid houses to break in various ways.
+std::string make_world(const TempDir& dir) {
+  auto r = run(test::tool("make-grid-world") + " --houses 2 --min-side 4 --max-side 5 -o " + dir.file("world"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return dir.file("world");
+}
+
+// Runs a command that must fail with exit 1, a message containing each needle, and no output.
+void expect_input_error(const TempDir& dir, const std::string& args, const std::vector<std::string>& needles) {
+  auto r = run(sample_paths() + " " + args + " -o " + dir.file("out/paths.json"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  for (auto& n : needles) EXPECT_NE(r.output.find(n), std::string::npos) << "expected '" << n << "' in: " << r.output;
+  EXPECT_EQ(test::count_files(dir.path() / "out"), 0) << "a failed run left output behind";
+}
+}  // namespace
+
+TEST(SamplePathsTool, HelpVersionAndUsage) {
+  EXPECT_EQ(run(sample_paths() + " --help").exit_code, 0);
+  auto v = run(sample_paths() + " --version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.output.find("navforge"), std::string::npos);
+  EXPECT_EQ(run(sample_paths() + " --no-such-flag").exit_code, 1);
+  EXPECT_EQ(run(sample_paths()).exit_code, 1);  // required options missing
+}
+
+TEST(SamplePathsTool, OutputIsByteIdenticalAcrossThreadsAndShards) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  std::string base = sample_paths() + " --connectivity " + world + " --min-edges 2 --max-edges 5 --min-distance 3 -n 200 --seed 9";
+  ASSERT_EQ(run(base + " --threads 1 -o " + dir.file("a.json")).exit_code, 0);
+  ASSERT_EQ(run(base + " --threads 2 -o " + dir.file("b.json")).exit_code, 0);
+  EXPECT_EQ(read_file(dir.file("a.json")), read_file(dir.file("b.json")));
+  std::vector<R2RPath> joined;
+  for (int s = 0; s < 4; ++s) {
+    std::string f = dir.file("s" + std::to_string(s) + ".json");
+    ASSERT_EQ(run(base + " --shard " + std::to_string(s) + " --num-shards 4 -o " + f).exit_code, 0);
+    auto part = read_r2r(f);
+    joined.insert(joined.end(), part.begin(), part.end());
+  }
+  EXPECT_EQ(r2r_to_json(joined), read_file(dir.file("a.json")));
+  auto paths = read_r2r(dir.file("a.json"));
+  EXPECT_EQ(paths.size(), 200u);
+  EXPECT_EQ(paths.front().path_id, 1'000'000);
+  EXPECT_EQ(paths.back().path_id, 1'000'199);
+}
+
+TEST(SamplePathsTool, StatsReportAndFixedHeading) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  auto r = run(sample_paths() + " --connectivity " + world + " --min-edges 2 --min-distance 0 --all --heading 1.5 --stats -o " +
+               dir.file("p.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("mean edges"), std::string::npos);
+  for (auto& p : read_r2r(dir.file("p.json"))) ASSERT_EQ(p.heading, 1.5);
+}
+
+TEST(SamplePathsTool, MalformedConnectivityIsNamed) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  std::string f = world + "/grid001_connectivity.json";
+  std::string text = read_file(f);
+  test::write_text(f, text.substr(0, text.size() / 2));
+  std::filesystem::create_directories(dir.path() / "out");
+  expect_input_error(dir, "--connectivity " + world + " -n 5", {"grid001_connectivity.json", "byte", "truncated"});
+}
+
+TEST(SamplePathsTool, AsymmetricGraphIsNamed) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  std::string f = world + "/grid000_connectivity.json";
+  std::string text = read_file(f);
+  // The first viewpoint's first "true" in unobstructed becomes false; its twin stays true.
+  size_t at = text.find("\"unobstructed\":[");
+  size_t t = text.find("true", at);
+  text.replace(t, 4, "false");
+  test::write_text(f, text);
+  std::filesystem::create_directories(dir.path() / "out");
+  expect_input_error(dir, "--connectivity " + world + " -n 5",
+                     {"grid000_connectivity.json", "viewpoint 0 (grid000_r00_c00)", "not symmetric"});
+}
+
+TEST(SamplePathsTool, UnknownViewpointInExcludedPairsIsNamed) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  test::write_text(dir.file("r2r.json"),
+                   R"([{"distance":2,"scan":"grid000","path_id":1,"path":["grid000_r00_c00","grid000_r00_c01"],"heading":0,"instructions":[]},
+{"distance":2,"scan":"grid000","path_id":2,"path":["grid000_r00_c00","nowhere"],"heading":0,"instructions":[]}])");
+  std::filesystem::create_directories(dir.path() / "out");
+  expect_input_error(dir, "--connectivity " + world + " -n 5 --exclude-pairs " + dir.file("r2r.json"),
+                     {"r2r.json", "record 1 (path_id 2)", "'nowhere'", "not in scan grid000"});
+  test::write_text(dir.file("trunc.json"), R"([{"distance":2,"scan":"grid000","path_id":1,"pa)");
+  expect_input_error(dir, "--connectivity " + world + " -n 5 --exclude-pairs " + dir.file("trunc.json"),
+                     {"trunc.json", "truncated"});
+}
+
+TEST(SamplePathsTool, ImpossibleConstraintsAndMissingScans) {
+  TempDir dir;
+  std::string world = make_world(dir);
+  std::filesystem::create_directories(dir.path() / "out");
+  expect_input_error(dir, "--connectivity " + world + " -n 5 --min-edges 5 --max-edges 4", {"--max-edges"});
+  expect_input_error(dir, "--connectivity " + world + " -n 100000", {"only", "pairs meet the constraints"});
+  expect_input_error(dir, "--connectivity " + world + " -n 5 --scans nosuchscan", {"nosuchscan_connectivity.json", "cannot open"});
+  expect_input_error(dir, "--connectivity " + world + " -n 5 --heading north", {"--heading", "north"});
+  expect_input_error(dir, "--connectivity " + dir.file("nowhere") + " -n 5", {"nowhere", "not a connectivity folder"});
+}
