@@ -11,13 +11,15 @@ find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
-add_compile_options(-Wall -Wextra)
+# -Wno-restrict: GCC 12 warns falsely on std::string appends (GCC bug 105651).
+add_compile_options(-Wall -Wextra -Wno-restrict)
 # All executables in one place: build/bin/sample-paths, build/bin/navforge_tests, ...
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(simdjson REQUIRED)
 
 enable_testing()
 

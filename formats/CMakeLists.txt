@@ -18,4 +18,5 @@ add_library(navforge_formats
 target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
+                                        PRIVATE simdjson::simdjson)

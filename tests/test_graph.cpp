@@ -67,7 +67,9 @@ TEST(HouseGraph, DijkstraAgreesWithFloydWarshallOnAllNinetyScans) {
         auto path = ap.path(i, j);
         ASSERT_EQ(int(path.size()) - 1, ap.hops(i, j));
         ASSERT_NEAR(walk_length(g, path), fw, 1e-9);
-        if (i != j) ASSERT_EQ(ap.next_hop(i, j), path[1]);
+        if (i != j) {
+          ASSERT_EQ(ap.next_hop(i, j), path[1]);
+        }
         ++checked;
       }
   }

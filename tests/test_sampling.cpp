@@ -34,13 +34,14 @@ TEST(Sampling, GridHousesMatchClosedFormGeodesics) {
   o.max_edges = 100;
   o.min_distance = 0;
   auto r = sample_paths(graphs, o);
+  auto paths = r.to_r2r(graphs);
   // Every ordered pair of distinct viewpoints of each (connected) grid.
   int64_t expected = 0;
   for (auto& g : graphs) expected += int64_t(g.size()) * (g.size() - 1);
   EXPECT_EQ(r.selected, expected);
   std::map<std::string, const HouseGraph*> by_scan;
   for (auto& g : graphs) by_scan[g.scan()] = &g;
-  for (auto& p : r.paths) {
+  for (auto& p : paths) {
     int r0, c0, r1, c1;
     ASSERT_EQ(std::sscanf(p.path.front().c_str() + 8, "r%d_c%d", &r0, &c0), 2);
     ASSERT_EQ(std::sscanf(p.path.back().c_str() + 8, "r%d_c%d", &r1, &c1), 2);
@@ -62,12 +63,13 @@ TEST(Sampling, ConstraintsHoldAndPathsAreShortest) {
   o.seed = 11;
   o.threads = 2;
   auto r = sample_paths(graphs, o);
-  ASSERT_EQ(r.paths.size(), 3000u);
+  auto paths = r.to_r2r(graphs);
+  ASSERT_EQ(paths.size(), 3000u);
   std::map<std::string, std::pair<const HouseGraph*, std::unique_ptr<AllPairs>>> by_scan;
   for (auto& g : graphs) by_scan[g.scan()] = {&g, std::make_unique<AllPairs>(g)};
   std::set<std::tuple<std::string, std::string, std::string>> seen;
   std::set<int64_t> ids;
-  for (auto& p : r.paths) {
+  for (auto& p : paths) {
     auto& [g, ap] = by_scan.at(p.scan);
     ASSERT_TRUE(seen.insert({p.scan, p.path.front(), p.path.back()}).second) << "duplicate pair";
     ASSERT_TRUE(ids.insert(p.path_id).second);
@@ -101,7 +103,7 @@ TEST(Sampling, PrevalentScaleIsEveryQualifyingPairOfTheTrainScans) {
   EXPECT_EQ(r.qualifying_pairs, 178300);
   // Every R2R train pair with 4-6 edges and >= 5 m is among them.
   std::set<std::tuple<std::string, std::string, std::string>> all;
-  for (auto& p : r.paths) all.insert({p.scan, p.path.front(), p.path.back()});
+  for (auto& p : r.to_r2r(graphs)) all.insert({p.scan, p.path.front(), p.path.back()});
   int missing = 0, eligible = 0;
   for (auto& p : read_r2r(test::r2r_file("train"))) {
     if (p.path.size() < 5 || p.distance < 5.0) continue;
@@ -121,13 +123,16 @@ TEST(Sampling, SameSeedSameOutputWhateverThreadsAndShards) {
   o.num_paths = 5000;
   o.seed = 3;
   o.threads = 1;
-  std::string one = r2r_to_json(sample_paths(graphs, o).paths);
+  auto first = sample_paths(graphs, o);
+  std::string one = first.to_json(graphs, 1);
+  // The direct formatter and the generic R2R writer agree byte for byte.
+  EXPECT_EQ(r2r_to_json(first.to_r2r(graphs)), one);
   o.threads = 2;
-  EXPECT_EQ(r2r_to_json(sample_paths(graphs, o).paths), one);
+  EXPECT_EQ(sample_paths(graphs, o).to_json(graphs, 2), one);
   std::vector<R2RPath> joined;
   o.num_shards = 3;
   for (o.shard = 0; o.shard < 3; ++o.shard) {
-    auto part = sample_paths(graphs, o).paths;
+    auto part = sample_paths(graphs, o).to_r2r(graphs);
     EXPECT_GT(part.size(), 1600u);
     joined.insert(joined.end(), part.begin(), part.end());
   }
@@ -135,7 +140,7 @@ TEST(Sampling, SameSeedSameOutputWhateverThreadsAndShards) {
   o.num_shards = 1;
   o.shard = 0;
   o.seed = 4;
-  EXPECT_NE(r2r_to_json(sample_paths(graphs, o).paths), one);
+  EXPECT_NE(sample_paths(graphs, o).to_json(graphs), one);
 }
 
 TEST(Sampling, ExcludedPairsAreNotSampled) {
@@ -147,7 +152,7 @@ TEST(Sampling, ExcludedPairsAreNotSampled) {
   add_excluded_pairs(test::r2r_file("train"), graphs, &o.excluded_pairs);
   EXPECT_GT(o.excluded_pairs.size(), 4600u);
   auto r = sample_paths(graphs, o);
-  for (auto& p : r.paths) ASSERT_FALSE(o.excluded_pairs.count({p.scan, p.path.front(), p.path.back()}));
+  for (auto& p : r.to_r2r(graphs)) ASSERT_FALSE(o.excluded_pairs.count({p.scan, p.path.front(), p.path.back()}));
   int64_t plain = 178300;
   EXPECT_LT(r.qualifying_pairs, plain);
   o.exclude_reversed = true;

@@ -5,8 +5,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "navforge/formats/error.h"
 
@@ -50,12 +48,21 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "read failed");
-  return std::move(buf).str();
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
+  std::string out;
+  std::error_code ec;
+  auto size = std::filesystem::file_size(path, ec);
+  if (!ec) out.resize(size_t(size));
+  size_t got = ec ? 0 : std::fread(out.data(), 1, out.size(), f);
+  // Files that grow while read, or whose size is unknown (pipes), are read to the end.
+  char buf[65536];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n), got += n;
+  bool bad = std::ferror(f);
+  std::fclose(f);
+  if (bad) throw InputError(path, "", "read failed");
+  out.resize(got);
+  return out;
 }
 
 }  // namespace navforge

@@ -7,6 +7,8 @@
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <simdjson.h>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
@@ -15,55 +17,111 @@
 namespace navforge {
 namespace fs = std::filesystem;
 
-Connectivity parse_connectivity(const std::string& text, const std::string& file, const std::string& scan) {
+namespace {
+// Checks that hold whatever parser read the file: unique ids, one entry per viewpoint in
+// every array, a symmetric `unobstructed`.
+void validate(const Connectivity& c, const std::string& file) {
+  const size_t n = c.viewpoints.size();
+  std::unordered_map<std::string, size_t> index;
+  auto rec = [&](size_t i) { return "viewpoint " + std::to_string(i) + " (" + c.viewpoints[i].image_id + ")"; };
+  for (size_t i = 0; i < n; ++i) {
+    const Viewpoint& v = c.viewpoints[i];
+    if (v.image_id.empty()) throw InputError(file, rec(i), "image_id is empty");
+    auto [it, fresh] = index.emplace(v.image_id, i);
+    if (!fresh) throw InputError(file, rec(i), "duplicate image_id, first at viewpoint " + std::to_string(it->second));
+    for (auto [key, arr] : {std::pair{"visible", &v.visible}, std::pair{"unobstructed", &v.unobstructed}})
+      if (arr->size() != n)
+        throw InputError(file, rec(i), std::string(key) + " has " + std::to_string(arr->size()) + " entries for " +
+                                           std::to_string(n) + " viewpoints");
+  }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = i + 1; k < n; ++k)
+      if (c.viewpoints[i].unobstructed[k] != c.viewpoints[k].unobstructed[i])
+        throw InputError(file, rec(i),
+                         "unobstructed is not symmetric: [" + std::to_string(i) + "][" + std::to_string(k) +
+                             "] = " + (c.viewpoints[i].unobstructed[k] ? "true" : "false") + " but [" +
+                             std::to_string(k) + "][" + std::to_string(i) + "] (" + c.viewpoints[k].image_id +
+                             ") = " + (c.viewpoints[k].unobstructed[i] ? "true" : "false"));
+}
+
+// The fast path: simdjson, for well-formed files (all of them, in practice). Any syntax or
+// type problem returns nullopt, and the careful path below finds and names it.
+std::optional<Connectivity> parse_fast(const std::string& text, const std::string& scan) {
+  namespace dom = simdjson::dom;
+  thread_local dom::parser parser;
+  dom::element doc;
+  dom::array items;
+  if (parser.parse(text.data(), text.size()).get(doc) || doc.get_array().get(items)) return std::nullopt;
+  Connectivity c;
+  c.scan = scan;
+  c.viewpoints.reserve(items.size());
+  for (dom::element item : items) {
+    dom::object obj;
+    if (item.get_object().get(obj)) return std::nullopt;
+    Viewpoint v;
+    std::string_view id;
+    dom::array pose, visible, unobstructed;
+    if (obj["image_id"].get_string().get(id) || obj["pose"].get_array().get(pose) ||
+        obj["included"].get_bool().get(v.included) || obj["visible"].get_array().get(visible) ||
+        obj["unobstructed"].get_array().get(unobstructed) || obj["height"].get_double().get(v.height) ||
+        pose.size() != 16)
+      return std::nullopt;
+    v.image_id = id;
+    size_t k = 0;
+    for (dom::element x : pose)
+      if (x.get_double().get(v.pose[k++])) return std::nullopt;
+    for (auto [arr, out] : {std::pair{&visible, &v.visible}, std::pair{&unobstructed, &v.unobstructed}}) {
+      out->reserve(arr->size());
+      for (dom::element x : *arr) {
+        bool b;
+        if (x.get_bool().get(b)) return std::nullopt;
+        out->push_back(b);
+      }
+    }
+    c.viewpoints.push_back(std::move(v));
+  }
+  return c;
+}
+
+// The careful path: every field checked, every problem named with its viewpoint.
+Connectivity parse_careful(const std::string& text, const std::string& file, const std::string& scan) {
   nlohmann::json j = parse_json_text(text, file);
   if (!j.is_array()) throw InputError(file, "", "a connectivity file is a JSON array, found " + json_type_name(j));
   Connectivity c;
   c.scan = scan;
-  const size_t n = j.size();
-  c.viewpoints.resize(n);
-  std::unordered_map<std::string, size_t> index;
-  for (size_t i = 0; i < n; ++i) {
+  c.viewpoints.resize(j.size());
+  for (size_t i = 0; i < j.size(); ++i) {
     std::string rec = "viewpoint " + std::to_string(i);
     if (j[i].is_object() && j[i].contains("image_id") && j[i]["image_id"].is_string())
       rec += " (" + j[i]["image_id"].get<std::string>() + ")";
     RecordReader r(file, rec, j[i]);
     Viewpoint& v = c.viewpoints[i];
     v.image_id = r.string("image_id");
-    if (v.image_id.empty()) r.fail("image_id is empty");
-    if (!index.emplace(v.image_id, i).second)
-      r.fail("duplicate image_id, first at viewpoint " + std::to_string(index[v.image_id]));
     const auto& pose = r.array("pose");
     if (pose.size() != 16) r.fail("pose must have 16 numbers, has " + std::to_string(pose.size()));
     for (size_t k = 0; k < 16; ++k) {
-      if (!pose[k].is_number() || !std::isfinite(pose[k].get<double>()))
-        r.fail("pose[" + std::to_string(k) + "] is not a finite number");
+      if (!pose[k].is_number()) r.fail("pose[" + std::to_string(k) + "] is not a number");
       v.pose[k] = pose[k].get<double>();
     }
     v.included = r.boolean("included");
     v.height = r.number("height");
-    for (const char* key : {"visible", "unobstructed"}) {
+    for (auto [key, out] : {std::pair{"visible", &v.visible}, std::pair{"unobstructed", &v.unobstructed}}) {
       const auto& a = r.array(key);
-      if (a.size() != n)
-        r.fail(std::string(key) + " has " + std::to_string(a.size()) + " entries for " + std::to_string(n) +
-               " viewpoints");
-      auto& out = std::string(key) == "visible" ? v.visible : v.unobstructed;
-      out.resize(n);
-      for (size_t k = 0; k < n; ++k) {
+      for (size_t k = 0; k < a.size(); ++k) {
         if (!a[k].is_boolean()) r.fail(std::string(key) + "[" + std::to_string(k) + "] must be a boolean");
-        out[k] = a[k].get<bool>();
+        out->push_back(a[k].get<bool>());
       }
     }
   }
-  for (size_t i = 0; i < n; ++i)
-    for (size_t k = i + 1; k < n; ++k)
-      if (c.viewpoints[i].unobstructed[k] != c.viewpoints[k].unobstructed[i])
-        throw InputError(file, "viewpoint " + std::to_string(i) + " (" + c.viewpoints[i].image_id + ")",
-                         "unobstructed is not symmetric: [" + std::to_string(i) + "][" + std::to_string(k) +
-                             "] = " + (c.viewpoints[i].unobstructed[k] ? "true" : "false") + " but [" +
-                             std::to_string(k) + "][" + std::to_string(i) + "] (" + c.viewpoints[k].image_id +
-                             ") = " + (c.viewpoints[k].unobstructed[i] ? "true" : "false"));
   return c;
+}
+}  // namespace
+
+Connectivity parse_connectivity(const std::string& text, const std::string& file, const std::string& scan) {
+  std::optional<Connectivity> c = parse_fast(text, scan);
+  if (!c) c = parse_careful(text, file, scan);
+  validate(*c, file);
+  return std::move(*c);
 }
 
 Connectivity read_connectivity(const std::string& file, const std::string& scan) {

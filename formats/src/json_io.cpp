@@ -1,6 +1,8 @@
 #include "navforge/formats/json_io.h"
 
+#include <charconv>
 #include <cmath>
+#include <stdexcept>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
@@ -18,6 +20,48 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& path)
 }
 
 nlohmann::json parse_json_file(const std::string& path) { return parse_json_text(read_file(path), path); }
+
+void append_json_string(std::string& out, std::string_view s) {
+  static const char* hex = "0123456789abcdef";
+  out += '"';
+  size_t run = 0;  // copy unescaped stretches in one go
+  for (size_t i = 0; i < s.size(); ++i) {
+    unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c != '"' && c != '\\') continue;
+    out.append(s.data() + run, i - run);
+    run = i + 1;
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      default: out += "\\u00"; out += hex[c >> 4]; out += hex[c & 15];
+    }
+  }
+  out.append(s.data() + run, s.size() - run);
+  out += '"';
+}
+
+void append_json_double(std::string& out, double x) {
+  if (!std::isfinite(x)) throw std::invalid_argument("JSON cannot hold a non-finite number");
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  (void)ec;
+  out.append(buf, end);
+  bool has_point = false;
+  for (char* p = buf; p != end; ++p) has_point |= (*p == '.' || *p == 'e');
+  if (!has_point) out += ".0";
+}
+
+void append_json_int(std::string& out, int64_t x) {
+  char buf[24];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  (void)ec;
+  out.append(buf, end);
+}
 
 std::string json_type_name(const nlohmann::json& j) { return j.type_name(); }
 

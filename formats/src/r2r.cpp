@@ -56,21 +56,20 @@ std::vector<R2RPath> parse_r2r(const std::string& text, const std::string& file)
 std::vector<R2RPath> read_r2r(const std::string& file) { return parse_r2r(read_file(file), file); }
 
 std::string r2r_to_json(const std::vector<R2RPath>& paths) {
-  std::string out = "[";
+  // Written by hand rather than through nlohmann::json: building a JSON tree per record costs
+  // more than sampling the paths does.
+  std::string out = kR2RFileStart;
+  size_t estimate = 16;
+  for (const auto& p : paths) estimate += 120 + p.scan.size() + p.path.size() * 36 + p.instructions.size() * 160;
+  out.reserve(estimate);
   for (size_t i = 0; i < paths.size(); ++i) {
     const auto& p = paths[i];
-    nlohmann::ordered_json j;
-    j["distance"] = p.distance;
-    j["scan"] = p.scan;
-    j["path_id"] = p.path_id;
-    j["path"] = p.path;
-    j["heading"] = p.heading;
-    j["instructions"] = p.instructions;
-    for (auto it = p.extra.begin(); it != p.extra.end(); ++it) j[it.key()] = *it;
-    out += i ? ",\n" : "\n";
-    out += j.dump();
+    out += r2r_separator(i);
+    append_r2r_record(out, p.distance, p.scan, p.path_id, p.path.size(),
+                      [&](size_t k) -> std::string_view { return p.path[k]; }, p.heading, p.instructions,
+                      p.extra.empty() ? nullptr : &p.extra);
   }
-  out += "\n]\n";
+  out += kR2RFileEnd;
   return out;
 }
 

@@ -53,7 +53,8 @@ int HouseGraph::num_included() const {
   return k;
 }
 
-AllPairs::AllPairs(const HouseGraph& g) : n_(g.size()) {
+void AllPairs::compute(const HouseGraph& g) {
+  n_ = g.size();
   const size_t nn = size_t(n_) * size_t(n_);
   dist_.assign(nn, std::numeric_limits<double>::infinity());
   pred_.assign(nn, -1);
@@ -91,10 +92,20 @@ AllPairs::AllPairs(const HouseGraph& g) : n_(g.size()) {
 }
 
 std::vector<int> AllPairs::path(int a, int b) const {
-  if (!reachable(a, b)) return {};
-  std::vector<int> p = {b};
-  for (int v = b; v != a;) p.push_back(v = pred_[idx(a, v)]);
-  return {p.rbegin(), p.rend()};
+  std::vector<int> p;
+  path(a, b, &p);
+  return p;
+}
+
+void AllPairs::path(int a, int b, std::vector<int>* out) const {
+  out->clear();
+  if (!reachable(a, b)) return;
+  out->resize(size_t(hops(a, b)) + 1);
+  size_t k = out->size();
+  for (int v = b;; v = pred_[idx(a, v)]) {
+    (*out)[--k] = v;
+    if (v == a) break;
+  }
 }
 
 int AllPairs::next_hop(int a, int b) const {

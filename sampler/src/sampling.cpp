@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"
@@ -16,6 +17,8 @@ namespace {
 struct Pair {
   uint64_t key;
   int32_t scan, start, goal;
+  uint32_t walk;  // offset of its shortest path in its scan's walk array
+  double distance;
   bool operator<(const Pair& o) const {
     return std::tie(key, scan, start, goal) < std::tie(o.key, o.scan, o.start, o.goal);
   }
@@ -38,17 +41,25 @@ void check_sample_options(const SampleOptions& o) {
 
 SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOptions& o) {
   check_sample_options(o);
-  const int num_scans = int(graphs.size());
-  std::vector<std::unique_ptr<AllPairs>> apsp(static_cast<size_t>(num_scans));
-  std::vector<std::vector<Pair>> per_scan(static_cast<size_t>(num_scans));
-  parallel_for(size_t(num_scans), o.threads, [&](size_t s) {
+  const size_t num_scans = graphs.size();
+  SampleResult result;
+  std::vector<std::vector<Pair>> per_scan(num_scans);
+  std::vector<std::vector<int32_t>> per_scan_walks(num_scans);  // hops + 1 nodes per qualifying pair
+  parallel_for(num_scans, o.threads, [&](size_t s) {
     const HouseGraph& g = graphs[s];
-    apsp[s] = std::make_unique<AllPairs>(g);
-    const AllPairs& ap = *apsp[s];
+    // The shortest paths of every qualifying pair are traced here, while their start's tree is
+    // in cache, so the N x N tables can be reused for the next house instead of kept.
+    thread_local AllPairs ap;
+    ap.compute(g);
+    std::vector<int> w;
+    // key(start, goal) = hash(goal id, hash(start id, hash(scan, seed))): one string hash per
+    // viewpoint, then a mix per pair.
     const uint64_t scan_hash = hash_string(g.scan(), o.seed);
+    std::vector<uint64_t> id_hash(size_t(g.size()));
+    for (int v = 0; v < g.size(); ++v) id_hash[size_t(v)] = hash_string(g.id(v));
     for (int a = 0; a < g.size(); ++a) {
       if (!g.included(a)) continue;
-      const uint64_t start_hash = hash_string(g.id(a), scan_hash);
+      const uint64_t start_hash = hash_combine(scan_hash, id_hash[size_t(a)]);
       for (int b = 0; b < g.size(); ++b) {
         if (a == b || !ap.reachable(a, b)) continue;
         int h = ap.hops(a, b);
@@ -58,7 +69,10 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
             (o.excluded_pairs.count({g.scan(), g.id(a), g.id(b)}) ||
              (o.exclude_reversed && o.excluded_pairs.count({g.scan(), g.id(b), g.id(a)}))))
           continue;
-        per_scan[s].push_back({hash_string(g.id(b), start_hash), int32_t(s), a, b});
+        auto& walks = per_scan_walks[s];
+        per_scan[s].push_back({hash_combine(start_hash, id_hash[size_t(b)]), int32_t(s), a, b, uint32_t(walks.size()), d});
+        ap.path(a, b, &w);
+        walks.insert(walks.end(), w.begin(), w.end());
       }
     }
   });
@@ -66,7 +80,6 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
   std::vector<Pair> pairs;
   for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
   per_scan.clear();
-  SampleResult result;
   result.qualifying_pairs = int64_t(pairs.size());
   if (!o.enumerate_all) {
     if (o.num_paths > result.qualifying_pairs)
@@ -83,19 +96,80 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
 
   const int64_t n = result.selected;
   const int64_t lo = n * o.shard / o.num_shards, hi = n * (o.shard + 1) / o.num_shards;
-  result.paths.resize(size_t(hi - lo));
-  parallel_for(size_t(hi - lo), o.threads, [&](size_t k) {
-    const Pair& p = pairs[size_t(lo) + k];
-    const HouseGraph& g = graphs[size_t(p.scan)];
-    R2RPath& r = result.paths[k];
-    r.scan = g.scan();
-    r.path_id = o.path_id_base + lo + int64_t(k);
-    for (int v : apsp[size_t(p.scan)]->path(p.start, p.goal)) r.path.push_back(g.id(v));
-    r.distance = round_to(apsp[size_t(p.scan)]->distance(p.start, p.goal), 100);
-    r.heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
-    if (r.heading >= 2 * kPi) r.heading = 0;
-  });
+  result.paths.reserve(size_t(hi - lo));
+  result.walk_offsets.reserve(size_t(hi - lo) + 1);
+  result.walk_offsets.push_back(0);
+  for (int64_t k = lo; k < hi; ++k) {
+    const Pair& p = pairs[size_t(k)];
+    double heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
+    if (heading >= 2 * kPi) heading = 0;
+    result.paths.push_back({p.scan, p.start, p.goal, o.path_id_base + k, round_to(p.distance, 100), heading});
+    const int32_t* w = per_scan_walks[size_t(p.scan)].data() + p.walk;
+    for (size_t i = 0;; ++i) {  // the walk runs from start to goal
+      result.walk_nodes.push_back(w[i]);
+      if (w[i] == p.goal) break;
+    }
+    result.walk_offsets.push_back(result.walk_nodes.size());
+  }
   return result;
+}
+
+std::vector<R2RPath> SampleResult::to_r2r(const std::vector<HouseGraph>& graphs) const {
+  std::vector<R2RPath> out(paths.size());
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const SampledPath& p = paths[i];
+    const HouseGraph& g = graphs[size_t(p.scan)];
+    R2RPath& r = out[i];
+    r.scan = g.scan();
+    r.path_id = p.path_id;
+    for (int32_t v : walk(i)) r.path.push_back(g.id(v));
+    r.distance = p.distance;
+    r.heading = p.heading;
+  }
+  return out;
+}
+
+void SampleResult::stream_json(const std::vector<HouseGraph>& graphs, int threads,
+                               const std::function<void(std::string_view)>& sink) const {
+  // Blocks of records are formatted in parallel, a batch of one per thread at a time, into
+  // buffers that are reused: fresh memory for all ~55 MB of a PREVALENT-size file would cost
+  // more in page faults than the formatting itself.
+  constexpr size_t kBlock = 2048;
+  const size_t blocks = (paths.size() + kBlock - 1) / kBlock;
+  const size_t batch = size_t(std::max(1, threads));
+  std::vector<std::string> buffers(batch);
+  const std::vector<std::string> no_instructions;
+  sink(kR2RFileStart);
+  for (size_t first = 0; first < blocks; first += batch) {
+    const size_t count = std::min(batch, blocks - first);
+    parallel_for(count, threads, [&](size_t slot) {
+      std::string& out = buffers[slot];
+      out.clear();
+      const size_t b = first + slot;
+      for (size_t i = b * kBlock; i < std::min(paths.size(), (b + 1) * kBlock); ++i) {
+        const SampledPath& p = paths[i];
+        const HouseGraph& g = graphs[size_t(p.scan)];
+        std::span<const int32_t> w = walk(i);
+        out += r2r_separator(i);
+        append_r2r_record(out, p.distance, g.scan(), p.path_id, w.size(),
+                          [&](size_t k) -> std::string_view { return g.id(w[k]); }, p.heading, no_instructions);
+      }
+    });
+    for (size_t slot = 0; slot < count; ++slot) sink(buffers[slot]);
+  }
+  sink(kR2RFileEnd);
+}
+
+std::string SampleResult::to_json(const std::vector<HouseGraph>& graphs, int threads) const {
+  std::string out;
+  stream_json(graphs, threads, [&](std::string_view piece) { out += piece; });
+  return out;
+}
+
+void SampleResult::write_json(const std::string& file, const std::vector<HouseGraph>& graphs, int threads) const {
+  AtomicFile out(file);
+  stream_json(graphs, threads, [&](std::string_view piece) { out.write(piece); });
+  out.commit();
 }
 
 void add_excluded_pairs(const std::string& file, const std::vector<HouseGraph>& graphs,

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <thread>
 
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
     double t1 = now_seconds();
     SampleResult r = sample_paths(graphs, o);
     double t2 = now_seconds();
-    write_r2r(output, r.paths);
+    r.write_json(output, graphs, o.threads);
     std::fprintf(stderr,
                  "sample-paths: %zu scans, %lld qualifying pairs, %lld selected, %zu written to %s "
                  "(load %.2f s, sample %.2f s, write %.2f s)\n",
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
       std::vector<R2RPath> ref;
       if (!stats_ref.empty()) ref = read_r2r(stats_ref);
       std::string name = stats_ref.empty() ? "" : stats_ref.substr(stats_ref.find_last_of('/') + 1);
-      std::fputs(path_statistics(r.paths, stats_ref.empty() ? nullptr : &ref, name).c_str(), stdout);
+      std::fputs(path_statistics(r.to_r2r(graphs), stats_ref.empty() ? nullptr : &ref, name).c_str(), stdout);
     }
   });
 }

@@ -2,6 +2,7 @@
 // JSON reading with errors that name the file and the record.
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -31,6 +32,13 @@ class RecordReader {
   std::string record_;
   const nlohmann::json& j_;
 };
+
+// Fast JSON writing for the big community files (R2R paths, connectivity): a JSON string with
+// the escapes JSON requires, and a double in its shortest round-trip form (always with a '.'
+// or an exponent, so readers keep it a float, as Python's json.dump does).
+void append_json_string(std::string& out, std::string_view s);
+void append_json_double(std::string& out, double x);
+void append_json_int(std::string& out, int64_t x);
 
 // "object", "array", "string", ... for messages.
 std::string json_type_name(const nlohmann::json& j);

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "navforge/formats/json_io.h"
+
 namespace navforge {
 
 struct R2RPath {
@@ -23,6 +25,47 @@ struct R2RPath {
 // and the record ("record 12 (path_id 6250)").
 std::vector<R2RPath> read_r2r(const std::string& file);
 std::vector<R2RPath> parse_r2r(const std::string& text, const std::string& file_for_errors);
+// One record of an R2R file as r2r_to_json writes it (no separators around it). path_at(k)
+// gives the k-th viewpoint id as a string_view, so callers holding viewpoint indices need not
+// build strings first.
+template <class PathAt>
+void append_r2r_record(std::string& out, double distance, std::string_view scan, int64_t path_id, size_t path_len,
+                       PathAt&& path_at, double heading, const std::vector<std::string>& instructions,
+                       const nlohmann::ordered_json* extra = nullptr) {
+  out += "{\"distance\":";
+  append_json_double(out, distance);
+  out += ",\"scan\":";
+  append_json_string(out, scan);
+  out += ",\"path_id\":";
+  append_json_int(out, path_id);
+  out += ",\"path\":[";
+  for (size_t k = 0; k < path_len; ++k) {
+    if (k) out += ',';
+    append_json_string(out, path_at(k));
+  }
+  out += "],\"heading\":";
+  append_json_double(out, heading);
+  out += ",\"instructions\":[";
+  for (size_t k = 0; k < instructions.size(); ++k) {
+    if (k) out += ',';
+    append_json_string(out, instructions[k]);
+  }
+  out += ']';
+  if (extra)
+    for (auto it = extra->begin(); it != extra->end(); ++it) {
+      out += ',';
+      append_json_string(out, it.key());
+      out += ':';
+      out += it->dump();
+    }
+  out += '}';
+}
+// The separators of an R2R file, around records written by append_r2r_record: "[" + record
+// + ",\n" + record ... + "\n]\n" (one record per line).
+inline const char* r2r_separator(size_t record_index) { return record_index ? ",\n" : "\n"; }
+constexpr const char* kR2RFileStart = "[";
+constexpr const char* kR2RFileEnd = "\n]\n";
+
 // One record per line inside a JSON array; the same records give the same bytes.
 std::string r2r_to_json(const std::vector<R2RPath>& paths);
 void write_r2r(const std::string& file, const std::vector<R2RPath>& paths);

@@ -54,18 +54,24 @@ class HouseGraph {
 // dense N x N tables are what the sampler and the geometry need anyway).
 class AllPairs {
  public:
-  explicit AllPairs(const HouseGraph& g);
+  AllPairs() = default;
+  explicit AllPairs(const HouseGraph& g) { compute(g); }
+  // (Re)computes for g, reusing the tables' memory: one AllPairs per thread can serve many
+  // houses without fresh allocations.
+  void compute(const HouseGraph& g);
   double distance(int a, int b) const { return dist_[idx(a, b)]; }  // +inf when unreachable
   bool reachable(int a, int b) const { return distance(a, b) < std::numeric_limits<double>::infinity(); }
   int hops(int a, int b) const { return hops_[idx(a, b)]; }  // edges on the path; -1 unreachable
   // The shortest path a..b (both ends included); empty when unreachable.
   std::vector<int> path(int a, int b) const;
+  // The same into a caller's buffer (no allocation once it has grown).
+  void path(int a, int b, std::vector<int>* out) const;
   // First step from a toward b; a when a == b, -1 when unreachable.
   int next_hop(int a, int b) const;
 
  private:
   size_t idx(int a, int b) const { return size_t(a) * size_t(n_) + size_t(b); }
-  int n_;
+  int n_ = 0;
   std::vector<double> dist_;
   std::vector<int32_t> pred_;  // pred_[a*n + b]: b's parent in a's shortest-path tree
   std::vector<int16_t> hops_;

@@ -8,9 +8,12 @@
 // the order work is done in; shard I of K writes the contiguous slice [I*N/K, (I+1)*N/K), so
 // the shards' records, concatenated in order, are the unsharded output record for record.
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -36,10 +39,39 @@ struct SampleOptions {
   int shard = 0, num_shards = 1;
 };
 
+// One sampled trajectory, compactly: viewpoint indices instead of strings.
+struct SampledPath {
+  int32_t scan;  // index into the graphs given to sample_paths
+  int32_t start, goal;
+  int64_t path_id;
+  double distance;  // geodesic, rounded to 2 decimals like R2R
+  double heading;
+};
+
 struct SampleResult {
-  std::vector<R2RPath> paths;  // this shard's slice
+  std::vector<SampledPath> paths;  // this shard's slice
   int64_t qualifying_pairs = 0;
-  int64_t selected = 0;        // over all shards
+  int64_t selected = 0;            // over all shards
+
+  // The shortest path of paths[i], start first, as viewpoint indices of its scan's graph.
+  std::span<const int32_t> walk(size_t i) const {
+    return {walk_nodes.data() + walk_offsets[i], walk_nodes.data() + walk_offsets[i + 1]};
+  }
+  std::vector<R2RPath> to_r2r(const std::vector<HouseGraph>& graphs) const;
+  // The R2R file of this slice; the same bytes as r2r_to_json(to_r2r(graphs)), formatted on
+  // `threads` threads without building the records.
+  std::string to_json(const std::vector<HouseGraph>& graphs, int threads = 1) const;
+  // The same bytes written atomically to `file`, block by block.
+  void write_json(const std::string& file, const std::vector<HouseGraph>& graphs, int threads = 1) const;
+
+  std::vector<size_t> walk_offsets;  // paths.size() + 1 entries into walk_nodes
+  std::vector<int32_t> walk_nodes;
+
+ private:
+  // Hands the file to `sink` as consecutive pieces: kR2RFileStart, blocks of records
+  // formatted `threads` at a time into reused buffers, kR2RFileEnd.
+  void stream_json(const std::vector<HouseGraph>& graphs, int threads,
+                   const std::function<void(std::string_view)>& sink) const;
 };
 
 // Throws InputError for impossible constraints (bad ranges, more paths than qualifying pairs).

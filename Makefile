@@ -1,0 +1,32 @@
+# navforge: the two commands a user needs are `make demo` and `make test`.
+# Both install what is missing (scripts/setup.sh), configure and build (Release), then run.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+NAVFORGE_SHARED ?= $(abspath ../shared)
+export NAVFORGE_SHARED
+
+.PHONY: all setup configure build test demo bench clean
+
+all: build
+
+setup:
+	@bash scripts/setup.sh
+
+configure: setup
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
+
+demo: build
+	bash examples/demo.sh $(BUILD)/bin demo-out
+
+# Benchmarks are not tests: they take minutes and print throughput and ratios.
+bench: build
+	/usr/bin/python3 benchmarks/bench_sample_paths.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
+
+clean:
+	rm -rf $(BUILD) demo-out bench-out
