@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -63,6 +64,17 @@ std::string read_file(const std::string& path) {
   if (bad) throw InputError(path, "", "read failed");
   out.resize(got);
   return out;
+}
+
+std::vector<std::string> read_lines(const std::string& path) {
+  std::string text = read_file(path);
+  std::vector<std::string> lines;
+  for (size_t start = 0; start < text.size();) {
+    size_t end = std::min(text.find('\n', start), text.size());
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return lines;
 }
 
 }  // namespace navforge

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <sstream>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -154,10 +153,8 @@ std::string connectivity_file(const std::string& dir, const std::string& scan) {
 }
 
 std::vector<std::string> read_scan_list(const std::string& file) {
-  std::istringstream in(read_file(file));
   std::vector<std::string> scans;
-  std::string line;
-  while (std::getline(in, line)) {
+  for (std::string line : read_lines(file)) {
     auto hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
     line.erase(0, line.find_first_not_of(" \t\r"));

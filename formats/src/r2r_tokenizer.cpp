@@ -55,17 +55,10 @@ R2RVocab::R2RVocab(std::vector<std::string> words) : words_(std::move(words)) {
 }
 
 R2RVocab R2RVocab::read(const std::string& file) {
-  std::string text = read_file(file);
-  std::vector<std::string> words;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    std::string w = text.substr(start, end - start);
-    if (!w.empty() && w.back() == '\r') w.pop_back();
-    if (w.empty()) throw InputError(file, "line " + std::to_string(words.size() + 1), "empty word");
-    words.push_back(std::move(w));
-    start = end + 1;
+  std::vector<std::string> words = read_lines(file);
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (!words[i].empty() && words[i].back() == '\r') words[i].pop_back();
+    if (words[i].empty()) throw InputError(file, "line " + std::to_string(i + 1), "empty word");
   }
   try {
     return R2RVocab(std::move(words));

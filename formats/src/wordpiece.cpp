@@ -58,16 +58,7 @@ WordPiece::WordPiece(std::vector<std::string> tokens, const std::string& file) :
 }
 
 WordPiece WordPiece::read(const std::string& vocab_file) {
-  std::string text = read_file(vocab_file);
-  std::vector<std::string> tokens;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    tokens.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  return WordPiece(std::move(tokens), vocab_file);
+  return WordPiece(read_lines(vocab_file), vocab_file);
 }
 
 std::vector<std::string> WordPiece::basic_tokenize(std::string_view text) {

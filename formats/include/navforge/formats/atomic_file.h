@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace navforge {
 
@@ -31,5 +32,7 @@ void write_file_atomic(const std::string& path, std::string_view contents);
 
 // Reads a whole file; InputError naming the path when it cannot.
 std::string read_file(const std::string& path);
+// The file's lines, split on '\n' (a final newline ends the last line; '\r' is kept).
+std::vector<std::string> read_lines(const std::string& path);
 
 }  // namespace navforge
