@@ -189,3 +189,31 @@ TEST(Sampling, StatisticsReportShowsBothColumns) {
   EXPECT_NE(s.find("9.91"), std::string::npos);  // R2R train's mean geodesic distance
   EXPECT_NE(s.find("4675"), std::string::npos);
 }
+
+TEST(Sampling, MatchingAReferenceReproducesR2RTrainStatistics) {
+  NAVFORGE_NEED_SHARED();
+  auto graphs = load_graphs(test::connectivity_dir(), train_scans(), 2);
+  auto train = read_r2r(test::r2r_file("train"));
+  SampleOptions o;
+  o.num_paths = 20000;
+  o.threads = 2;
+  o.target_histogram = reference_histogram(train);
+  auto paths = sample_paths(graphs, o).to_r2r(graphs);
+  ASSERT_EQ(paths.size(), 20000u);
+  auto mine = reference_histogram(paths);
+  // Marginals over edges and over whole metres follow R2R train's within 1.5 points.
+  std::map<int, double> e_ref, e_mine, d_ref, d_mine;
+  for (auto& [bin, f] : o.target_histogram) e_ref[bin.first] += f, d_ref[bin.second] += f;
+  for (auto& [bin, f] : mine) e_mine[bin.first] += f, d_mine[bin.second] += f;
+  for (int e = 4; e <= 6; ++e) EXPECT_NEAR(e_mine[e], e_ref[e], 0.015) << e << " edges";
+  for (int d = 5; d <= 20; ++d) EXPECT_NEAR(d_mine[d], d_ref[d], 0.015) << d << " m";
+  double mean = 0, mean_ref = 0;
+  for (auto& p : paths) mean += p.distance / double(paths.size());
+  for (auto& p : train) mean_ref += p.distance / double(train.size());
+  EXPECT_NEAR(mean, mean_ref, 0.3);
+  // Uniform sampling, for contrast, is visibly longer (R2R favours short paths).
+  o.target_histogram.clear();
+  double uniform = 0;
+  for (auto& p : sample_paths(graphs, o).to_r2r(graphs)) uniform += p.distance / 20000.0;
+  EXPECT_GT(uniform, mean_ref + 0.8);
+}

@@ -16,13 +16,17 @@ namespace navforge {
 namespace {
 struct Pair {
   uint64_t key;
+  double rank;  // selection order: smallest first
   int32_t scan, start, goal;
   uint32_t walk;  // offset of its shortest path in its scan's walk array
+  int32_t hops;
   double distance;
   bool operator<(const Pair& o) const {
-    return std::tie(key, scan, start, goal) < std::tie(o.key, o.scan, o.start, o.goal);
+    return std::tie(rank, scan, start, goal) < std::tie(o.rank, o.scan, o.start, o.goal);
   }
 };
+
+std::pair<int, int> histogram_bin(int edges, double distance) { return {edges, int(std::floor(distance))}; }
 
 double round_to(double x, double scale) { return std::round(x * scale) / scale; }
 }  // namespace
@@ -70,7 +74,8 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
              (o.exclude_reversed && o.excluded_pairs.count({g.scan(), g.id(b), g.id(a)}))))
           continue;
         auto& walks = per_scan_walks[s];
-        per_scan[s].push_back({hash_combine(start_hash, id_hash[size_t(b)]), int32_t(s), a, b, uint32_t(walks.size()), d});
+        uint64_t key = hash_combine(start_hash, id_hash[size_t(b)]);
+        per_scan[s].push_back({key, unit_double(key), int32_t(s), a, b, uint32_t(walks.size()), h, d});
         ap.path(a, b, &w);
         walks.insert(walks.end(), w.begin(), w.end());
       }
@@ -81,11 +86,28 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
   for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
   per_scan.clear();
   result.qualifying_pairs = int64_t(pairs.size());
+  if (!o.target_histogram.empty()) {
+    // weight = target fraction / population fraction of the pair's bin; a bin the target
+    // lacks gets weight 0 and is never drawn.
+    std::map<std::pair<int, int>, int64_t> population;
+    for (auto& p : pairs) ++population[histogram_bin(p.hops, p.distance)];
+    std::vector<Pair> kept;
+    for (auto& p : pairs) {
+      auto bin = histogram_bin(p.hops, p.distance);
+      auto it = o.target_histogram.find(bin);
+      if (it == o.target_histogram.end() || it->second <= 0) continue;
+      double weight = it->second * double(pairs.size()) / double(population[bin]);
+      p.rank = -std::log1p(-p.rank) / weight;  // -log(1 - u) / w, u in [0, 1)
+      kept.push_back(p);
+    }
+    pairs.swap(kept);
+  }
   if (!o.enumerate_all) {
-    if (o.num_paths > result.qualifying_pairs)
+    if (o.num_paths > int64_t(pairs.size()))
       throw InputError("", "options",
                        "asked for " + std::to_string(o.num_paths) + " paths but only " +
-                           std::to_string(result.qualifying_pairs) + " (start, goal) pairs meet the constraints");
+                           std::to_string(pairs.size()) + " (start, goal) pairs meet the constraints" +
+                           (o.target_histogram.empty() ? "" : " and fall in the reference histogram's bins"));
     auto nth = pairs.begin() + o.num_paths;
     std::nth_element(pairs.begin(), nth, pairs.end());
     pairs.resize(size_t(o.num_paths));
@@ -170,6 +192,12 @@ void SampleResult::write_json(const std::string& file, const std::vector<HouseGr
   AtomicFile out(file);
   stream_json(graphs, threads, [&](std::string_view piece) { out.write(piece); });
   out.commit();
+}
+
+std::map<std::pair<int, int>, double> reference_histogram(const std::vector<R2RPath>& paths) {
+  std::map<std::pair<int, int>, double> h;
+  for (auto& p : paths) h[histogram_bin(int(p.path.size()) - 1, p.distance)] += 1.0 / double(paths.size());
+  return h;
 }
 
 void add_excluded_pairs(const std::string& file, const std::vector<HouseGraph>& graphs,

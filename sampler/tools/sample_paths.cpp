@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
   auto* n_opt = app.add_option("-n,--num-paths", o.num_paths, "paths to sample, uniformly without replacement");
   auto* all_opt = app.add_flag("--all", o.enumerate_all, "every qualifying (start, goal) pair instead");
   n_opt->excludes(all_opt);
+  std::string match;
+  app.add_option("--match", match,
+                 "R2R file whose joint (edges, metres) histogram the sample should follow, e.g. R2R_train.json")
+      ->excludes(all_opt);
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   app.add_option("--heading", heading, "start heading: 'random' (uniform, 3 decimals) or radians")->capture_default_str();
   app.add_option("--path-id-base", o.path_id_base, "first path_id (R2R's are below 8,000)")->capture_default_str();
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
     double t0 = now_seconds();
     auto graphs = load_graphs(conn_dir, kept, o.threads);
     for (auto& f : exclude_pairs) add_excluded_pairs(f, graphs, &o.excluded_pairs);
+    if (!match.empty()) o.target_histogram = reference_histogram(read_r2r(match));
     double t1 = now_seconds();
     SampleResult r = sample_paths(graphs, o);
     double t2 = now_seconds();

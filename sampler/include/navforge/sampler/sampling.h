@@ -2,14 +2,16 @@
 // R2R-style trajectory sampling: shortest paths between (start, goal) pairs of house graphs
 // under constraints on edges and geodesic distance.
 //
-// Determinism: every qualifying pair gets a key = hash(seed, scan, start, goal). A sample of N
-// paths is the N pairs of smallest key (a uniform sample without replacement), in key order,
+// Determinism: every qualifying pair gets a key = hash(seed, scan, start, goal) and from it a
+// rank, uniform in [0, 1) (or -log(u) / weight when matching a reference histogram). A sample
+// of N paths is the N pairs of smallest rank (a sample without replacement), in rank order,
 // and path i of that order gets path_id = path_id_base + i. Nothing depends on threads or on
 // the order work is done in; shard I of K writes the contiguous slice [I*N/K, (I+1)*N/K), so
 // the shards' records, concatenated in order, are the unsharded output record for record.
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -31,6 +33,11 @@ struct SampleOptions {
   bool enumerate_all = false;        // every qualifying pair, in scan, start, goal order
   uint64_t seed = 0;
   std::optional<double> fixed_heading;  // else uniform in [0, 2 pi), 3 decimals like R2R
+  // When set, pairs are drawn with weights that make the sample's joint histogram of
+  // (edges, whole metres of distance) follow this one (fractions by bin), instead of
+  // uniformly: weighted sampling without replacement (Efraimidis & Spirakis), so the match is
+  // close while the sample is small beside the pairs available. See reference_histogram().
+  std::map<std::pair<int, int>, double> target_histogram;
   int64_t path_id_base = 1'000'000;     // R2R's path_ids are below 8,000
   // (scan, start id, goal id) never to be sampled; with exclude_reversed (goal, start) too.
   std::set<std::tuple<std::string, std::string, std::string>> excluded_pairs;
@@ -73,6 +80,9 @@ struct SampleResult {
   void stream_json(const std::vector<HouseGraph>& graphs, int threads,
                    const std::function<void(std::string_view)>& sink) const;
 };
+
+// The (edges, floor(distance)) histogram of a set of paths, as fractions.
+std::map<std::pair<int, int>, double> reference_histogram(const std::vector<R2RPath>& paths);
 
 // Throws InputError for impossible constraints (bad ranges, more paths than qualifying pairs).
 void check_sample_options(const SampleOptions& o);
