@@ -20,3 +20,6 @@ target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
                                         PRIVATE simdjson::simdjson)
+
+add_executable(shard-info tools/shard_info.cpp)
+target_link_libraries(shard-info PRIVATE navforge_formats)

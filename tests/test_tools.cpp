@@ -1,6 +1,8 @@
 // The executables as users call them: exit codes, messages, outputs, nothing left on failure.
 #include "navforge/formats/atomic_file.h"
+#include "navforge/formats/manifest.h"
 #include "navforge/formats/r2r.h"
+#include "navforge/formats/shard.h"
 #include "test_util.h"
 
 using namespace navforge;
@@ -114,4 +116,39 @@ TEST(SamplePathsTool, ImpossibleConstraintsAndMissingScans) {
   expect_input_error(dir, "--connectivity " + world + " -n 5 --scans nosuchscan", {"nosuchscan_connectivity.json", "cannot open"});
   expect_input_error(dir, "--connectivity " + world + " -n 5 --heading north", {"--heading", "north"});
   expect_input_error(dir, "--connectivity " + dir.file("nowhere") + " -n 5", {"nowhere", "not a connectivity folder"});
+}
+
+TEST(ShardInfoTool, DescribesGoodShardsAndNamesCorruptOnes) {
+  TempDir dir;
+  ShardWriter w;
+  w.add("ids", {4}, std::vector<int64_t>{1, 2, 3, 4});
+  w.set_metadata("schema", "navforge.test");
+  w.write(dir.file("good.safetensors"));
+  auto ok = run(test::tool("shard-info") + " " + dir.file("good.safetensors"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("tensor ids I64 [4] 32 bytes"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("metadata schema = navforge.test"), std::string::npos) << ok.output;
+
+  std::string bytes = read_file(dir.file("good.safetensors"));
+  test::write_text(dir.file("cut.safetensors"), bytes.substr(0, bytes.size() - 5));
+  auto bad = run(test::tool("shard-info") + " " + dir.file("cut.safetensors"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("cut.safetensors: tensor 'ids'"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("truncated"), std::string::npos) << bad.output;
+
+  // A dataset whose shard changed after its manifest was written.
+  std::filesystem::create_directories(dir.path() / "ds");
+  w.write(dir.file("ds/shard-00000.safetensors"));
+  Manifest m;
+  m.schema = "navforge.test";
+  m.schema_version = 1;
+  m.shards.push_back(describe_shard(dir.file("ds"), "shard-00000.safetensors", 4));
+  write_manifest(dir.file("ds"), m);
+  EXPECT_EQ(run(test::tool("shard-info") + " --dataset " + dir.file("ds") + " --hash").exit_code, 0);
+  bytes = read_file(dir.file("ds/shard-00000.safetensors"));
+  bytes.back() ^= 1;
+  test::write_text(dir.file("ds/shard-00000.safetensors"), bytes);
+  auto changed = run(test::tool("shard-info") + " --dataset " + dir.file("ds") + " --hash");
+  EXPECT_EQ(changed.exit_code, 1);
+  EXPECT_NE(changed.output.find("sha256 differs"), std::string::npos) << changed.output;
 }
