@@ -1,7 +1,5 @@
 #include "navforge/formats/cli.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -66,35 +64,6 @@ void parallel_for(size_t n, int threads, const std::function<void(size_t)>& fn) 
 double now_seconds() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
-Progress::Progress(std::string what, int64_t total)
-    : what_(std::move(what)), total_(total), start_(now_seconds()), last_print_(start_), tty_(::isatty(2)) {}
-
-void Progress::add(int64_t n) {
-  done_ += n;
-  double t = now_seconds();
-  if (t - last_print_ >= (tty_ ? 0.5 : 10.0)) {
-    last_print_ = t;
-    print(false);
-  }
-}
-
-void Progress::finish() { print(true); }
-
-void Progress::print(bool final) {
-  double elapsed = now_seconds() - start_;
-  double rate = elapsed > 0 ? done_ / elapsed : 0;
-  char line[256];
-  if (final)
-    std::snprintf(line, sizeof line, "%s: %lld done in %.2f s (%.0f/s)", what_.c_str(), (long long)done_, elapsed, rate);
-  else if (total_ > 0)
-    std::snprintf(line, sizeof line, "%s: %lld/%lld, %.0f/s, ETA %.0f s", what_.c_str(), (long long)done_,
-                  (long long)total_, rate, rate > 0 ? (total_ - done_) / rate : 0.0);
-  else
-    std::snprintf(line, sizeof line, "%s: %lld, %.0f/s", what_.c_str(), (long long)done_, rate);
-  if (tty_) std::fprintf(stderr, "\r%-79s%s", line, final ? "\n" : "");
-  else std::fprintf(stderr, "%s\n", line);
 }
 
 }  // namespace navforge

@@ -1,5 +1,5 @@
 #pragma once
-// What every navforge executable shares: exit codes, --version, progress, threads.
+// What every navforge executable shares: exit codes, --version, threads, timing.
 //
 // Exit codes: 0 success, 1 bad input or usage (message names file, record, problem),
 // 2 internal error.
@@ -18,21 +18,6 @@ int tool_main(CLI::App& app, int argc, char** argv, const std::function<void()>&
 // Calls fn(i) for i in [0, n) on `threads` threads (dynamic scheduling). The first exception
 // thrown by any call is rethrown here after all threads stop. fn must not depend on the order.
 void parallel_for(size_t n, int threads, const std::function<void(size_t)>& fn);
-
-// "count/total, rate, ETA" on a terminal (one rewritten line), plain log lines otherwise.
-class Progress {
- public:
-  Progress(std::string what, int64_t total);
-  void add(int64_t n = 1);
-  void finish();
-
- private:
-  void print(bool final);
-  std::string what_;
-  int64_t total_, done_ = 0;
-  double start_, last_print_;
-  bool tty_;
-};
 
 double now_seconds();
 
