@@ -25,6 +25,7 @@ enable_testing()
 
 add_subdirectory(formats)
 add_subdirectory(sampler)
+add_subdirectory(featurize)
 add_subdirectory(examples)
 add_subdirectory(tests)
 add_subdirectory(benchmarks)

@@ -14,6 +14,7 @@ add_library(navforge_formats
   src/unicode.cpp
   src/wordpiece.cpp
   src/cli.cpp
+  src/base64.cpp
 )
 target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -9,10 +9,11 @@ add_executable(navforge_tests
   test_geometry.cpp
   test_sampling.cpp
   test_tools.cpp
+  test_features.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_sampler GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info)
+add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -10,6 +10,9 @@ std::string format_error(const std::string& file, const std::string& record, con
 }
 
 InputError::InputError(std::string file, std::string record, const std::string& what)
-    : std::runtime_error(format_error(file, record, what)), file_(std::move(file)), record_(std::move(record)) {}
+    : std::runtime_error(format_error(file, record, what)),
+      file_(std::move(file)),
+      record_(std::move(record)),
+      message_(what) {}
 
 }  // namespace navforge

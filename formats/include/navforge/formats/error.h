@@ -15,9 +15,10 @@ class InputError : public std::runtime_error {
   InputError(std::string file, std::string record, const std::string& what);
   const std::string& file() const { return file_; }
   const std::string& record() const { return record_; }
+  const std::string& message() const { return message_; }  // what is wrong, without file and record
 
  private:
-  std::string file_, record_;
+  std::string file_, record_, message_;
 };
 
 // "file: record: what" with empty parts left out.

@@ -1,0 +1,74 @@
+#pragma once
+// The feature store (schema navforge.features, docs/formats.md): a dataset folder of shards,
+// each holding `features` [n, views, dim] (F32 or F16) and `keys` [n, width] (U8, the
+// "<scan>_<viewpoint>" key, zero-padded), plus manifest.json. Opening maps the shards and reads
+// only the keys to build the index: a lookup is O(1) and touches only that record's pages.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "navforge/formats/manifest.h"
+#include "navforge/formats/shard.h"
+
+namespace navforge {
+
+struct FeatureStoreInfo {
+  int views = 36;
+  int dim = 0;
+  DType dtype = DType::F32;  // F32 or F16
+  int image_w = 640, image_h = 480;
+  double vfov = 60;          // degrees
+  std::string model;         // what made the features (a preset name, an ONNX file, "r2r-tsv")
+};
+
+constexpr int kFeatureStoreSchemaVersion = 1;
+inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
+
+// Writes a store into "<dir>.tmp-<pid>" and renames it to <dir> on finish(): a failed run
+// leaves no store behind. <dir> must not exist yet. Records keep the order they are added in.
+class FeatureStoreWriter {
+ public:
+  FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard = 2048);
+  ~FeatureStoreWriter();
+  // features: views * dim floats, view-major.
+  void add(const std::string& scan, const std::string& viewpoint, const float* features);
+  void finish(Provenance provenance);
+  int64_t records() const { return total_; }
+
+ private:
+  void flush();
+  std::string dir_, tmp_dir_;
+  FeatureStoreInfo info_;
+  int64_t per_shard_, total_ = 0;
+  std::vector<std::string> keys_;
+  std::vector<unsigned char> data_;  // the pending shard's features, in the store's dtype
+  std::vector<ShardEntry> shards_;
+  std::unordered_map<std::string, bool> seen_;
+  bool finished_ = false;
+};
+
+class FeatureStore {
+ public:
+  // Checks the manifest and every shard's size (and with verify_hashes, sha256).
+  explicit FeatureStore(const std::string& dir, bool verify_hashes = false);
+  const FeatureStoreInfo& info() const { return info_; }
+  size_t size() const { return index_.size(); }
+  bool contains(const std::string& key) const { return index_.count(key) != 0; }
+  // views * dim floats into out; InputError naming the store and the key when absent.
+  void get(const std::string& key, float* out) const;
+  std::vector<float> get(const std::string& key) const;
+  // Keys in store order (shard by shard, row by row).
+  const std::vector<std::string>& keys() const { return keys_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  FeatureStoreInfo info_;
+  std::vector<std::unique_ptr<ShardReader>> shards_;
+  std::vector<std::string> keys_;
+  std::unordered_map<std::string, std::pair<uint32_t, uint32_t>> index_;  // key -> (shard, row)
+};
+
+}  // namespace navforge

@@ -1,0 +1,170 @@
+#include "navforge/featurize/feature_store.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "navforge/formats/error.h"
+#include "navforge/formats/version.h"
+
+namespace navforge {
+namespace fs = std::filesystem;
+
+namespace {
+const char* kSchema = "navforge.features";
+
+std::string shard_name(size_t i) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "features-%05zu.safetensors", i);
+  return buf;
+}
+
+void check_info(const FeatureStoreInfo& info) {
+  if (info.views <= 0 || info.dim <= 0) throw InputError("", "options", "feature views and dim must be positive");
+  if (info.dtype != DType::F32 && info.dtype != DType::F16)
+    throw InputError("", "options", "a feature store holds F32 or F16");
+}
+}  // namespace
+
+FeatureStoreWriter::FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard)
+    : dir_(std::move(dir)), info_(std::move(info)), per_shard_(records_per_shard) {
+  check_info(info_);
+  if (per_shard_ <= 0) throw InputError("", "options", "records per shard must be positive");
+  if (fs::exists(dir_)) throw InputError(dir_, "", "output already exists; remove it or choose another folder");
+  tmp_dir_ = dir_ + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp_dir_);
+  std::error_code ec;
+  fs::create_directories(tmp_dir_, ec);
+  if (ec) throw InputError(dir_, "", "cannot create the store: " + ec.message());
+}
+
+FeatureStoreWriter::~FeatureStoreWriter() {
+  if (!finished_) {
+    std::error_code ec;
+    fs::remove_all(tmp_dir_, ec);
+  }
+}
+
+void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features) {
+  std::string key = feature_key(scan, viewpoint);
+  if (!seen_.emplace(key, true).second) throw InputError(dir_, key, "the same viewpoint was added twice");
+  const size_t n = size_t(info_.views) * size_t(info_.dim);
+  size_t at = data_.size();
+  if (info_.dtype == DType::F32) {
+    data_.resize(at + n * 4);
+    std::memcpy(data_.data() + at, features, n * 4);
+  } else {
+    data_.resize(at + n * 2);
+    auto* h = reinterpret_cast<_Float16*>(data_.data() + at);
+    for (size_t i = 0; i < n; ++i) h[i] = static_cast<_Float16>(features[i]);  // round to nearest even
+  }
+  keys_.push_back(std::move(key));
+  ++total_;
+  if (int64_t(keys_.size()) == per_shard_) flush();
+}
+
+void FeatureStoreWriter::flush() {
+  if (keys_.empty()) return;
+  size_t width = 0;
+  for (auto& k : keys_) width = std::max(width, k.size());
+  std::vector<uint8_t> key_bytes(keys_.size() * width, 0);
+  for (size_t i = 0; i < keys_.size(); ++i) std::memcpy(key_bytes.data() + i * width, keys_[i].data(), keys_[i].size());
+  ShardWriter w;
+  const int64_t n = int64_t(keys_.size());
+  w.add("features", info_.dtype, {n, info_.views, info_.dim}, data_.data(), data_.size());
+  w.add("keys", {n, int64_t(width)}, key_bytes);
+  w.set_metadata("schema", kSchema);
+  w.set_metadata("schema_version", std::to_string(kFeatureStoreSchemaVersion));
+  std::string name = shard_name(shards_.size());
+  w.write((fs::path(tmp_dir_) / name).string());
+  shards_.push_back(describe_shard(tmp_dir_, name, n));
+  keys_.clear();
+  data_.clear();
+}
+
+void FeatureStoreWriter::finish(Provenance provenance) {
+  flush();
+  Manifest m;
+  m.schema = kSchema;
+  m.schema_version = kFeatureStoreSchemaVersion;
+  m.shards = shards_;
+  m.provenance = std::move(provenance);
+  if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+  m.extra["views"] = info_.views;
+  m.extra["dim"] = info_.dim;
+  m.extra["dtype"] = dtype_name(info_.dtype);
+  m.extra["image_w"] = info_.image_w;
+  m.extra["image_h"] = info_.image_h;
+  m.extra["vfov"] = info_.vfov;
+  m.extra["model"] = info_.model;
+  write_manifest(tmp_dir_, m);
+  std::error_code ec;
+  fs::rename(tmp_dir_, dir_, ec);
+  if (ec) throw InputError(dir_, "", "cannot move the finished store into place: " + ec.message());
+  finished_ = true;
+}
+
+FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(dir) {
+  Manifest m = read_manifest(dir);
+  const std::string mpath = manifest_path(dir);
+  if (m.schema != kSchema) throw InputError(mpath, "schema", "'" + m.schema + "' is not a feature store");
+  if (m.schema_version != kFeatureStoreSchemaVersion)
+    throw InputError(mpath, "schema_version", "version " + std::to_string(m.schema_version) + " is not supported");
+  try {
+    info_.views = m.extra.at("views").get<int>();
+    info_.dim = m.extra.at("dim").get<int>();
+    if (!dtype_from_name(m.extra.at("dtype").get<std::string>(), &info_.dtype)) throw std::invalid_argument("dtype");
+    info_.image_w = m.extra.at("image_w").get<int>();
+    info_.image_h = m.extra.at("image_h").get<int>();
+    info_.vfov = m.extra.at("vfov").get<double>();
+    info_.model = m.extra.at("model").get<std::string>();
+    check_info(info_);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(mpath, "extra", std::string("feature store description is incomplete or wrong: ") + e.what());
+  }
+  const size_t elem = dtype_size(info_.dtype);
+  for (uint32_t s = 0; s < m.shards.size(); ++s) {
+    verify_shard(dir, m.shards[s], verify_hashes);
+    auto r = std::make_unique<ShardReader>((fs::path(dir) / m.shards[s].file).string());
+    const TensorView& f = r->tensor("features");
+    const TensorView& k = r->tensor("keys");
+    const int64_t n = m.shards[s].records;
+    if (f.dtype != info_.dtype || f.shape != std::vector<int64_t>{n, info_.views, info_.dim} || k.dtype != DType::U8 ||
+        k.shape.size() != 2 || k.shape[0] != n || f.bytes != size_t(n) * info_.views * info_.dim * elem)
+      throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
+    for (int64_t i = 0; i < n; ++i) {
+      const char* p = reinterpret_cast<const char*>(k.row(i));
+      std::string key(p, strnlen(p, size_t(k.shape[1])));
+      if (!index_.emplace(key, std::make_pair(s, uint32_t(i))).second)
+        throw InputError(r->path(), key, "key appears twice in the store");
+      keys_.push_back(std::move(key));
+    }
+    shards_.push_back(std::move(r));
+  }
+}
+
+void FeatureStore::get(const std::string& key, float* out) const {
+  auto it = index_.find(key);
+  if (it == index_.end()) throw InputError(dir_, key, "no features for this viewpoint");
+  const TensorView& f = shards_[it->second.first]->tensor("features");
+  const size_t n = size_t(info_.views) * size_t(info_.dim);
+  const uint8_t* row = f.row(it->second.second);
+  if (info_.dtype == DType::F32) {
+    std::memcpy(out, row, n * 4);
+  } else {
+    const auto* h = reinterpret_cast<const _Float16*>(row);
+    for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(h[i]);
+  }
+}
+
+std::vector<float> FeatureStore::get(const std::string& key) const {
+  std::vector<float> out(size_t(info_.views) * size_t(info_.dim));
+  get(key, out.data());
+  return out;
+}
+
+}  // namespace navforge

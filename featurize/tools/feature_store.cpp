@@ -1,0 +1,47 @@
+// feature-store: import, export and inspect navforge feature stores.
+#include <cstdio>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/error.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Import, export and inspect navforge feature stores (scan_vp -> [36, D]).", "feature-store"};
+  app.require_subcommand(1);
+  std::string tsv, store;
+  bool fp16 = false;
+  int64_t per_shard = 2048;
+  std::string model = "r2r-tsv";
+  auto* imp = app.add_subcommand("import-tsv", "R2R release TSV (e.g. ResNet-152-imagenet.tsv) -> new store");
+  imp->add_option("tsv", tsv, "input TSV")->required();
+  imp->add_option("-o,--output", store, "store folder to create")->required();
+  imp->add_flag("--fp16", fp16, "store float16 (half the size) instead of float32");
+  imp->add_option("--records-per-shard", per_shard, "viewpoints per shard")->capture_default_str();
+  imp->add_option("--model", model, "what made the features, for the manifest")->capture_default_str();
+  auto* exp = app.add_subcommand("export-tsv", "store -> R2R release TSV");
+  exp->add_option("store", store, "store folder")->required();
+  exp->add_option("-o,--output", tsv, "output TSV")->required();
+  auto* info = app.add_subcommand("info", "describe a store and check it against its manifest");
+  bool hash = false;
+  info->add_option("store", store, "store folder")->required();
+  info->add_flag("--hash", hash, "also check every shard's sha256");
+  return tool_main(app, argc, argv, [&] {
+    if (*imp) {
+      import_r2r_tsv(tsv, store, fp16 ? DType::F16 : DType::F32, model, 36, per_shard);
+      FeatureStore s(store);
+      std::fprintf(stderr, "feature-store: %zu viewpoints x [%d, %d] %s -> %s\n", s.size(), s.info().views,
+                   s.info().dim, dtype_name(s.info().dtype), store.c_str());
+    } else if (*exp) {
+      FeatureStore s(store);
+      export_r2r_tsv(s, tsv);
+    } else {
+      FeatureStore s(store, hash);
+      const auto& i = s.info();
+      std::printf("%s: %zu viewpoints, [%d, %d] %s, %dx%d vfov %g, model %s\n", store.c_str(), s.size(), i.views, i.dim,
+                  dtype_name(i.dtype), i.image_w, i.image_h, i.vfov, i.model.c_str());
+    }
+  });
+}
