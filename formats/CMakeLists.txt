@@ -15,6 +15,7 @@ add_library(navforge_formats
   src/wordpiece.cpp
   src/cli.cpp
   src/base64.cpp
+  src/half.cpp
 )
 target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,5 +1,6 @@
 // Orientation features, the feature store, and the R2R release TSV.
 #include <cmath>
+#include <cstring>
 
 #include "navforge/featurize/feature_store.h"
 #include "navforge/featurize/orientation.h"
@@ -7,6 +8,7 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/base64.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/half.h"
 #include "navforge/sampler/geometry.h"
 #include "test_util.h"
 
@@ -195,4 +197,31 @@ TEST(R2RTsv, BadRowsAreNamedAndLeaveNoStore) {
   expect_bad(two + lines[0] + "\n", "bad.tsv: line 3: scan00_00000000000000000000000000000000: the same viewpoint was added twice");
   expect_bad("", "no feature rows");
   EXPECT_EQ(test::count_files(dir.path()), 3);  // make_tsv.py, good.tsv, bad.tsv
+}
+
+TEST(Half, FastAndScalarConversionsAgreeWithTheCompiler) {
+  // Every half value, and floats around rounding boundaries, against _Float16 casts.
+  std::vector<uint16_t> all(65536);
+  for (size_t i = 0; i < all.size(); ++i) all[i] = uint16_t(i);
+  std::vector<float> f(all.size());
+  half_to_float(all.data(), f.data(), f.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    _Float16 h;
+    std::memcpy(&h, &all[i], 2);
+    float want = static_cast<float>(h);
+    if (std::isnan(want)) ASSERT_TRUE(std::isnan(f[i]));
+    else ASSERT_EQ(f[i], want) << i;
+  }
+  std::vector<float> in;
+  for (int i = -2000; i < 2000; ++i) in.push_back(float(i) * 0.0007f + 1e-4f * float(i % 7));
+  in.push_back(70000.f);  // overflows to infinity
+  in.push_back(1e-8f);    // subnormal
+  std::vector<uint16_t> out(in.size());
+  float_to_half(in.data(), out.data(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    _Float16 h = static_cast<_Float16>(in[i]);
+    uint16_t want;
+    std::memcpy(&want, &h, 2);
+    ASSERT_EQ(out[i], want) << in[i];
+  }
 }

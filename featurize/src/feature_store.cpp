@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "navforge/formats/error.h"
+#include "navforge/formats/half.h"
 #include "navforge/formats/version.h"
 
 namespace navforge {
@@ -57,8 +58,7 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
     std::memcpy(data_.data() + at, features, n * 4);
   } else {
     data_.resize(at + n * 2);
-    auto* h = reinterpret_cast<_Float16*>(data_.data() + at);
-    for (size_t i = 0; i < n; ++i) h[i] = static_cast<_Float16>(features[i]);  // round to nearest even
+    float_to_half(features, reinterpret_cast<uint16_t*>(data_.data() + at), n);
   }
   keys_.push_back(std::move(key));
   ++total_;
@@ -143,6 +143,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
         throw InputError(r->path(), key, "key appears twice in the store");
       keys_.push_back(std::move(key));
     }
+    r->advise_random();
     shards_.push_back(std::move(r));
   }
 }
@@ -156,8 +157,7 @@ void FeatureStore::get(const std::string& key, float* out) const {
   if (info_.dtype == DType::F32) {
     std::memcpy(out, row, n * 4);
   } else {
-    const auto* h = reinterpret_cast<const _Float16*>(row);
-    for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(h[i]);
+    half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
   }
 }
 

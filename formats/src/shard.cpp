@@ -200,6 +200,8 @@ ShardReader::~ShardReader() {
   if (base_) ::munmap(const_cast<uint8_t*>(base_), size_);
 }
 
+void ShardReader::advise_random() const { ::madvise(const_cast<uint8_t*>(base_), size_, MADV_RANDOM); }
+
 std::string ShardReader::metadata(const std::string& key) const {
   auto it = metadata_.find(key);
   return it == metadata_.end() ? "" : it->second;

@@ -89,6 +89,9 @@ class ShardReader {
   const TensorView& tensor(const std::string& name) const;  // InputError when absent
   std::vector<std::string> names() const;
   size_t file_size() const { return size_; }
+  // Tells the kernel reads will be scattered (no read-ahead), so memory follows what is
+  // touched; for stores read by random lookup.
+  void advise_random() const;
 
  private:
   std::string path_;
