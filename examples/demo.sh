@@ -33,4 +33,4 @@ echo "train paths:          $(grep -c '"path_id"' "$out/paths_train.json")"
 echo "held-out paths:       $(cat "$out"/paths_unseen.*.json | grep -c '"path_id"')"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "outputs:              $out/"
-X
+echo "not built yet:        featurize rendering and CNN, speaker, make-triplets, pretrain-shards (README: Status)"

@@ -17,3 +17,8 @@ target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
+add_test(NAME demo_runs
+  COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
+set_tests_properties(demo_runs PROPERTIES TIMEOUT 600)
