@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <memory>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
@@ -127,10 +126,7 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
     if (heading >= 2 * kPi) heading = 0;
     result.paths.push_back({p.scan, p.start, p.goal, o.path_id_base + k, round_to(p.distance, 100), heading});
     const int32_t* w = per_scan_walks[size_t(p.scan)].data() + p.walk;
-    for (size_t i = 0;; ++i) {  // the walk runs from start to goal
-      result.walk_nodes.push_back(w[i]);
-      if (w[i] == p.goal) break;
-    }
+    result.walk_nodes.insert(result.walk_nodes.end(), w, w + p.hops + 1);
     result.walk_offsets.push_back(result.walk_nodes.size());
   }
   return result;
