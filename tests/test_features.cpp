@@ -79,7 +79,8 @@ TEST(FeatureStore, RoundTripsInBothPrecisions) {
     info.model = "test";
     FeatureStoreWriter w(path, info, 3);  // several shards
     for (int k = 0; k < 8; ++k) w.add("scan" + std::to_string(k % 2), "vp" + std::to_string(k), pattern(36, 64, k).data());
-    EXPECT_THROW(w.add("scan0", "vp0", pattern(36, 64, 0).data()), InputError);
+    EXPECT_THROW(w.add("scan0", "vp0", pattern(36, 64, 0).data()), InputError);     // twice
+    EXPECT_THROW(w.add("my_scan", "vp9", pattern(36, 64, 0).data()), InputError);   // '_' in a scan id
     w.finish({});
     FeatureStore s(path, true);
     EXPECT_EQ(s.size(), 8u);

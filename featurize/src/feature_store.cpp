@@ -49,6 +49,9 @@ FeatureStoreWriter::~FeatureStoreWriter() {
 }
 
 void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features) {
+  // Keys split back into (scan, viewpoint) at their first '_' (TSV export), as HAMT/DUET keys do.
+  if (scan.empty() || scan.find('_') != std::string::npos)
+    throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
   if (!seen_.emplace(key, true).second) throw InputError(dir_, key, "the same viewpoint was added twice");
   const size_t n = size_t(info_.views) * size_t(info_.dim);
