@@ -53,7 +53,7 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
   if (scan.empty() || scan.find('_') != std::string::npos)
     throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
-  if (!seen_.emplace(key, true).second) throw InputError(dir_, key, "the same viewpoint was added twice");
+  if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");
   const size_t n = size_t(info_.views) * size_t(info_.dim);
   size_t at = data_.size();
   if (info_.dtype == DType::F32) {
@@ -64,7 +64,6 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
     float_to_half(features, reinterpret_cast<uint16_t*>(data_.data() + at), n);
   }
   keys_.push_back(std::move(key));
-  ++total_;
   if (int64_t(keys_.size()) == per_shard_) flush();
 }
 
@@ -129,7 +128,6 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
   } catch (const std::exception& e) {
     throw InputError(mpath, "extra", std::string("feature store description is incomplete or wrong: ") + e.what());
   }
-  const size_t elem = dtype_size(info_.dtype);
   for (uint32_t s = 0; s < m.shards.size(); ++s) {
     verify_shard(dir, m.shards[s], verify_hashes);
     auto r = std::make_unique<ShardReader>((fs::path(dir) / m.shards[s].file).string());
@@ -137,7 +135,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
     const TensorView& k = r->tensor("keys");
     const int64_t n = m.shards[s].records;
     if (f.dtype != info_.dtype || f.shape != std::vector<int64_t>{n, info_.views, info_.dim} || k.dtype != DType::U8 ||
-        k.shape.size() != 2 || k.shape[0] != n || f.bytes != size_t(n) * info_.views * info_.dim * elem)
+        k.shape.size() != 2 || k.shape[0] != n)
       throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
     for (int64_t i = 0; i < n; ++i) {
       const char* p = reinterpret_cast<const char*>(k.row(i));
@@ -147,6 +145,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
       keys_.push_back(std::move(key));
     }
     r->advise_random();
+    features_.push_back(&f);
     shards_.push_back(std::move(r));
   }
 }
@@ -154,9 +153,8 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
 void FeatureStore::get(const std::string& key, float* out) const {
   auto it = index_.find(key);
   if (it == index_.end()) throw InputError(dir_, key, "no features for this viewpoint");
-  const TensorView& f = shards_[it->second.first]->tensor("features");
   const size_t n = size_t(info_.views) * size_t(info_.dim);
-  const uint8_t* row = f.row(it->second.second);
+  const uint8_t* row = features_[it->second.first]->row(it->second.second);
   if (info_.dtype == DType::F32) {
     std::memcpy(out, row, n * 4);
   } else {

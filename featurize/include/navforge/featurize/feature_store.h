@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "navforge/formats/manifest.h"
@@ -35,17 +36,17 @@ class FeatureStoreWriter {
   // features: views * dim floats, view-major.
   void add(const std::string& scan, const std::string& viewpoint, const float* features);
   void finish(Provenance provenance);
-  int64_t records() const { return total_; }
+  int64_t records() const { return int64_t(seen_.size()); }
 
  private:
   void flush();
   std::string dir_, tmp_dir_;
   FeatureStoreInfo info_;
-  int64_t per_shard_, total_ = 0;
+  int64_t per_shard_;
   std::vector<std::string> keys_;
   std::vector<unsigned char> data_;  // the pending shard's features, in the store's dtype
   std::vector<ShardEntry> shards_;
-  std::unordered_map<std::string, bool> seen_;
+  std::unordered_set<std::string> seen_;  // every key added, for the duplicate check
   bool finished_ = false;
 };
 
@@ -67,6 +68,7 @@ class FeatureStore {
   std::string dir_;
   FeatureStoreInfo info_;
   std::vector<std::unique_ptr<ShardReader>> shards_;
+  std::vector<const TensorView*> features_;  // each shard's `features`, looked up once at open
   std::vector<std::string> keys_;
   std::unordered_map<std::string, std::pair<uint32_t, uint32_t>> index_;  // key -> (shard, row)
 };
