@@ -4,13 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/base64.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
-#include "navforge/formats/sha256.h"
 
 namespace navforge {
 namespace {
@@ -50,6 +50,7 @@ void import_r2r_tsv(const std::string& tsv, const std::string& store_dir, DType 
   ssize_t len;
   int64_t line_no = 0;
   std::vector<unsigned char> blob;
+  std::vector<float> values;
   while ((len = ::getline(&buf.p, &buf.cap, f)) > 0) {
     ++line_no;
     std::string_view line(buf.p, size_t(len));
@@ -74,7 +75,7 @@ void import_r2r_tsv(const std::string& tsv, const std::string& store_dir, DType 
     } else if (dim != info.dim || int(w) != info.image_w || int(h) != info.image_h || vfov != info.vfov) {
       bad("dim, image size or vfov differ from the first row's");
     }
-    std::vector<float> values(blob.size() / 4);
+    values.resize(blob.size() / 4);
     std::memcpy(values.data(), blob.data(), blob.size());  // little-endian float32, as numpy writes it
     try {
       writer->add(std::string(fields[0]), std::string(fields[1]), values.data());
@@ -102,7 +103,7 @@ void export_r2r_tsv(const FeatureStore& store, const std::string& tsv) {
   else append_json_double(vfov, info.vfov);
   for (const std::string& key : store.keys()) {
     store.get(key, values.data());
-    // Matterport scan ids have no '_', so the key splits at its first one.
+    // The store refuses scan ids with '_', so the key splits at its first one.
     size_t cut = key.find('_');
     line.clear();
     line += key.substr(0, cut);
