@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(navforge VERSION 0.1.0 LANGUAGES CXX)
+project(navforge VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compile
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -10,6 +10,7 @@ add_executable(navforge_tests
   test_sampling.cpp
   test_tools.cpp
   test_features.cpp
+  test_skybox.cpp
 )
 target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE

@@ -1,0 +1,62 @@
+#pragma once
+// CNN backbones through OpenCV DNN: a network file (ONNX, or a Caffe model with its prototxt),
+// the preprocessing that network was trained with, and the layer whose output is the feature.
+//
+// Preprocessing of a BGR uint8 view: resize to the input size, centre crop, then per channel
+// value = (pixel · scale − mean) / std in the network's channel order (RGB when rgb is set),
+// laid out NCHW. A 4-D output [N, C, h, w] is averaged over h·w, so a pool5 that is not global
+// (Caffe ResNet-152 at 640×480) still gives one C-vector per view.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace navforge {
+
+struct BackboneOptions {
+  std::string model;         // .onnx, or .caffemodel (with config)
+  std::string config;        // .prototxt of a Caffe model
+  std::string output_layer;  // "" = the network's own output
+  bool rgb = false;
+  double scale = 1.0;
+  std::array<double, 3> mean = {0, 0, 0}, std = {1, 1, 1};
+  int input_w = 0, input_h = 0;  // 0 = the view's own size
+  int crop_w = 0, crop_h = 0;    // 0 = no crop
+  bool resize_area = true;       // INTER_AREA (anti-aliased) or INTER_LINEAR
+  int batch = 12;                // views per forward pass
+  int threads = 1;
+};
+
+// Presets (docs/featurize.md):
+//   caffe-resnet152  BGR, mean [103.1, 115.9, 123.2], scale 1, the view as is (640×480), layer pool5
+//   torchvision      RGB, /255, ImageNet mean/std, resized to 224×224, the network output
+//   none             no normalisation; everything from explicit flags
+// Applies the preset's values to `o`; false for an unknown name.
+bool apply_backbone_preset(const std::string& name, BackboneOptions* o);
+// The options that determine the features, as text, for provenance and resume checks.
+std::string describe_backbone(const BackboneOptions& o);
+
+class Backbone {
+ public:
+  // Reads the network; InputError naming the file if it cannot. Runs one probe pass to learn
+  // the feature size (and to fail early on a wrong output layer or input size).
+  Backbone(const BackboneOptions& o, int view_w, int view_h);
+  ~Backbone();
+  int dim() const { return dim_; }
+  // Fills preprocessed NCHW floats of one view (channels × input_h × input_w).
+  void preprocess(const cv::Mat& bgr, float* out) const;
+  // Features of views (each BGR uint8 of the size given at construction): n × dim floats.
+  void extract(const std::vector<cv::Mat>& views, float* out);
+
+ private:
+  void forward(const cv::Mat& blob, float* out, int n);
+  struct Net;
+  std::unique_ptr<Net> net_;
+  BackboneOptions o_;
+  int in_w_ = 0, in_h_ = 0;  // network input size after resize and crop
+  int dim_ = 0;
+};
+
+}  // namespace navforge

@@ -1,0 +1,75 @@
+#pragma once
+// Matterport skyboxes → the 36 discretized MatterSim views (REFERENCE.md, "Views and headings").
+//
+// A skybox is six square BGR faces numbered as Matterport numbers its files (0..5). The renderer
+// does what MatterSim's OpenGL cube map does, on the CPU: for every output pixel an eye ray,
+// rotated by the view and the panorama's pose into the cube frame, picks a face and texel by
+// OpenGL's cube-map rule and is filtered bilinearly. Faces are packed into one atlas with a
+// one-texel border copied from the neighbouring faces, so bilinear filtering is continuous
+// across seams, and the sampling is a single cv::remap per view.
+#include <array>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace navforge {
+
+struct ViewGeometry {
+  int width = 640, height = 480;
+  double vfov_deg = 60;
+};
+
+enum class SkyboxLayout {
+  kAuto,   // the six faces if present, else the strip
+  kFaces,  // <dir>/<pano>_skybox<i>_sami.jpg, i = 0..5
+  kStrip,  // <dir>/<pano>_skybox_small.jpg: faces 0..5 side by side
+};
+bool skybox_layout_from_name(const std::string& name, SkyboxLayout* out);
+
+struct Skybox {
+  std::array<cv::Mat, 6> faces;  // CV_8UC3, all N×N, Matterport numbering
+};
+
+// The files a panorama's skybox is read from under `layout` (for kAuto: the layout present).
+std::vector<std::string> skybox_files(const std::string& dir, const std::string& pano, SkyboxLayout layout);
+// InputError naming the file when it is missing, not an image, or not square faces of one size.
+Skybox load_skybox(const std::string& dir, const std::string& pano, SkyboxLayout layout);
+// The strip layout of a skybox (what MatterSim's downsize_skybox.py writes).
+cv::Mat skybox_strip(const Skybox& sky);
+
+// Where a cube-frame direction lands: Matterport face number and (s, t) in [0, 1], t = 0 at the
+// face image's top row (OpenGL's cube-map rule, REFERENCE.md).
+struct CubeHit {
+  int face;
+  double s, t;
+};
+CubeHit cube_lookup(double x, double y, double z);
+
+// The rotation (row-major 3×3) taking an eye ray of the view (heading, elevation, radians) of a
+// panorama with this pose (row-major 4×4, rotation part used) into the cube frame: Mᵀ with
+// M = Rx(−π/2 + elevation) · Rz(π + heading) · R_pose.
+std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double heading, double elevation);
+
+class ViewRenderer {
+ public:
+  explicit ViewRenderer(ViewGeometry g);
+  const ViewGeometry& geometry() const { return g_; }
+  // One view looking along (heading, elevation), BGR uint8 width×height, row 0 = top.
+  cv::Mat render(const cv::Mat& atlas, int face_size, const std::array<double, 16>& pose, double heading,
+                 double elevation) const;
+  // The 36 views in MatterSim's order (ix = heading_step + 12·level), rendered on `threads` threads.
+  std::vector<cv::Mat> render_views(const Skybox& sky, const std::array<double, 16>& pose, int threads = 1) const;
+  // The faces packed side by side with a one-texel border from their neighbours.
+  static cv::Mat make_atlas(const Skybox& sky);
+
+ private:
+  ViewGeometry g_;
+  std::vector<float> rays_;  // the eye ray (x, y, −1) of every pixel, row-major, the same for all views
+};
+
+// The 36 views as one image, 12 columns (heading 0°..330°) × 3 rows (elevation +30° on top),
+// each view scaled to `cell_width` and labelled with its index.
+cv::Mat contact_sheet(const std::vector<cv::Mat>& views, int cell_width = 160);
+
+}  // namespace navforge

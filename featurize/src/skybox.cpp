@@ -1,0 +1,249 @@
+#include "navforge/featurize/skybox.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "navforge/formats/cli.h"
+#include "navforge/formats/error.h"
+
+namespace navforge {
+namespace fs = std::filesystem;
+
+bool skybox_layout_from_name(const std::string& name, SkyboxLayout* out) {
+  if (name == "auto") *out = SkyboxLayout::kAuto;
+  else if (name == "faces") *out = SkyboxLayout::kFaces;
+  else if (name == "strip") *out = SkyboxLayout::kStrip;
+  else return false;
+  return true;
+}
+
+namespace {
+std::string face_file(const std::string& dir, const std::string& pano, int i) {
+  return (fs::path(dir) / (pano + "_skybox" + std::to_string(i) + "_sami.jpg")).string();
+}
+std::string strip_file(const std::string& dir, const std::string& pano) {
+  return (fs::path(dir) / (pano + "_skybox_small.jpg")).string();
+}
+
+cv::Mat read_image(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path, "", "skybox image is missing");
+  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+  if (m.empty()) throw InputError(path, "", "not a readable image (corrupt or truncated?)");
+  return m;
+}
+
+// Matterport face number → the OpenGL cube face it is bound to, as (axis, sign).
+// +X = 2, −X = 4, +Y = 0, −Y = 5, +Z = 1, −Z = 3 (REFERENCE.md).
+constexpr int kFaceAxis[6] = {1, 2, 0, 2, 0, 1};
+constexpr int kFaceSign[6] = {+1, +1, +1, -1, -1, -1};
+
+// The inverse of the cube-map rule: the direction (on the face's plane, |major| = 1) whose
+// lookup on `face` gives (s, t). Used only to fill the atlas borders.
+void face_direction(int face, double s, double t, double* v) {
+  const double sc = 2 * s - 1, tc = 2 * t - 1;
+  const int axis = kFaceAxis[face], sign = kFaceSign[face];
+  if (axis == 0) {  // ±x: sc = ∓z, tc = −y
+    v[0] = sign; v[1] = -tc; v[2] = -sign * sc;
+  } else if (axis == 1) {  // +y: sc = x, tc = z; −y: sc = x, tc = −z
+    v[0] = sc; v[1] = sign; v[2] = sign * tc;
+  } else {  // +z: sc = x, tc = −y; −z: sc = −x, tc = −y
+    v[0] = sign * sc; v[1] = -tc; v[2] = sign;
+  }
+}
+
+cv::Vec3b sample_bilinear(const cv::Mat& face, double x, double y) {
+  const int n = face.cols;
+  x = std::clamp(x, 0.0, double(n - 1));
+  y = std::clamp(y, 0.0, double(n - 1));
+  const int x0 = std::min(int(x), n - 2), y0 = std::min(int(y), n - 2), x1 = x0 + 1, y1 = y0 + 1;  // n >= 2
+  const double fx = x - x0, fy = y - y0;
+  cv::Vec3b out;
+  for (int c = 0; c < 3; ++c) {
+    double top = face.at<cv::Vec3b>(y0, x0)[c] * (1 - fx) + face.at<cv::Vec3b>(y0, x1)[c] * fx;
+    double bot = face.at<cv::Vec3b>(y1, x0)[c] * (1 - fx) + face.at<cv::Vec3b>(y1, x1)[c] * fx;
+    out[c] = cv::saturate_cast<uint8_t>(top * (1 - fy) + bot * fy);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> skybox_files(const std::string& dir, const std::string& pano, SkyboxLayout layout) {
+  if (layout == SkyboxLayout::kAuto)
+    layout = fs::exists(face_file(dir, pano, 0)) || !fs::exists(strip_file(dir, pano)) ? SkyboxLayout::kFaces
+                                                                                        : SkyboxLayout::kStrip;
+  if (layout == SkyboxLayout::kStrip) return {strip_file(dir, pano)};
+  std::vector<std::string> files;
+  for (int i = 0; i < 6; ++i) files.push_back(face_file(dir, pano, i));
+  return files;
+}
+
+Skybox load_skybox(const std::string& dir, const std::string& pano, SkyboxLayout layout) {
+  std::vector<std::string> files = skybox_files(dir, pano, layout);
+  Skybox sky;
+  if (files.size() == 1) {
+    cv::Mat strip = read_image(files[0]);
+    if (strip.cols != 6 * strip.rows)
+      throw InputError(files[0], "", "a skybox strip must be six square faces side by side (width = 6 × height), not " +
+                                         std::to_string(strip.cols) + "×" + std::to_string(strip.rows));
+    const int n = strip.rows;
+    for (int i = 0; i < 6; ++i) sky.faces[i] = strip(cv::Rect(i * n, 0, n, n)).clone();
+  } else {
+    for (int i = 0; i < 6; ++i) {
+      sky.faces[i] = read_image(files[i]);
+      if (sky.faces[i].cols != sky.faces[i].rows || sky.faces[i].size() != sky.faces[0].size())
+        throw InputError(files[i], "", "skybox faces must be square and all of one size");
+    }
+  }
+  if (sky.faces[0].rows < 2) throw InputError(files[0], "", "skybox faces are too small");
+  return sky;
+}
+
+cv::Mat skybox_strip(const Skybox& sky) {
+  cv::Mat strip;
+  cv::hconcat(std::vector<cv::Mat>(sky.faces.begin(), sky.faces.end()), strip);
+  return strip;
+}
+
+CubeHit cube_lookup(double x, double y, double z) {
+  const double ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
+  double sc, tc, ma;
+  int face;
+  if (ax >= ay && ax >= az) {
+    ma = ax;
+    if (x > 0) { face = 2; sc = -z; tc = -y; } else { face = 4; sc = z; tc = -y; }
+  } else if (ay >= az) {
+    ma = ay;
+    if (y > 0) { face = 0; sc = x; tc = z; } else { face = 5; sc = x; tc = -z; }
+  } else {
+    ma = az;
+    if (z > 0) { face = 1; sc = x; tc = -y; } else { face = 3; sc = -x; tc = -y; }
+  }
+  return {face, 0.5 * (sc / ma + 1), 0.5 * (tc / ma + 1)};
+}
+
+std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double heading, double elevation) {
+  // M = Rx(a) · Rz(b) · R, a = −π/2 + elevation, b = π + heading; we return Mᵀ = Rᵀ · Rz(b)ᵀ · Rx(a)ᵀ.
+  const double a = -M_PI / 2 + elevation, b = M_PI + heading;
+  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+  const double rx[9] = {1, 0, 0, 0, ca, -sa, 0, sa, ca};
+  const double rz[9] = {cb, -sb, 0, sb, cb, 0, 0, 0, 1};
+  double rzrx[9], m[9];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      rzrx[3 * i + j] = 0;
+      for (int k = 0; k < 3; ++k) rzrx[3 * i + j] += rx[3 * i + k] * rz[3 * k + j];
+    }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      m[3 * i + j] = 0;
+      for (int k = 0; k < 3; ++k) m[3 * i + j] += rzrx[3 * i + k] * pose[4 * k + j];
+    }
+  std::array<double, 9> mt;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) mt[3 * i + j] = m[3 * j + i];
+  return mt;
+}
+
+ViewRenderer::ViewRenderer(ViewGeometry g) : g_(g) {
+  if (g_.width <= 0 || g_.height <= 0 || !(g_.vfov_deg > 0 && g_.vfov_deg < 180))
+    throw InputError("", "options", "view width and height must be positive and the vertical FOV in (0, 180) degrees");
+  const double tan_v = std::tan(g_.vfov_deg * M_PI / 360), tan_h = tan_v * g_.width / g_.height;
+  rays_.resize(size_t(g_.width) * g_.height * 3);
+  // Row r of the image is row r of the OpenGL viewport as glReadPixels stores it (bottom first):
+  // MatterSim returns that buffer unflipped, and its views come out upright that way.
+  float* p = rays_.data();
+  for (int r = 0; r < g_.height; ++r)
+    for (int c = 0; c < g_.width; ++c) {
+      *p++ = float((2 * (c + 0.5) / g_.width - 1) * tan_h);
+      *p++ = float((2 * (r + 0.5) / g_.height - 1) * tan_v);
+      *p++ = -1.0f;
+    }
+}
+
+cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
+  const int n = sky.faces[0].rows, slot = n + 2;
+  cv::Mat atlas(n + 2, 6 * slot, CV_8UC3, cv::Scalar::all(0));
+  for (int f = 0; f < 6; ++f) {
+    sky.faces[f].copyTo(atlas(cv::Rect(f * slot + 1, 1, n, n)));
+    // The border: each texel takes the colour the neighbouring face has in that direction.
+    for (int j = -1; j <= n; ++j)
+      for (int i = -1; i <= n; ++i) {
+        if (i >= 0 && i < n && j >= 0 && j < n) continue;
+        double v[3];
+        face_direction(f, (i + 0.5) / n, (j + 0.5) / n, v);
+        CubeHit h = cube_lookup(v[0], v[1], v[2]);
+        atlas.at<cv::Vec3b>(j + 1, f * slot + 1 + i) = sample_bilinear(sky.faces[h.face], h.s * n - 0.5, h.t * n - 0.5);
+      }
+  }
+  return atlas;
+}
+
+cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<double, 16>& pose, double heading,
+                             double elevation) const {
+  const std::array<double, 9> a = eye_to_cube(pose, heading, elevation);
+  const float m[9] = {float(a[0]), float(a[1]), float(a[2]), float(a[3]), float(a[4]),
+                      float(a[5]), float(a[6]), float(a[7]), float(a[8])};
+  cv::Mat map(g_.height, g_.width, CV_32FC2);
+  const float half = 0.5f * n, slot = float(n + 2);
+  const float* d = rays_.data();
+  for (int r = 0; r < g_.height; ++r) {
+    float* out = map.ptr<float>(r);
+    for (int c = 0; c < g_.width; ++c, d += 3, out += 2) {
+      const float x = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
+      const float y = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
+      const float z = m[6] * d[0] + m[7] * d[1] + m[8] * d[2];
+      const float ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
+      float sc, tc, ma;
+      int face;
+      if (ax >= ay && ax >= az) {
+        ma = ax; tc = -y;
+        if (x > 0) { face = 2; sc = -z; } else { face = 4; sc = z; }
+      } else if (ay >= az) {
+        ma = ay; sc = x;
+        if (y > 0) { face = 0; tc = z; } else { face = 5; tc = -z; }
+      } else {
+        ma = az; tc = -y;
+        if (z > 0) { face = 1; sc = x; } else { face = 3; sc = -x; }
+      }
+      // texel coordinate s·n − ½ (texel centres at integers), shifted into the face's atlas slot
+      const float inv = half / ma;
+      out[0] = face * slot + 0.5f + (sc * inv + half);
+      out[1] = 0.5f + (tc * inv + half);
+    }
+  }
+  cv::Mat view;
+  cv::remap(atlas, view, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return view;
+}
+
+std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::array<double, 16>& pose,
+                                                int threads) const {
+  const cv::Mat atlas = make_atlas(sky);
+  const int n = sky.faces[0].rows;
+  std::vector<cv::Mat> views(36);
+  parallel_for(36, threads, [&](size_t ix) {
+    const double heading = double(ix % 12) * M_PI / 6, elevation = (double(ix / 12) - 1) * M_PI / 6;
+    views[ix] = render(atlas, n, pose, heading, elevation);
+  });
+  return views;
+}
+
+cv::Mat contact_sheet(const std::vector<cv::Mat>& views, int cell_width) {
+  if (views.size() != 36 || views[0].empty()) throw InputError("", "views", "a contact sheet needs the 36 views");
+  const int cw = std::max(16, cell_width), ch = std::max(12, cw * views[0].rows / views[0].cols), pad = 2;
+  cv::Mat sheet(3 * (ch + pad) + pad, 12 * (cw + pad) + pad, CV_8UC3, cv::Scalar::all(32));
+  for (int ix = 0; ix < 36; ++ix) {
+    const int col = ix % 12, row = 2 - ix / 12;  // elevation +30° on the top row
+    cv::Mat cell = sheet(cv::Rect(pad + col * (cw + pad), pad + row * (ch + pad), cw, ch));
+    cv::resize(views[ix], cell, cell.size(), 0, 0, cv::INTER_AREA);
+    const std::string label = std::to_string(ix);
+    cv::putText(cell, label, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(0), 3);
+    cv::putText(cell, label, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(255), 1);
+  }
+  return sheet;
+}
+
+}  // namespace navforge

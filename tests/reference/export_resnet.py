@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""A randomly initialised torchvision ResNet, exported to ONNX, and its features on images.
+
+No weights can be downloaded here, so tests (and the demo) use random networks. Two Debian
+facts shape the export (REFERENCE.md): OpenCV 4.6 reads torch 1.13's opset-13 ResNets cut at
+the global pool plus a Flatten, but rejects the Identity nodes the exporter writes when
+parameters are identical, as freshly initialised BatchNorms are: so every BatchNorm gets random
+weights, biases and running statistics before export.
+
+  export_resnet.py --arch resnet18 --seed 0 --onnx model.onnx [--images a.png b.png --features f.bin]
+
+--features writes float32 [n, D] (little-endian, raw) computed by torch with the torchvision
+preprocessing on images already at the network's input size: RGB, /255, ImageNet mean and std.
+That is the independent reference navforge's OpenCV path is compared with.
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+import torch
+import torchvision
+from PIL import Image
+
+MEAN = [0.485, 0.456, 0.406]
+STD = [0.229, 0.224, 0.225]
+
+
+def make_model(arch, seed):
+    torch.manual_seed(seed)
+    net = getattr(torchvision.models, arch)(weights=None)
+    with torch.no_grad():
+        for m in net.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.weight.uniform_(0.5, 1.5)
+                m.bias.normal_(0.0, 0.1)
+                m.running_mean.normal_(0.0, 0.1)
+                m.running_var.uniform_(0.5, 1.5)
+    # Up to the global average pool, then Flatten: [N, 3, H, W] -> [N, D].
+    trunk = torch.nn.Sequential(*list(net.children())[:-1], torch.nn.Flatten(1))
+    return trunk.eval()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--arch", default="resnet18")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--onnx", required=True)
+    ap.add_argument("--size", type=int, default=224, help="export input size (any size works at run time)")
+    ap.add_argument("--images", nargs="*", default=[])
+    ap.add_argument("--features")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    model = make_model(args.arch, args.seed)
+    dummy = torch.zeros(1, 3, args.size, args.size)
+    tmp = args.onnx + ".tmp-%d" % os.getpid()
+    torch.onnx.export(model, dummy, tmp, opset_version=13, input_names=["input"], output_names=["features"],
+                      dynamic_axes={"input": {0: "batch", 2: "height", 3: "width"}, "features": {0: "batch"}})
+    os.replace(tmp, args.onnx)
+    if args.features:
+        mean = torch.tensor(MEAN).view(1, 3, 1, 1)
+        std = torch.tensor(STD).view(1, 3, 1, 1)
+        batch = []
+        for path in args.images:
+            rgb = np.asarray(Image.open(path).convert("RGB"), dtype=np.float32) / 255.0
+            batch.append(torch.from_numpy(rgb).permute(2, 0, 1))
+        x = (torch.stack(batch) - mean) / std
+        with torch.no_grad():
+            f = model(x).numpy().astype("<f4")
+        f.tofile(args.features)
+        print("features", f.shape, file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
