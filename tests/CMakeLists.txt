@@ -11,6 +11,7 @@ add_executable(navforge_tests
   test_tools.cpp
   test_features.cpp
   test_skybox.cpp
+  test_backbone.cpp
 )
 target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE

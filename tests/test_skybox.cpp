@@ -162,7 +162,7 @@ TEST(Skybox, MatterportPoseLooksUpAtFaceZeroAndDownAtFaceFive) {
 
 TEST(Skybox, ViewsAreContinuousAcrossFaceSeams) {
   // Big texels (n = 16) make a seam error visible: without the atlas border a pixel beside an
-  // edge is clamped to the edge texel and lands ~4 levels off (measured); with it, ~1.2 at worst.
+  // edge is clamped to the edge texel and lands 3.7 levels off (measured); with it, ~1.2 at worst.
   const int n = 16;
   const Skybox sky = smooth_skybox(n);
   const ViewGeometry g{96, 72, 60};

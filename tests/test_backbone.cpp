@@ -1,0 +1,142 @@
+// OpenCV DNN backbones against torchvision: a randomly initialised ResNet exported to ONNX by
+// Debian's python3-torchvision, run by both on the same images. This is the guard on
+// preprocessing: channel order, scaling, normalisation and layout all show in the features.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "navforge/featurize/backbone.h"
+#include "navforge/formats/error.h"
+#include "test_util.h"
+
+namespace navforge {
+namespace {
+namespace fs = std::filesystem;
+
+// Random-texture images (noise plus a gradient) of size w×h, written as PNG.
+std::vector<std::string> write_images(const test::TempDir& dir, int count, int w, int h) {
+  std::mt19937 rng(7);
+  std::vector<std::string> paths;
+  for (int i = 0; i < count; ++i) {
+    cv::Mat m(h, w, CV_8UC3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        m.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(rng() % 256), uint8_t((x * 255) / w), uint8_t((rng() % 128) + y));
+    paths.push_back(dir.file("img" + std::to_string(i) + ".png"));
+    cv::imwrite(paths.back(), m);
+  }
+  return paths;
+}
+
+std::vector<float> read_floats(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<float> out(bytes.size() / 4);
+  std::memcpy(out.data(), bytes.data(), out.size() * 4);
+  return out;
+}
+
+// Exports the model and computes torchvision's features of `images` into dir.
+std::vector<float> torchvision_features(const test::TempDir& dir, const std::string& arch,
+                                        const std::vector<std::string>& images, std::string* onnx) {
+  *onnx = dir.file(arch + ".onnx");
+  std::string cmd = "/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/export_resnet.py --arch " +
+                    arch + " --seed 3 --onnx " + *onnx + " --features " + dir.file("ref.bin") + " --images";
+  for (auto& p : images) cmd += " " + p;
+  test::RunResult r = test::run(cmd);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return read_floats(dir.file("ref.bin"));
+}
+
+double max_relative_error(const std::vector<float>& got, const std::vector<float>& want, int dim) {
+  double worst = 0;
+  for (size_t i = 0; i * dim < want.size(); ++i) {
+    double num = 0, den = 0;
+    for (int k = 0; k < dim; ++k) {
+      const double d = got[i * dim + k] - want[i * dim + k];
+      num += d * d;
+      den += double(want[i * dim + k]) * want[i * dim + k];
+    }
+    worst = std::max(worst, std::sqrt(num / den));
+  }
+  return worst;
+}
+
+void check_against_torchvision(const std::string& arch, int expected_dim, int count, int size) {
+  test::TempDir dir;
+  const std::vector<std::string> images = write_images(dir, count, size, size);
+  std::string onnx;
+  const std::vector<float> want = torchvision_features(dir, arch, images, &onnx);
+  ASSERT_EQ(want.size(), size_t(count) * expected_dim);
+
+  BackboneOptions o;
+  o.model = onnx;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.input_w = o.input_h = size;  // the images are already the network's input size
+  o.batch = 2;
+  o.threads = 2;
+  Backbone net(o, size, size);
+  ASSERT_EQ(net.dim(), expected_dim);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> got(want.size());
+  net.extract(views, got.data());
+  const double err = max_relative_error(got, want, expected_dim);
+  std::printf("%s: max relative error %.3g over %d images\n", arch.c_str(), err, count);
+  EXPECT_LT(err, 1e-3);
+
+  // The same features whatever the batch size and thread count, to the bit.
+  o.batch = 1;
+  o.threads = 1;
+  Backbone one(o, size, size);
+  std::vector<float> again(want.size());
+  one.extract(views, again.data());
+  EXPECT_EQ(std::memcmp(again.data(), got.data(), got.size() * 4), 0) << "batch/threads changed the features";
+
+  // Swapping the channel order must show: the guard is not blind to it.
+  o.rgb = false;
+  std::swap(o.mean[0], o.mean[2]);
+  std::swap(o.std[0], o.std[2]);
+  Backbone bgr(o, size, size);
+  std::vector<float> wrong(want.size());
+  bgr.extract(views, wrong.data());
+  EXPECT_GT(max_relative_error(wrong, want, expected_dim), 1e-2);
+}
+
+TEST(Backbone, ResNet18FeaturesEqualTorchvision) { check_against_torchvision("resnet18", 512, 5, 64); }
+TEST(Backbone, ResNet152FeaturesEqualTorchvision) { check_against_torchvision("resnet152", 2048, 2, 64); }
+
+TEST(Backbone, PresetsAndPreprocessing) {
+  BackboneOptions o;
+  ASSERT_TRUE(apply_backbone_preset("caffe-resnet152", &o));
+  EXPECT_EQ(o.output_layer, "pool5");
+  EXPECT_FALSE(o.rgb);
+  EXPECT_DOUBLE_EQ(o.mean[0], 103.1);
+  EXPECT_FALSE(apply_backbone_preset("resnet-9000", &o));
+  BackboneOptions t;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &t));
+  EXPECT_EQ(t.input_w, 224);
+  EXPECT_NE(describe_backbone(o), describe_backbone(t));
+}
+
+TEST(Backbone, BadModelsAreNamed) {
+  test::TempDir dir;
+  BackboneOptions o;
+  o.model = dir.file("missing.onnx");
+  EXPECT_THROW(Backbone(o, 64, 64), InputError);
+  test::write_text(dir.file("junk.onnx"), "this is not a protobuf");
+  o.model = dir.file("junk.onnx");
+  try {
+    Backbone b(o, 64, 64);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("junk.onnx"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace navforge
