@@ -2,8 +2,19 @@
 // files. Their geodesics are known in closed form (spacing * Manhattan distance on a full
 // 4-neighbour grid), which makes them a check on the sampler, and they give `make demo`
 // something to run on before the rendered synthetic world (issue 6) exists.
+//
+// With --skyboxes, every viewpoint also gets a Matterport skybox of its house seen as one box
+// room (floor checkerboard, ceiling, four walls of the house's colours with stripes), painted
+// by casting each face texel's ray against the box: views are consistent with the geometry, so
+// features differ by position and direction the way real ones do.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "navforge/featurize/featurize.h"
+#include "navforge/featurize/skybox.h"
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
@@ -13,13 +24,79 @@
 
 using namespace navforge;
 
+namespace {
+struct Room {
+  double x0, x1, y0, y1, ceiling = 2.7;
+  cv::Vec3b walls[4];  // colours of the walls at x0, x1, y0, y1
+};
+
+// The colour seen from `p` along world direction w inside the box room.
+cv::Vec3b room_colour(const Room& room, const double* p, const double* w) {
+  double t = 1e30;
+  int hit = -1;  // 0..3 walls, 4 floor, 5 ceiling
+  auto consider = [&](double dist, double dir, int which) {
+    if (dir == 0) return;
+    const double tt = dist / dir;
+    if (tt > 0 && tt < t) { t = tt; hit = which; }
+  };
+  consider(room.x0 - p[0], w[0], 0);
+  consider(room.x1 - p[0], w[0], 1);
+  consider(room.y0 - p[1], w[1], 2);
+  consider(room.y1 - p[1], w[1], 3);
+  consider(0 - p[2], w[2], 4);
+  consider(room.ceiling - p[2], w[2], 5);
+  const double q[3] = {p[0] + t * w[0], p[1] + t * w[1], p[2] + t * w[2]};
+  if (hit == 4) {  // 1 m checkerboard
+    const bool dark = (int(std::floor(q[0])) + int(std::floor(q[1]))) & 1;
+    return dark ? cv::Vec3b(40, 60, 90) : cv::Vec3b(120, 160, 200);
+  }
+  if (hit == 5) return cv::Vec3b(225, 225, 230);
+  const double along = hit < 2 ? q[1] : q[0];
+  double shade = (std::fmod(std::abs(along), 0.5) < 0.1) ? 0.55 : 1.0;  // stripes every 0.5 m
+  if (std::abs(q[2] - 1.0) < 0.05) shade = 0.3;                          // a dado rail at 1 m
+  const cv::Vec3b c = room.walls[hit];
+  return cv::Vec3b(uint8_t(c[0] * shade), uint8_t(c[1] * shade), uint8_t(c[2] * shade));
+}
+
+// The six faces of viewpoint v's skybox; the world direction of a cube direction u is −R·u
+// (REFERENCE.md's mapping inverted), so the skybox follows whatever pose the viewpoint has.
+Skybox paint_skybox(const Room& room, const Viewpoint& v, int n) {
+  Skybox sky;
+  const double p[3] = {v.pose[3], v.pose[7], v.pose[11]};
+  for (int f = 0; f < 6; ++f) {
+    sky.faces[f] = cv::Mat(n, n, CV_8UC3);
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const std::array<double, 3> u = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+        double w[3];
+        for (int i = 0; i < 3; ++i) w[i] = -(v.pose[4 * i] * u[0] + v.pose[4 * i + 1] * u[1] + v.pose[4 * i + 2] * u[2]);
+        sky.faces[f].at<cv::Vec3b>(y, x) = room_colour(room, p, w);
+      }
+  }
+  return sky;
+}
+
+void write_jpeg(const std::string& path, const cv::Mat& img) {
+  std::vector<uint8_t> bytes;
+  if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, 95})) throw std::runtime_error("JPEG encoding failed");
+  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Write grid-shaped house graphs in the Matterport connectivity format.", "make-grid-world"};
   std::string out;
   int houses = 3, min_side = 4, max_side = 8;
   double spacing = 2.0, exclude_fraction = 0.0;
   uint64_t seed = 0;
+  int face_size = 0, threads = 1;
+  std::string layout = "strip";
   app.add_option("-o,--output", out, "output folder")->required();
+  app.add_option("--skyboxes", face_size, "also paint skyboxes with faces of this size into <output>/images")
+      ->capture_default_str();
+  app.add_option("--skybox-layout", layout, "strip (<pano>_skybox_small.jpg) or faces (<pano>_skybox<i>_sami.jpg)")
+      ->capture_default_str();
+  app.add_option("--threads", threads, "threads for painting")->capture_default_str();
   app.add_option("--houses", houses, "number of houses")->capture_default_str();
   app.add_option("--min-side", min_side, "fewest grid rows/columns")->capture_default_str();
   app.add_option("--max-side", max_side, "most grid rows/columns")->capture_default_str();
@@ -30,6 +107,8 @@ int main(int argc, char** argv) {
   return tool_main(app, argc, argv, [&] {
     if (houses < 1 || min_side < 1 || max_side < min_side || !(spacing > 0))
       throw InputError("", "options", "need --houses >= 1, 1 <= --min-side <= --max-side, --spacing > 0");
+    if (face_size < 0 || (face_size > 0 && face_size < 2)) throw InputError("", "--skyboxes", "a face is at least 2 texels");
+    if (layout != "strip" && layout != "faces") throw InputError("", "--skybox-layout", "'" + layout + "' is unknown");
     std::filesystem::create_directories(out);
     std::string scans;
     for (int h = 0; h < houses; ++h) {
@@ -47,7 +126,10 @@ int main(int argc, char** argv) {
           char id[64];
           std::snprintf(id, sizeof id, "%s_r%02d_c%02d", name, r, k);
           v.image_id = id;
-          v.pose = {1, 0, 0, k * spacing, 0, 1, 0, r * spacing, 0, 0, 1, 1.5, 0, 0, 0, 1};
+          // A Matterport-like pose: a random yaw about world z, composed with the axis change of
+          // Matterport's camera frame (y up) so that skybox face 0 looks up, as in real scans.
+          const double yaw = 2 * M_PI * rng.uniform(), cy = std::cos(yaw), sy = std::sin(yaw);
+          v.pose = {cy, 0, -sy, k * spacing, sy, 0, cy, r * spacing, 0, -1, 0, 1.5, 0, 0, 0, 1};
           v.included = rng.uniform() >= exclude_fraction;
           v.height = 1.5;
           v.visible.assign(n, false);
@@ -60,6 +142,22 @@ int main(int argc, char** argv) {
           c.viewpoints.push_back(v);
         }
       write_connectivity(connectivity_file(out, name), c);
+      if (face_size > 0) {
+        Room room{-0.8, (cols - 1) * spacing + 0.8, -0.8, (rows - 1) * spacing + 0.8};
+        for (auto& wall : room.walls)
+          wall = cv::Vec3b(uint8_t(60 + rng.below(180)), uint8_t(60 + rng.below(180)), uint8_t(60 + rng.below(180)));
+        const std::string dir = skybox_dir(out + "/images", name);
+        std::filesystem::create_directories(dir);
+        parallel_for(c.viewpoints.size(), threads, [&](size_t i) {
+          const Skybox sky = paint_skybox(room, c.viewpoints[i], face_size);
+          const std::string base = dir + "/" + c.viewpoints[i].image_id;
+          if (layout == "strip") {
+            write_jpeg(base + "_skybox_small.jpg", skybox_strip(sky));
+          } else {
+            for (int f = 0; f < 6; ++f) write_jpeg(base + "_skybox" + std::to_string(f) + "_sami.jpg", sky.faces[f]);
+          }
+        });
+      }
       scans += std::string(name) + "\n";
     }
     write_file_atomic(out + "/scans.txt", scans);

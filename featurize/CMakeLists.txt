@@ -7,6 +7,7 @@ add_library(navforge_featurize
   src/r2r_tsv.cpp
   src/skybox.cpp
   src/backbone.cpp
+  src/featurize.cpp
 )
 target_include_directories(navforge_featurize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(navforge_featurize SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -15,3 +16,6 @@ target_link_libraries(navforge_featurize PUBLIC navforge_formats navforge_sample
 
 add_executable(feature-store tools/feature_store.cpp)
 target_link_libraries(feature-store PRIVATE navforge_featurize)
+
+add_executable(featurize tools/featurize.cpp)
+target_link_libraries(featurize PRIVATE navforge_featurize)

@@ -12,12 +12,13 @@ add_executable(navforge_tests
   test_features.cpp
   test_skybox.cpp
   test_backbone.cpp
+  test_featurize.cpp
 )
 target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store)
+add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.

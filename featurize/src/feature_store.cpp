@@ -16,18 +16,65 @@ namespace fs = std::filesystem;
 namespace {
 const char* kSchema = "navforge.features";
 
-std::string shard_name(size_t i) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "features-%05zu.safetensors", i);
-  return buf;
-}
-
 void check_info(const FeatureStoreInfo& info) {
   if (info.views <= 0 || info.dim <= 0) throw InputError("", "options", "feature views and dim must be positive");
   if (info.dtype != DType::F32 && info.dtype != DType::F16)
     throw InputError("", "options", "a feature store holds F32 or F16");
 }
 }  // namespace
+
+std::string feature_shard_name(size_t i) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "features-%05zu.safetensors", i);
+  return buf;
+}
+
+void encode_features(const FeatureStoreInfo& info, const float* features, size_t count, std::vector<unsigned char>* out) {
+  const size_t at = out->size();
+  if (info.dtype == DType::F32) {
+    out->resize(at + count * 4);
+    std::memcpy(out->data() + at, features, count * 4);
+  } else {
+    out->resize(at + count * 2);
+    float_to_half(features, reinterpret_cast<uint16_t*>(out->data() + at), count);
+  }
+}
+
+void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, const std::vector<std::string>& keys,
+                         const std::vector<unsigned char>& data, const std::map<std::string, std::string>& metadata) {
+  size_t width = 0;
+  for (auto& k : keys) width = std::max(width, k.size());
+  std::vector<uint8_t> key_bytes(keys.size() * width, 0);
+  for (size_t i = 0; i < keys.size(); ++i) std::memcpy(key_bytes.data() + i * width, keys[i].data(), keys[i].size());
+  ShardWriter w;
+  const int64_t n = int64_t(keys.size());
+  w.add("features", info.dtype, {n, info.views, info.dim}, data.data(), data.size());
+  w.add("keys", {n, int64_t(width)}, key_bytes);
+  for (auto& [k, v] : metadata) w.set_metadata(k, v);
+  w.set_metadata("schema", kSchema);
+  w.set_metadata("schema_version", std::to_string(kFeatureStoreSchemaVersion));
+  w.write(path);
+}
+
+void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info, const std::vector<ShardEntry>& shards,
+                            Provenance provenance, const nlohmann::ordered_json& extra) {
+  Manifest m;
+  m.schema = kSchema;
+  m.schema_version = kFeatureStoreSchemaVersion;
+  m.shards = shards;
+  m.provenance = std::move(provenance);
+  if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+  m.extra["views"] = info.views;
+  m.extra["dim"] = info.dim;
+  m.extra["dtype"] = dtype_name(info.dtype);
+  m.extra["image_w"] = info.image_w;
+  m.extra["image_h"] = info.image_h;
+  m.extra["vfov"] = info.vfov;
+  m.extra["model"] = info.model;
+  m.extra["skipped"] = nlohmann::ordered_json::array();
+  for (auto& [k, v] : extra.items()) m.extra[k] = v;
+  write_manifest(dir, m);
+}
 
 FeatureStoreWriter::FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard)
     : dir_(std::move(dir)), info_(std::move(info)), per_shard_(records_per_shard) {
@@ -54,54 +101,23 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
     throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
   if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");
-  const size_t n = size_t(info_.views) * size_t(info_.dim);
-  size_t at = data_.size();
-  if (info_.dtype == DType::F32) {
-    data_.resize(at + n * 4);
-    std::memcpy(data_.data() + at, features, n * 4);
-  } else {
-    data_.resize(at + n * 2);
-    float_to_half(features, reinterpret_cast<uint16_t*>(data_.data() + at), n);
-  }
+  encode_features(info_, features, size_t(info_.views) * size_t(info_.dim), &data_);
   keys_.push_back(std::move(key));
   if (int64_t(keys_.size()) == per_shard_) flush();
 }
 
 void FeatureStoreWriter::flush() {
   if (keys_.empty()) return;
-  size_t width = 0;
-  for (auto& k : keys_) width = std::max(width, k.size());
-  std::vector<uint8_t> key_bytes(keys_.size() * width, 0);
-  for (size_t i = 0; i < keys_.size(); ++i) std::memcpy(key_bytes.data() + i * width, keys_[i].data(), keys_[i].size());
-  ShardWriter w;
-  const int64_t n = int64_t(keys_.size());
-  w.add("features", info_.dtype, {n, info_.views, info_.dim}, data_.data(), data_.size());
-  w.add("keys", {n, int64_t(width)}, key_bytes);
-  w.set_metadata("schema", kSchema);
-  w.set_metadata("schema_version", std::to_string(kFeatureStoreSchemaVersion));
-  std::string name = shard_name(shards_.size());
-  w.write((fs::path(tmp_dir_) / name).string());
-  shards_.push_back(describe_shard(tmp_dir_, name, n));
+  std::string name = feature_shard_name(shards_.size());
+  write_feature_shard((fs::path(tmp_dir_) / name).string(), info_, keys_, data_);
+  shards_.push_back(describe_shard(tmp_dir_, name, int64_t(keys_.size())));
   keys_.clear();
   data_.clear();
 }
 
 void FeatureStoreWriter::finish(Provenance provenance) {
   flush();
-  Manifest m;
-  m.schema = kSchema;
-  m.schema_version = kFeatureStoreSchemaVersion;
-  m.shards = shards_;
-  m.provenance = std::move(provenance);
-  if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
-  m.extra["views"] = info_.views;
-  m.extra["dim"] = info_.dim;
-  m.extra["dtype"] = dtype_name(info_.dtype);
-  m.extra["image_w"] = info_.image_w;
-  m.extra["image_h"] = info_.image_h;
-  m.extra["vfov"] = info_.vfov;
-  m.extra["model"] = info_.model;
-  write_manifest(tmp_dir_, m);
+  write_feature_manifest(tmp_dir_, info_, shards_, std::move(provenance));
   std::error_code ec;
   fs::rename(tmp_dir_, dir_, ec);
   if (ec) throw InputError(dir_, "", "cannot move the finished store into place: " + ec.message());
@@ -112,7 +128,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
   Manifest m = read_manifest(dir);
   const std::string mpath = manifest_path(dir);
   if (m.schema != kSchema) throw InputError(mpath, "schema", "'" + m.schema + "' is not a feature store");
-  if (m.schema_version != kFeatureStoreSchemaVersion)
+  if (m.schema_version < 1 || m.schema_version > kFeatureStoreSchemaVersion)
     throw InputError(mpath, "schema_version", "version " + std::to_string(m.schema_version) + " is not supported");
   try {
     info_.views = m.extra.at("views").get<int>();
@@ -122,6 +138,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
     info_.image_h = m.extra.at("image_h").get<int>();
     info_.vfov = m.extra.at("vfov").get<double>();
     info_.model = m.extra.at("model").get<std::string>();
+    if (m.extra.contains("skipped")) skipped_ = m.extra.at("skipped");
     check_info(info_);
   } catch (const InputError&) {
     throw;

@@ -40,20 +40,6 @@ cv::Mat read_image(const std::string& path) {
 constexpr int kFaceAxis[6] = {1, 2, 0, 2, 0, 1};
 constexpr int kFaceSign[6] = {+1, +1, +1, -1, -1, -1};
 
-// The inverse of the cube-map rule: the direction (on the face's plane, |major| = 1) whose
-// lookup on `face` gives (s, t). Used only to fill the atlas borders.
-void face_direction(int face, double s, double t, double* v) {
-  const double sc = 2 * s - 1, tc = 2 * t - 1;
-  const int axis = kFaceAxis[face], sign = kFaceSign[face];
-  if (axis == 0) {  // ±x: sc = ∓z, tc = −y
-    v[0] = sign; v[1] = -tc; v[2] = -sign * sc;
-  } else if (axis == 1) {  // +y: sc = x, tc = z; −y: sc = x, tc = −z
-    v[0] = sc; v[1] = sign; v[2] = sign * tc;
-  } else {  // +z: sc = x, tc = −y; −z: sc = −x, tc = −y
-    v[0] = sign * sc; v[1] = -tc; v[2] = sign;
-  }
-}
-
 cv::Vec3b sample_bilinear(const cv::Mat& face, double x, double y) {
   const int n = face.cols;
   x = std::clamp(x, 0.0, double(n - 1));
@@ -105,6 +91,14 @@ cv::Mat skybox_strip(const Skybox& sky) {
   cv::Mat strip;
   cv::hconcat(std::vector<cv::Mat>(sky.faces.begin(), sky.faces.end()), strip);
   return strip;
+}
+
+std::array<double, 3> cube_direction(int face, double s, double t) {
+  const double sc = 2 * s - 1, tc = 2 * t - 1;
+  const int axis = kFaceAxis[face], sign = kFaceSign[face];
+  if (axis == 0) return {double(sign), -tc, -sign * sc};  // ±x: sc = ∓z, tc = −y
+  if (axis == 1) return {sc, double(sign), sign * tc};    // +y: sc = x, tc = z; −y: sc = x, tc = −z
+  return {sign * sc, -tc, double(sign)};                  // +z: sc = x, tc = −y; −z: sc = −x, tc = −y
 }
 
 CubeHit cube_lookup(double x, double y, double z) {
@@ -172,8 +166,7 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
     for (int j = -1; j <= n; ++j)
       for (int i = -1; i <= n; ++i) {
         if (i >= 0 && i < n && j >= 0 && j < n) continue;
-        double v[3];
-        face_direction(f, (i + 0.5) / n, (j + 0.5) / n, v);
+        const std::array<double, 3> v = cube_direction(f, (i + 0.5) / n, (j + 0.5) / n);
         CubeHit h = cube_lookup(v[0], v[1], v[2]);
         atlas.at<cv::Vec3b>(j + 1, f * slot + 1 + i) = sample_bilinear(sky.faces[h.face], h.s * n - 0.5, h.t * n - 0.5);
       }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
+#include <sstream>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -178,6 +180,35 @@ std::vector<std::string> list_scans(const std::string& dir) {
   std::sort(scans.begin(), scans.end());
   if (scans.empty()) throw InputError(dir, "", "no *_connectivity.json files");
   return scans;
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::vector<std::string> select_scans(const std::string& dir, const std::string& scans_csv, const std::string& scans_file,
+                                      const std::string& excluded_csv, const std::string& excluded_file) {
+  std::vector<std::string> scans = split_commas(scans_csv);
+  if (!scans_file.empty()) {
+    auto more = read_scan_list(scans_file);
+    scans.insert(scans.end(), more.begin(), more.end());
+  }
+  if (scans.empty()) scans = list_scans(dir);
+  std::set<std::string> excluded;
+  for (auto& s : split_commas(excluded_csv)) excluded.insert(s);
+  if (!excluded_file.empty())
+    for (auto& s : read_scan_list(excluded_file)) excluded.insert(s);
+  std::set<std::string> seen;
+  std::vector<std::string> kept;
+  for (auto& s : scans)
+    if (!excluded.count(s) && seen.insert(s).second) kept.push_back(s);
+  if (kept.empty()) throw InputError("", "options", "no scans selected (after exclusions)");
+  return kept;
 }
 
 }  // namespace navforge

@@ -13,17 +13,6 @@
 
 using namespace navforge;
 
-namespace {
-std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"Sample R2R-style shortest-path trajectories on house graphs (Matterport connectivity JSON).\n"
                "Output: an R2R-format JSON file with empty instructions.",
@@ -70,22 +59,7 @@ int main(int argc, char** argv) {
       o.fixed_heading = h;
     }
     check_sample_options(o);
-    std::vector<std::string> scans;
-    if (!scans_csv.empty()) scans = split_commas(scans_csv);
-    if (!scans_file.empty()) {
-      auto more = read_scan_list(scans_file);
-      scans.insert(scans.end(), more.begin(), more.end());
-    }
-    if (scans.empty()) scans = list_scans(conn_dir);
-    std::set<std::string> excluded;
-    for (auto& s : split_commas(exclude_csv)) excluded.insert(s);
-    if (!exclude_file.empty())
-      for (auto& s : read_scan_list(exclude_file)) excluded.insert(s);
-    std::set<std::string> seen;
-    std::vector<std::string> kept;
-    for (auto& s : scans)
-      if (!excluded.count(s) && seen.insert(s).second) kept.push_back(s);
-    if (kept.empty()) throw InputError("", "options", "no scans left to sample from");
+    const std::vector<std::string> kept = select_scans(conn_dir, scans_csv, scans_file, exclude_csv, exclude_file);
 
     double t0 = now_seconds();
     auto graphs = load_graphs(conn_dir, kept, o.threads);

@@ -4,6 +4,7 @@
 // "<scan>_<viewpoint>" key, zero-padded), plus manifest.json. Opening maps the shards and reads
 // only the keys to build the index: a lookup is O(1) and touches only that record's pages.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -24,8 +25,23 @@ struct FeatureStoreInfo {
   std::string model;         // what made the features (a preset name, an ONNX file, "r2r-tsv")
 };
 
-constexpr int kFeatureStoreSchemaVersion = 1;
+// Version 2 added the manifest's "skipped" list (viewpoints featurize --skip-missing left out);
+// version 1 stores are still read.
+constexpr int kFeatureStoreSchemaVersion = 2;
 inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
+// "features-00012.safetensors"
+std::string feature_shard_name(size_t index);
+
+// The building blocks of a store, for writers that make shards out of order (featurize) as
+// well as FeatureStoreWriter. encode_features appends `count` floats in the store's dtype.
+void encode_features(const FeatureStoreInfo& info, const float* features, size_t count, std::vector<unsigned char>* out);
+// One shard, written atomically; data holds keys.size() records in the store's dtype.
+void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, const std::vector<std::string>& keys,
+                         const std::vector<unsigned char>& data, const std::map<std::string, std::string>& metadata = {});
+// manifest.json of a store whose shards are already in dir. extra: further manifest fields,
+// such as "skipped": [{key, reason}] (an empty list when not given).
+void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info, const std::vector<ShardEntry>& shards,
+                            Provenance provenance, const nlohmann::ordered_json& extra = nlohmann::ordered_json::object());
 
 // Writes a store into "<dir>.tmp-<pid>" and renames it to <dir> on finish(): a failed run
 // leaves no store behind. <dir> must not exist yet. Records keep the order they are added in.
@@ -63,6 +79,8 @@ class FeatureStore {
   // Keys in store order (shard by shard, row by row).
   const std::vector<std::string>& keys() const { return keys_; }
   const std::string& dir() const { return dir_; }
+  // Viewpoints the writer left out, as [{key, reason}] (featurize --skip-missing).
+  const nlohmann::ordered_json& skipped() const { return skipped_; }
 
  private:
   std::string dir_;
@@ -71,6 +89,7 @@ class FeatureStore {
   std::vector<const TensorView*> features_;  // each shard's `features`, looked up once at open
   std::vector<std::string> keys_;
   std::unordered_map<std::string, std::pair<uint32_t, uint32_t>> index_;  // key -> (shard, row)
+  nlohmann::ordered_json skipped_ = nlohmann::ordered_json::array();
 };
 
 }  // namespace navforge

@@ -45,6 +45,9 @@ struct CubeHit {
   double s, t;
 };
 CubeHit cube_lookup(double x, double y, double z);
+// The inverse: the cube-frame direction (not normalised, |major axis| = 1) that lands on (s, t)
+// of `face`. For painting faces and filling the atlas borders.
+std::array<double, 3> cube_direction(int face, double s, double t);
 
 // The rotation (row-major 3×3) taking an eye ray of the view (heading, elevation, radians) of a
 // panorama with this pose (row-major 4×4, rotation part used) into the cube frame: Mᵀ with

@@ -36,5 +36,12 @@ std::string connectivity_file(const std::string& dir, const std::string& scan);
 std::vector<std::string> list_scans(const std::string& dir);
 // One scan id per line; blank lines and '#' comments ignored.
 std::vector<std::string> read_scan_list(const std::string& file);
+// The scans a stage works on, as every tool's --scans/--scans-file/--exclude-scans(-file) mean
+// them: the comma-separated `scans` plus those in `scans_file`, or if both are empty every scan
+// of the folder; minus the excluded ones; duplicates dropped, order kept. InputError if none is left.
+std::vector<std::string> select_scans(const std::string& dir, const std::string& scans, const std::string& scans_file,
+                                      const std::string& excluded = "", const std::string& excluded_file = "");
+// "a,b,,c" -> {a, b, c}
+std::vector<std::string> split_commas(const std::string& s);
 
 }  // namespace navforge

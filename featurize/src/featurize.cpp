@@ -1,0 +1,209 @@
+#include "navforge/featurize/featurize.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <future>
+#include <set>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/sha256.h"
+
+namespace navforge {
+namespace fs = std::filesystem;
+
+std::string skybox_dir(const std::string& images_dir, const std::string& scan) {
+  return (fs::path(images_dir) / scan / "matterport_skybox_images").string();
+}
+
+namespace {
+struct Job {
+  std::string scan, viewpoint;
+  std::array<double, 16> pose;
+};
+
+// A panorama's 36 views, or why it has none.
+struct Rendered {
+  std::vector<cv::Mat> views;
+  std::string error;
+  double seconds = 0;
+};
+
+Rendered render_job(const FeaturizeOptions& o, const ViewRenderer& renderer, const Job& j) {
+  Rendered r;
+  const double t0 = now_seconds();
+  try {
+    Skybox sky = load_skybox(skybox_dir(o.images_dir, j.scan), j.viewpoint, o.layout);
+    r.views = renderer.render_views(sky, j.pose, o.threads);
+  } catch (const InputError& e) {
+    if (!o.skip_missing) throw;
+    r.error = e.what();
+  }
+  r.seconds = now_seconds() - t0;
+  return r;
+}
+
+// Whether a shard already on disk is this run's, with exactly these keys (less its skipped ones).
+enum class Existing { kAbsent, kReusable, kCorrupt };
+Existing check_existing(const std::string& path, const std::string& run, const std::vector<Job>& jobs, size_t begin,
+                        size_t end) {
+  if (!fs::exists(path)) return Existing::kAbsent;
+  try {
+    ShardReader r(path);
+    if (r.metadata("run") != run)
+      throw InputError(path, "", "was made by a featurize run with other options or inputs; "
+                                 "remove the output folder or choose another -o");
+    std::set<std::string> skipped;
+    for (auto& s : nlohmann::json::parse(r.metadata("skipped"))) skipped.insert(s.at("key").get<std::string>());
+    const TensorView& k = r.tensor("keys");
+    int64_t row = 0;
+    for (size_t i = begin; i < end; ++i) {
+      const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
+      if (skipped.count(key)) continue;
+      if (row >= k.rows()) return Existing::kCorrupt;
+      const char* p = reinterpret_cast<const char*>(k.row(row++));
+      if (std::string(p, strnlen(p, size_t(k.shape[1]))) != key) return Existing::kCorrupt;
+    }
+    return row == k.rows() ? Existing::kReusable : Existing::kCorrupt;
+  } catch (const InputError& e) {
+    if (e.message().find("other options") != std::string::npos) throw;
+    return Existing::kCorrupt;
+  } catch (const std::exception&) {
+    return Existing::kCorrupt;
+  }
+}
+}  // namespace
+
+FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) {
+  const double t_start = now_seconds();
+  if (o.per_shard <= 0) throw InputError("", "--per-shard", "must be positive");
+  if (o.num_shards <= 0 || o.shard < 0 || o.shard >= o.num_shards)
+    throw InputError("", "--shard", "need 0 <= shard < num-shards");
+  if (o.output.empty()) throw InputError("", "-o", "an output folder is required");
+
+  // The viewpoints, in store order.
+  std::vector<Job> jobs;
+  for (const std::string& scan : o.scans) {
+    if (scan.find('_') != std::string::npos) throw InputError("", scan, "a scan id must not contain '_'");
+    const std::string file = connectivity_file(o.connectivity_dir, scan);
+    provenance.inputs.push_back(describe_input(file));
+    Connectivity c = read_connectivity(file, scan);
+    for (auto& v : c.viewpoints)
+      if (v.included) jobs.push_back({scan, v.image_id, v.pose});
+  }
+  if (jobs.empty()) throw InputError(o.connectivity_dir, "", "the chosen scans have no included viewpoints");
+  provenance.inputs.push_back(describe_input(o.backbone.model));
+  if (!o.backbone.config.empty()) provenance.inputs.push_back(describe_input(o.backbone.config));
+
+  // Everything that determines the shards' bytes, hashed: a shard carries it so a rerun can tell
+  // its own shards from another run's.
+  nlohmann::ordered_json determining = provenance.arguments;
+  for (auto& in : provenance.inputs) determining["input:" + in.path] = in.sha256;
+  const std::string run = sha256_hex(determining.dump());
+
+  FeaturizeReport rep;
+  rep.viewpoints = int64_t(jobs.size());
+  rep.shards = int((jobs.size() + size_t(o.per_shard) - 1) / size_t(o.per_shard));
+
+  const std::string mpath = manifest_path(o.output);
+  if (fs::exists(mpath)) {
+    Manifest m = read_manifest(o.output);
+    if (!m.extra.contains("run") || m.extra["run"] != run)
+      throw InputError(o.output, "", "holds a finished store from a run with other options or inputs; "
+                                     "remove it or choose another -o");
+    rep.complete = true;
+    rep.shards_reused = rep.shards;
+    rep.seconds = now_seconds() - t_start;
+    return rep;
+  }
+  std::error_code ec;
+  fs::create_directories(o.output, ec);
+  if (ec) throw InputError(o.output, "", "cannot create the output folder: " + ec.message());
+
+  const ViewRenderer renderer(o.view);
+  BackboneOptions bo = o.backbone;
+  bo.threads = o.threads;
+  Backbone net(bo, o.view.width, o.view.height);
+  FeatureStoreInfo info;
+  info.views = 36;
+  info.dim = net.dim();
+  info.dtype = o.dtype;
+  info.image_w = o.view.width;
+  info.image_h = o.view.height;
+  info.vfov = o.view.vfov_deg;
+  info.model = o.model_name;
+  const size_t per_vp = size_t(36) * size_t(info.dim);
+
+  std::vector<float> features(per_vp);
+  for (int c = o.shard; c < rep.shards; c += o.num_shards) {
+    const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
+    const std::string path = (fs::path(o.output) / feature_shard_name(size_t(c))).string();
+    const Existing ex = check_existing(path, run, jobs, begin, end);
+    if (ex == Existing::kReusable) {
+      ++rep.shards_reused;
+      continue;
+    }
+    if (ex == Existing::kCorrupt) {
+      std::fprintf(stderr, "featurize: %s is damaged or incomplete; making it again\n", path.c_str());
+      fs::remove(path);
+    }
+    const double t0 = now_seconds();
+    std::vector<std::string> keys;
+    std::vector<unsigned char> data;
+    nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
+    // The next panorama is decoded and rendered while the CNN runs on this one.
+    std::future<Rendered> next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer),
+                                            std::cref(jobs[begin]));
+    for (size_t i = begin; i < end; ++i) {
+      Rendered r = next.get();
+      if (i + 1 < end)
+        next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer), std::cref(jobs[i + 1]));
+      rep.render_seconds += r.seconds;
+      const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
+      if (!r.error.empty()) {
+        skipped.push_back({{"key", key}, {"reason", r.error}});
+        ++rep.skipped;
+        continue;
+      }
+      const double tc = now_seconds();
+      net.extract(r.views, features.data());
+      rep.cnn_seconds += now_seconds() - tc;
+      encode_features(info, features.data(), per_vp, &data);
+      keys.push_back(key);
+      ++rep.computed;
+    }
+    write_feature_shard(path, info, keys, data, {{"run", run}, {"skipped", skipped.dump()}});
+    ++rep.shards_written;
+    const double dt = now_seconds() - t0;
+    std::fprintf(stderr, "featurize: %s: %zu viewpoints (%zu views) in %.1f s, %.1f views/s\n",
+                 feature_shard_name(size_t(c)).c_str(), end - begin, keys.size() * 36, dt,
+                 double(keys.size() * 36) / std::max(dt, 1e-9));
+  }
+
+  // Whoever sees every shard present writes the manifest (the same bytes whoever it is).
+  std::vector<ShardEntry> entries;
+  nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
+  for (int c = 0; c < rep.shards; ++c) {
+    const std::string name = feature_shard_name(size_t(c));
+    const std::string path = (fs::path(o.output) / name).string();
+    if (!fs::exists(path)) {
+      rep.seconds = now_seconds() - t_start;
+      return rep;  // another process's shard is still to come
+    }
+    const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
+    if (check_existing(path, run, jobs, begin, end) != Existing::kReusable)
+      throw InputError(path, "", "is damaged or incomplete; rerun featurize to make it again");
+    ShardReader r(path);
+    for (auto& s : nlohmann::ordered_json::parse(r.metadata("skipped"))) skipped.push_back(s);
+    entries.push_back(describe_shard(o.output, name, r.tensor("keys").rows()));
+  }
+  // The run digest goes beside the store's description, so a rerun recognises a finished store.
+  write_feature_manifest(o.output, info, entries, provenance, {{"skipped", skipped}, {"run", run}});
+  rep.complete = true;
+  rep.seconds = now_seconds() - t_start;
+  return rep;
+}
+
+}  // namespace navforge

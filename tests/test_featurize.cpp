@@ -1,0 +1,175 @@
+// The featurize stage end to end: painted grid-world skyboxes → views → a random ResNet-18 →
+// a feature store; checked against torchvision on the same views, across shardings, threads,
+// resumes and bad images.
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/featurize/featurize.h"
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/manifest.h"
+#include "test_util.h"
+
+namespace navforge {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kPy = "/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/export_resnet.py";
+
+// A world of two small grid houses with painted skyboxes and a random ResNet-18, made once per test.
+struct World {
+  test::TempDir dir;
+  std::string world, images, model;
+  World(const std::string& layout = "strip") {
+    world = dir.file("world");
+    images = world + "/images";
+    model = dir.file("resnet18.onnx");
+    test::RunResult r = test::run(test::tool("make-grid-world") + " --houses 2 --min-side 2 --max-side 3 --seed 4" +
+                                  " --skyboxes 48 --skybox-layout " + layout + " -o " + world);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = test::run(kPy + " --arch resnet18 --seed 1 --onnx " + model);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+  std::string featurize(const std::string& out, const std::string& extra = "") const {
+    return test::tool("featurize") + " --connectivity " + world + " --images " + images + " --model " + model +
+           " --preset torchvision --width 64 --height 48 --input-size 64x48 --per-shard 3 -o " + out + " " + extra;
+  }
+};
+
+std::map<std::string, std::string> folder_bytes(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (auto& e : fs::directory_iterator(dir)) out[e.path().filename().string()] = read_file(e.path().string());
+  return out;
+}
+
+int64_t included_viewpoints(const std::string& world) {
+  int64_t n = 0;
+  for (auto& scan : list_scans(world))
+    for (auto& v : read_connectivity(connectivity_file(world, scan), scan).viewpoints) n += v.included;
+  return n;
+}
+
+TEST(Featurize, FeaturesEqualTorchvisionOnTheSameViews) {
+  World w;
+  const std::string store = w.dir.file("store");
+  test::RunResult r = test::run(w.featurize(store, "--dtype f32 --threads 2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  FeatureStore fs_(store, true);
+  EXPECT_EQ(int64_t(fs_.size()), included_viewpoints(w.world));
+  EXPECT_EQ(fs_.info().dim, 512);
+  EXPECT_EQ(fs_.info().image_w, 64);
+
+  // One viewpoint's 36 views, rendered and written as PNG, through torchvision in Python.
+  const std::string scan = "grid001";
+  const Connectivity c = read_connectivity(connectivity_file(w.world, scan), scan);
+  const Viewpoint& v = c.viewpoints.back();
+  ASSERT_TRUE(v.included);
+  const Skybox sky = load_skybox(skybox_dir(w.images, scan), v.image_id, SkyboxLayout::kAuto);
+  const std::vector<cv::Mat> views = ViewRenderer({64, 48, 60}).render_views(sky, v.pose);
+  std::string cmd = kPy + " --arch resnet18 --seed 1 --onnx " + w.dir.file("again.onnx") + " --features " +
+                    w.dir.file("ref.bin") + " --images";
+  for (int ix = 0; ix < 36; ++ix) {
+    const std::string png = w.dir.file("view" + std::to_string(ix) + ".png");
+    cv::imwrite(png, views[ix]);
+    cmd += " " + png;
+  }
+  r = test::run(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string ref_bytes = read_file(w.dir.file("ref.bin"));
+  ASSERT_EQ(ref_bytes.size(), 36u * 512 * 4);
+  const float* ref = reinterpret_cast<const float*>(ref_bytes.data());
+  const std::vector<float> got = fs_.get(feature_key(scan, v.image_id));
+  double num = 0, den = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    num += (got[i] - ref[i]) * (got[i] - ref[i]);
+    den += ref[i] * ref[i];
+  }
+  EXPECT_LT(std::sqrt(num / den), 1e-3);
+  // Views differ from one another (the painting is not uniform), so the order above is checked.
+  double diff = 0;
+  for (int k = 0; k < 512; ++k) diff += std::abs(got[k] - got[512 * 18 + k]);
+  EXPECT_GT(diff, 1e-3);
+}
+
+TEST(Featurize, SameBytesWhateverTheShardsAndThreads) {
+  World w;
+  const std::string one = w.dir.file("one"), split = w.dir.file("split");
+  test::RunResult r = test::run(w.featurize(one, "--threads 1"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(w.featurize(split, "--threads 2 --shard 1 --num-shards 2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(split + "/manifest.json")) << "half the shards are not a store";
+  EXPECT_THROW(FeatureStore{split}, InputError);
+  r = test::run(w.featurize(split, "--threads 2 --shard 0 --num-shards 2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("store complete"), std::string::npos) << r.output;
+  EXPECT_EQ(folder_bytes(one), folder_bytes(split));
+}
+
+TEST(Featurize, ResumesFromTheShardsAlreadyWritten) {
+  World w("faces");
+  const std::string store = w.dir.file("store");
+  test::RunResult r = test::run(w.featurize(store));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto first = folder_bytes(store);
+  ASSERT_GE(first.size(), 4u);  // manifest + at least 3 shards
+  // A run killed midway: no manifest, one shard never written, one torn.
+  fs::remove(store + "/manifest.json");
+  fs::remove(store + "/features-00000.safetensors");
+  fs::resize_file(store + "/features-00001.safetensors", 100);
+  r = test::run(w.featurize(store));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 written now"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("damaged or incomplete"), std::string::npos) << r.output;
+  EXPECT_EQ(folder_bytes(store), first);
+  // Finished: a rerun does nothing; other options on the same folder are refused.
+  r = test::run(w.featurize(store));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("0 written now"), std::string::npos) << r.output;
+  r = test::run(w.featurize(store, "--dtype f32"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("other options"), std::string::npos) << r.output;
+}
+
+TEST(Featurize, MissingAndCorruptImagesAreNamedOrSkipped) {
+  World w;
+  const std::string dir = skybox_dir(w.images, "grid000");
+  const std::string missing = dir + "/grid000_r00_c01_skybox_small.jpg", corrupt = dir + "/grid000_r01_c00_skybox_small.jpg";
+  fs::remove(missing);
+  test::RunResult r = test::run(w.featurize(w.dir.file("store")));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("grid000_r00_c01_skybox"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(w.dir.file("store") + "/manifest.json"));
+  test::write_text(corrupt, "\xff\xd8 not really a jpeg");
+  r = test::run(w.featurize(w.dir.file("skipping"), "--skip-missing"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  FeatureStore s(w.dir.file("skipping"));
+  EXPECT_EQ(int64_t(s.size()), included_viewpoints(w.world) - 2);
+  ASSERT_EQ(s.skipped().size(), 2u);
+  EXPECT_EQ(s.skipped()[0]["key"], "grid000_grid000_r00_c01");
+  EXPECT_EQ(s.skipped()[1]["key"], "grid000_grid000_r01_c00");
+  EXPECT_NE(s.skipped()[1]["reason"].get<std::string>().find("not a readable image"), std::string::npos);
+  EXPECT_FALSE(s.contains("grid000_grid000_r00_c01"));
+}
+
+TEST(Featurize, DumpViewsWritesAContactSheet) {
+  World w;
+  const std::string png = w.dir.file("sheet.png");
+  test::RunResult r = test::run(test::tool("featurize") + " --connectivity " + w.world + " --images " + w.images +
+                                " --dump-views grid000:grid000_r00_c00 --width 64 --height 48 --sheet-cell 64 -o " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  cv::Mat sheet = cv::imread(png);
+  EXPECT_EQ(sheet.cols, 12 * 66 + 2);
+  EXPECT_EQ(sheet.rows, 3 * 50 + 2);
+  r = test::run(test::tool("featurize") + " --connectivity " + w.world + " --images " + w.images +
+                " --dump-views grid000:nope -o " + png);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("nope"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace navforge
