@@ -8,6 +8,7 @@ add_library(navforge_featurize
   src/skybox.cpp
   src/backbone.cpp
   src/featurize.cpp
+  src/hdf5_features.cpp
 )
 target_include_directories(navforge_featurize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(navforge_featurize SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

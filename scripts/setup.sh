@@ -16,7 +16,9 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # Python: the reader package and reference peers in benchmarks
-  python3-numpy python3-networkx python3-torch python3-torchvision
+  python3-numpy python3-networkx python3-torch python3-torchvision python3-pil
+  # HDF5 peers of the HAMT/DUET round-trip tests
+  python3-h5py hdf5-tools
 )
 
 missing=()

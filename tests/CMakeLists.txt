@@ -13,6 +13,7 @@ add_executable(navforge_tests
   test_skybox.cpp
   test_backbone.cpp
   test_featurize.cpp
+  test_hdf5.cpp
 )
 target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "navforge/featurize/feature_store.h"
+#include "navforge/featurize/hdf5_features.h"
 #include "navforge/featurize/r2r_tsv.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
@@ -24,6 +25,19 @@ int main(int argc, char** argv) {
   auto* exp = app.add_subcommand("export-tsv", "store -> R2R release TSV");
   exp->add_option("store", store, "store folder")->required();
   exp->add_option("-o,--output", tsv, "output TSV")->required();
+  std::string h5;
+  auto* imp5 = app.add_subcommand("import-hdf5", "HAMT/DUET HDF5 (\"<scan>_<viewpoint>\" -> [36, D]) -> new store");
+  imp5->add_option("hdf5", h5, "input HDF5 file")->required();
+  imp5->add_option("-o,--output", store, "store folder to create")->required();
+  imp5->add_flag("--fp16", fp16, "store float16 (half the size) instead of float32");
+  imp5->add_option("--records-per-shard", per_shard, "viewpoints per shard")->capture_default_str();
+  imp5->add_option("--model", model, "what made the features, for the manifest")->capture_default_str();
+  Hdf5ExportOptions h5o;
+  auto* exp5 = app.add_subcommand("export-hdf5", "store -> HAMT/DUET HDF5");
+  exp5->add_option("store", store, "store folder")->required();
+  exp5->add_option("-o,--output", h5, "output HDF5 file")->required();
+  exp5->add_flag("--f64", h5o.f64, "float64 datasets, as HAMT's scripts write (default float32)");
+  exp5->add_option("--gzip", h5o.gzip, "deflate level 1..9 (HAMT's files use 4); 0 = none")->capture_default_str();
   auto* info = app.add_subcommand("info", "describe a store and check it against its manifest");
   bool hash = false;
   info->add_option("store", store, "store folder")->required();
@@ -37,11 +51,20 @@ int main(int argc, char** argv) {
     } else if (*exp) {
       FeatureStore s(store);
       export_r2r_tsv(s, tsv);
+    } else if (*imp5) {
+      if (model == "r2r-tsv") model = "hdf5";
+      import_hdf5(h5, store, fp16 ? DType::F16 : DType::F32, model, per_shard);
+      FeatureStore s(store);
+      std::fprintf(stderr, "feature-store: %zu viewpoints x [%d, %d] %s -> %s\n", s.size(), s.info().views,
+                   s.info().dim, dtype_name(s.info().dtype), store.c_str());
+    } else if (*exp5) {
+      FeatureStore s(store);
+      export_hdf5(s, h5, h5o);
     } else {
       FeatureStore s(store, hash);
       const auto& i = s.info();
-      std::printf("%s: %zu viewpoints, [%d, %d] %s, %dx%d vfov %g, model %s\n", store.c_str(), s.size(), i.views, i.dim,
-                  dtype_name(i.dtype), i.image_w, i.image_h, i.vfov, i.model.c_str());
+      std::printf("%s: %zu viewpoints, [%d, %d] %s, %dx%d vfov %g, model %s, %zu skipped\n", store.c_str(), s.size(),
+                  i.views, i.dim, dtype_name(i.dtype), i.image_w, i.image_h, i.vfov, i.model.c_str(), s.skipped().size());
     }
   });
 }
