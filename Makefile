@@ -27,6 +27,7 @@ demo: build
 # Benchmarks are not tests: they take minutes and print throughput and ratios.
 bench: build
 	/usr/bin/python3 benchmarks/bench_sample_paths.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
+	/usr/bin/python3 benchmarks/bench_featurize.py --bin $(BUILD)/bin
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
 
 clean:

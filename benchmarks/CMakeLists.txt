@@ -1,3 +1,5 @@
 # Benchmarks are built with everything but run only by `make bench`: they take minutes.
 add_executable(bench-feature-store bench_feature_store.cpp)
 target_link_libraries(bench-feature-store PRIVATE navforge_featurize)
+add_executable(bench-featurize bench_featurize.cpp)
+target_link_libraries(bench-featurize PRIVATE navforge_featurize)

@@ -1,0 +1,154 @@
+#!/usr/bin/python3
+"""featurize benchmarks: navforge beside torch on the same CPU, same threads, same script.
+
+  bench_featurize.py --bin build/bin [--threads 2] [--quick]
+
+1. skybox -> 36 views (panoramas/s), 1024^2 faces -> 640x480 views: navforge's cv::remap renderer
+   vs the same projection written in vectorised torch (ray rotation, face choice, bilinear gather);
+   and with JPEG decoding of the six faces (OpenCV vs PIL).
+2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's OpenCV DNN path
+   on an ONNX export vs torchvision's own model in torch.
+"""
+import argparse
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import torch
+from PIL import Image
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests", "reference"))
+import export_resnet  # noqa: E402
+
+
+def rate(line, unit):
+    m = re.search(r"([0-9.]+) " + unit, line)
+    if not m:
+        raise SystemExit("unexpected output: " + line)
+    return float(m.group(1))
+
+
+def run(cmd):
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip()
+    return out
+
+
+# ---- the torch peer of the renderer (REFERENCE.md's mapping) ----
+def eye_to_cube(pose, heading, elevation):
+    a, b = -math.pi / 2 + elevation, math.pi + heading
+    rx = torch.tensor([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]], dtype=torch.float64)
+    rz = torch.tensor([[math.cos(b), -math.sin(b), 0], [math.sin(b), math.cos(b), 0], [0, 0, 1]], dtype=torch.float64)
+    r = torch.tensor(pose, dtype=torch.float64).view(4, 4)[:3, :3]
+    return (rx @ rz @ r).T.float()
+
+
+def torch_render(faces, pose, width, height, vfov=60.0):
+    """faces: uint8 [6, n, n, 3] -> 36 views uint8 [36, h, w, 3]."""
+    n = faces.shape[1]
+    tv = math.tan(math.radians(vfov) / 2)
+    th = tv * width / height
+    c = (2 * (torch.arange(width) + 0.5) / width - 1) * th
+    r = (2 * (torch.arange(height) + 0.5) / height - 1) * tv
+    d = torch.stack([c.expand(height, width), r[:, None].expand(height, width), -torch.ones(height, width)], -1)
+    flat = faces.float().reshape(-1, 3)
+    out = []
+    for ix in range(36):
+        m = eye_to_cube(pose, (ix % 12) * math.pi / 6, (ix // 12 - 1) * math.pi / 6)
+        v = d @ m.T
+        x, y, z = v[..., 0], v[..., 1], v[..., 2]
+        ax, ay, az = x.abs(), y.abs(), z.abs()
+        xm = (ax >= ay) & (ax >= az)
+        ym = ~xm & (ay >= az)
+        zm = ~xm & ~ym
+        face = torch.where(xm, torch.where(x > 0, 2, 4), torch.where(ym, torch.where(y > 0, 0, 5), torch.where(z > 0, 1, 3)))
+        ma = torch.where(xm, ax, torch.where(ym, ay, az))
+        sc = torch.where(xm, torch.where(x > 0, -z, z), torch.where(ym, x, torch.where(z > 0, x, -x)))
+        tc = torch.where(xm | zm, -y, torch.where(y > 0, z, -z))
+        px = ((sc / ma + 1) * 0.5 * n - 0.5).clamp(0, n - 1)
+        py = ((tc / ma + 1) * 0.5 * n - 0.5).clamp(0, n - 1)
+        x0, y0 = px.floor().long().clamp(max=n - 2), py.floor().long().clamp(max=n - 2)
+        fx, fy = (px - x0)[..., None], (py - y0)[..., None]
+        base = face * n * n
+
+        def at(yy, xx):
+            return flat[base + yy * n + xx]
+
+        top = at(y0, x0) * (1 - fx) + at(y0, x0 + 1) * fx
+        bot = at(y0 + 1, x0) * (1 - fx) + at(y0 + 1, x0 + 1) * fx
+        out.append((top * (1 - fy) + bot * fy).round().clamp(0, 255).to(torch.uint8))
+    return torch.stack(out)
+
+
+def bench_render(args, tmp):
+    jpeg_dir = os.path.join(tmp, "faces")
+    nav = run([args.bin + "/bench-featurize", "render", "--face", "1024", "--panos", str(args.panos), "--threads",
+               str(args.threads)])
+    nav_jpeg = run([args.bin + "/bench-featurize", "render", "--face", "1024", "--panos", str(args.panos), "--threads",
+                    str(args.threads), "--jpeg", jpeg_dir])
+    faces = torch.from_numpy(np.stack([np.asarray(Image.open(os.path.join(jpeg_dir, "p_skybox%d_sami.jpg" % i)))
+                                       for i in range(6)]))
+    c, s = math.cos(0.3), math.sin(0.3)
+    pose = [c, 0, -s, 0, s, 0, c, 0, 0, -1, 0, 1.5, 0, 0, 0, 1]
+    torch_render(faces, pose, 640, 480)  # warm-up
+    t0 = time.perf_counter()
+    for _ in range(args.panos):
+        torch_render(faces, pose, 640, 480)
+    peer = args.panos / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for _ in range(args.panos):
+        f = torch.from_numpy(np.stack([np.asarray(Image.open(os.path.join(jpeg_dir, "p_skybox%d_sami.jpg" % i)))
+                                       for i in range(6)]))
+        torch_render(f, pose, 640, 480)
+    peer_jpeg = args.panos / (time.perf_counter() - t0)
+    a, b = rate(nav, "panoramas/s"), rate(nav_jpeg, "panoramas/s")
+    print("skybox -> 36 views of 640x480 from 1024^2 faces, %d threads:" % args.threads)
+    print("  navforge (cv::remap)       %8.2f panoramas/s   torch peer %8.2f   ratio %.1fx" % (a, peer, a / peer))
+    print("  with JPEG decode of faces  %8.2f panoramas/s   PIL+torch  %8.2f   ratio %.1fx" % (b, peer_jpeg, b / peer_jpeg))
+
+
+def bench_cnn(args, tmp, arch, views, batch):
+    onnx = os.path.join(tmp, arch + ".onnx")
+    subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
+                    arch, "--onnx", onnx], check=True, capture_output=True)
+    model = export_resnet.make_model(arch, 0)
+    x = torch.rand(views, 3, 224, 224)
+    nav = peer = 0.0
+    # Interleaved rounds, best of each: this machine is shared and its speed drifts.
+    for _ in range(args.rounds):
+        nav = max(nav, rate(run([args.bin + "/bench-featurize", "cnn", "--model", onnx, "--input", "224", "--views",
+                                 str(views), "--batch", str(batch), "--threads", str(args.threads)]), "views/s"))
+        with torch.no_grad():
+            model(x[:batch])  # warm-up
+            t0 = time.perf_counter()
+            for i in range(0, views, batch):
+                model(x[i:i + batch])
+            peer = max(peer, views / (time.perf_counter() - t0))
+    print("  %-10s navforge (OpenCV DNN) %7.2f views/s   torchvision %7.2f   ratio %.2fx   (%d views, batch %d)"
+          % (arch, nav, peer, nav / peer, views, batch))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin", default="build/bin")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--panos", type=int, default=4)
+    ap.add_argument("--rounds", type=int, default=2, help="interleaved CNN rounds; the best of each is kept")
+    ap.add_argument("--quick", action="store_true", help="fewer views (a smoke run)")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    with tempfile.TemporaryDirectory() as tmp:
+        bench_render(args, tmp)
+        print("CNN features at 224x224, %d threads:" % args.threads)
+        bench_cnn(args, tmp, "resnet18", 12 if args.quick else 72, 12)
+        bench_cnn(args, tmp, "resnet152", 4 if args.quick else 24, 4 if args.quick else 12)
+        print("(the store's random-lookup rate and read bandwidth: bench-feature-store)")
+
+
+if __name__ == "__main__":
+    main()
