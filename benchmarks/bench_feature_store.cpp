@@ -111,9 +111,12 @@ int main(int argc, char** argv) {
     std::printf("  after 500 lookups:   owned memory +%.1f MB; mapped page cache +%.1f MB (%.0f%% of the store, in the\n"
                 "                       kernel's page-cache folios around each 147 KB record)\n",
                 anon_some - anon0, file_some - file0, 100 * (file_some - file0) / (gb * 1e3));
-    std::printf("  random lookups:      %.0f /s ([36, %d] into float32 each)\n", lookups / t_random, dim);
+    const double record_gb = 36.0 * dim * dtype_size(info.dtype) / 1e9;
+    std::printf("  random lookups:      %.0f /s ([36, %d] into float32 each) = %.2f GB/s of stored bytes\n",
+                lookups / t_random, dim, lookups / t_random * record_gb);
     std::printf("  sequential read:     %.2f GB/s of stored bytes (converted to float32)\n", gb / t_seq);
-    std::printf("  memcpy bandwidth:    %.2f GB/s; sequential read / memcpy = %.2f\n", bw, gb / t_seq / bw);
+    std::printf("  memcpy bandwidth:    %.2f GB/s; sequential read / memcpy = %.2f, random lookups / memcpy = %.2f\n", bw,
+                gb / t_seq / bw, lookups / t_random * record_gb / bw);
     std::printf("  (checksum %g)\n", sum);
     if (!keep) std::filesystem::remove_all(dir);
   });

@@ -29,26 +29,31 @@ std::string feature_shard_name(size_t i) {
   return buf;
 }
 
-void encode_features(const FeatureStoreInfo& info, const float* features, size_t count, std::vector<unsigned char>* out) {
-  const size_t at = out->size();
-  if (info.dtype == DType::F32) {
-    out->resize(at + count * 4);
-    std::memcpy(out->data() + at, features, count * 4);
-  } else {
-    out->resize(at + count * 2);
-    float_to_half(features, reinterpret_cast<uint16_t*>(out->data() + at), count);
-  }
+FeatureShardBuffer::FeatureShardBuffer(const FeatureStoreInfo& info, size_t capacity_records)
+    : info_(info),
+      capacity_(capacity_records),
+      record_bytes_(size_t(info.views) * size_t(info.dim) * dtype_size(info.dtype)),
+      data_(new unsigned char[capacity_records * record_bytes_]) {}  // uninitialised on purpose
+
+void FeatureShardBuffer::add(const float* features) {
+  if (records_ == capacity_) throw std::logic_error("feature shard buffer is full");
+  unsigned char* at = data_.get() + records_ * record_bytes_;
+  const size_t count = size_t(info_.views) * size_t(info_.dim);
+  if (info_.dtype == DType::F32) std::memcpy(at, features, count * 4);
+  else float_to_half(features, reinterpret_cast<uint16_t*>(at), count);
+  ++records_;
 }
 
 void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, const std::vector<std::string>& keys,
-                         const std::vector<unsigned char>& data, const std::map<std::string, std::string>& metadata) {
+                         const FeatureShardBuffer& data, const std::map<std::string, std::string>& metadata) {
+  if (data.records() != keys.size()) throw std::logic_error("feature shard: keys and records disagree");
   size_t width = 0;
   for (auto& k : keys) width = std::max(width, k.size());
   std::vector<uint8_t> key_bytes(keys.size() * width, 0);
   for (size_t i = 0; i < keys.size(); ++i) std::memcpy(key_bytes.data() + i * width, keys[i].data(), keys[i].size());
   ShardWriter w;
   const int64_t n = int64_t(keys.size());
-  w.add("features", info.dtype, {n, info.views, info.dim}, data.data(), data.size());
+  w.add_borrowed("features", info.dtype, {n, info.views, info.dim}, data.data(), data.bytes());
   w.add("keys", {n, int64_t(width)}, key_bytes);
   for (auto& [k, v] : metadata) w.set_metadata(k, v);
   w.set_metadata("schema", kSchema);
@@ -77,8 +82,8 @@ void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info
 }
 
 FeatureStoreWriter::FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard)
-    : dir_(std::move(dir)), info_(std::move(info)), per_shard_(records_per_shard) {
-  check_info(info_);
+    : dir_(std::move(dir)), info_(std::move(info)), per_shard_(records_per_shard),
+      data_((check_info(info_), info_), per_shard_ > 0 ? size_t(per_shard_) : 1) {
   if (per_shard_ <= 0) throw InputError("", "options", "records per shard must be positive");
   if (fs::exists(dir_)) throw InputError(dir_, "", "output already exists; remove it or choose another folder");
   tmp_dir_ = dir_ + ".tmp-" + std::to_string(::getpid());
@@ -101,7 +106,7 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
     throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
   if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");
-  encode_features(info_, features, size_t(info_.views) * size_t(info_.dim), &data_);
+  data_.add(features);
   keys_.push_back(std::move(key));
   if (int64_t(keys_.size()) == per_shard_) flush();
 }

@@ -137,6 +137,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   const size_t per_vp = size_t(36) * size_t(info.dim);
 
   std::vector<float> features(per_vp);
+  FeatureShardBuffer data(info, size_t(o.per_shard));
   for (int c = o.shard; c < rep.shards; c += o.num_shards) {
     const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
     const std::string path = (fs::path(o.output) / feature_shard_name(size_t(c))).string();
@@ -151,7 +152,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     }
     const double t0 = now_seconds();
     std::vector<std::string> keys;
-    std::vector<unsigned char> data;
+    data.clear();
     nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
     // The next panorama is decoded and rendered while the CNN runs on this one.
     std::future<Rendered> next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer),
@@ -170,7 +171,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
       const double tc = now_seconds();
       net.extract(r.views, features.data());
       rep.cnn_seconds += now_seconds() - tc;
-      encode_features(info, features.data(), per_vp, &data);
+      data.add(features.data());
       keys.push_back(key);
       ++rep.computed;
     }

@@ -72,45 +72,70 @@ void TensorView::check_type(DType want, size_t align) const {
 
 void ShardWriter::add(const std::string& name, DType dtype, std::vector<int64_t> shape, const void* data,
                       size_t size) {
+  add_entry(name, dtype, std::move(shape), data, size, true);
+}
+
+void ShardWriter::add_borrowed(const std::string& name, DType dtype, std::vector<int64_t> shape, const void* data,
+                               size_t size) {
+  add_entry(name, dtype, std::move(shape), data, size, false);
+}
+
+void ShardWriter::add_entry(const std::string& name, DType dtype, std::vector<int64_t> shape, const void* data,
+                            size_t size, bool copy) {
   uint64_t n;
   if (name.empty() || name == "__metadata__") throw std::invalid_argument("bad tensor name '" + name + "'");
   if (!checked_numel(shape, &n) || n * dtype_size(dtype) != size)
     throw std::invalid_argument("tensor '" + name + "': shape does not match its byte size");
-  Entry e{dtype, std::move(shape), {}};
-  e.bytes.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + size);
-  tensors_[name] = std::move(e);
+  Entry& e = tensors_[name];
+  e = Entry{dtype, std::move(shape), {}, nullptr, size};
+  if (copy) {
+    e.owned.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + size);
+    e.data = e.owned.data();
+  } else {
+    e.data = static_cast<const uint8_t*>(data);
+  }
 }
 
-std::string ShardWriter::serialize() const {
+std::string ShardWriter::header(std::vector<const Entry*>* order) const {
   // Wider dtypes first, then by name: with the header padded to 8 bytes every tensor starts
   // aligned to its element size, so readers can use the mapped bytes in place.
-  std::vector<const std::pair<const std::string, Entry>*> order;
-  for (auto& kv : tensors_) order.push_back(&kv);
-  std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) {
+  std::vector<const std::pair<const std::string, Entry>*> sorted;
+  for (auto& kv : tensors_) sorted.push_back(&kv);
+  std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) {
     return dtype_size(a->second.dtype) > dtype_size(b->second.dtype);
   });
   nlohmann::ordered_json header = nlohmann::ordered_json::object();
   if (!metadata_.empty()) header["__metadata__"] = metadata_;
   uint64_t offset = 0;
-  for (auto* kv : order) {
+  for (auto* kv : sorted) {
     const Entry& e = kv->second;
-    header[kv->first] = {{"dtype", dtype_name(e.dtype)},
-                         {"shape", e.shape},
-                         {"data_offsets", {offset, offset + e.bytes.size()}}};
-    offset += e.bytes.size();
+    header[kv->first] = {{"dtype", dtype_name(e.dtype)}, {"shape", e.shape}, {"data_offsets", {offset, offset + e.size}}};
+    offset += e.size;
+    order->push_back(&e);
   }
   std::string h = header.dump();
   h.append((8 - h.size() % 8) % 8, ' ');
   std::string out(8, '\0');
   uint64_t n = h.size();
   for (int i = 0; i < 8; ++i) out[i] = char((n >> (8 * i)) & 0xff);
-  out += h;
-  out.reserve(out.size() + offset);
-  for (auto* kv : order) out.append(reinterpret_cast<const char*>(kv->second.bytes.data()), kv->second.bytes.size());
+  return out + h;
+}
+
+std::string ShardWriter::serialize() const {
+  std::vector<const Entry*> order;
+  std::string out = header(&order);
+  for (const Entry* e : order) out.append(reinterpret_cast<const char*>(e->data), e->size);
   return out;
 }
 
-void ShardWriter::write(const std::string& path) const { write_file_atomic(path, serialize()); }
+void ShardWriter::write(const std::string& path) const {
+  std::vector<const Entry*> order;
+  const std::string head = header(&order);
+  AtomicFile f(path);
+  f.write(head);
+  for (const Entry* e : order) f.write(e->data, e->size);
+  f.commit();
+}
 
 ShardReader::ShardReader(const std::string& path) : path_(path) {
   int fd = ::open(path.c_str(), O_RDONLY);

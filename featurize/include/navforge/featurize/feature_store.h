@@ -33,11 +33,29 @@ inline std::string feature_key(const std::string& scan, const std::string& viewp
 std::string feature_shard_name(size_t index);
 
 // The building blocks of a store, for writers that make shards out of order (featurize) as
-// well as FeatureStoreWriter. encode_features appends `count` floats in the store's dtype.
-void encode_features(const FeatureStoreInfo& info, const float* features, size_t count, std::vector<unsigned char>* out);
-// One shard, written atomically; data holds keys.size() records in the store's dtype.
+// well as FeatureStoreWriter.
+//
+// A shard's records in the store's dtype. Allocated once and not zero-filled, so memory is
+// touched only as records arrive, and the same pages serve the next shard: first-touch page
+// faults, not copying, were what made writing slow.
+class FeatureShardBuffer {
+ public:
+  FeatureShardBuffer(const FeatureStoreInfo& info, size_t capacity_records);
+  void add(const float* features);  // views · dim floats
+  size_t records() const { return records_; }
+  bool full() const { return records_ == capacity_; }
+  const unsigned char* data() const { return data_.get(); }
+  size_t bytes() const { return records_ * record_bytes_; }
+  void clear() { records_ = 0; }
+
+ private:
+  FeatureStoreInfo info_;
+  size_t capacity_, record_bytes_, records_ = 0;
+  std::unique_ptr<unsigned char[]> data_;
+};
+// One shard, written atomically; data holds keys.size() records.
 void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, const std::vector<std::string>& keys,
-                         const std::vector<unsigned char>& data, const std::map<std::string, std::string>& metadata = {});
+                         const FeatureShardBuffer& data, const std::map<std::string, std::string>& metadata = {});
 // manifest.json of a store whose shards are already in dir. extra: further manifest fields,
 // such as "skipped": [{key, reason}] (an empty list when not given).
 void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info, const std::vector<ShardEntry>& shards,
@@ -60,7 +78,7 @@ class FeatureStoreWriter {
   FeatureStoreInfo info_;
   int64_t per_shard_;
   std::vector<std::string> keys_;
-  std::vector<unsigned char> data_;  // the pending shard's features, in the store's dtype
+  FeatureShardBuffer data_;  // the pending shard's features
   std::vector<ShardEntry> shards_;
   std::unordered_set<std::string> seen_;  // every key added, for the duplicate check
   bool finished_ = false;

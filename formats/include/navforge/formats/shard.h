@@ -62,13 +62,27 @@ class ShardWriter {
   template <class T> void add(const std::string& name, std::vector<int64_t> shape, const std::vector<T>& v) {
     add(name, dtype_of<T>(), std::move(shape), v.data(), v.size() * sizeof(T));
   }
+  // Like add, without the copy: data must stay alive and unchanged until write() (for large
+  // tensors the caller already holds, such as a feature shard's hundreds of megabytes).
+  void add_borrowed(const std::string& name, DType dtype, std::vector<int64_t> shape, const void* data, size_t size);
   void set_metadata(const std::string& key, const std::string& value) { metadata_[key] = value; }
   // Atomic: the file appears whole or not at all. Deterministic bytes for the same content.
+  // Streams the header and then each tensor's bytes, without assembling the file in memory.
   void write(const std::string& path) const;
   std::string serialize() const;
 
  private:
-  struct Entry { DType dtype; std::vector<int64_t> shape; std::vector<uint8_t> bytes; };
+  struct Entry {
+    DType dtype;
+    std::vector<int64_t> shape;
+    std::vector<uint8_t> owned;    // the copy add() makes; empty for add_borrowed
+    const uint8_t* data = nullptr;  // owned.data() or the caller's bytes
+    size_t size = 0;
+  };
+  void add_entry(const std::string& name, DType dtype, std::vector<int64_t> shape, const void* data, size_t size,
+                 bool copy);
+  // The 8-byte length, the padded JSON header, and the tensors in file order.
+  std::string header(std::vector<const Entry*>* order) const;
   std::map<std::string, Entry> tensors_;
   std::map<std::string, std::string> metadata_;
 };
