@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include <opencv2/dnn.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/featurize/backbone.h"
@@ -42,10 +43,11 @@ std::vector<float> read_floats(const std::string& path) {
 
 // Exports the model and computes torchvision's features of `images` into dir.
 std::vector<float> torchvision_features(const test::TempDir& dir, const std::string& arch,
-                                        const std::vector<std::string>& images, std::string* onnx) {
+                                        const std::vector<std::string>& images, std::string* onnx,
+                                        const std::string& extra = "") {
   *onnx = dir.file(arch + ".onnx");
   std::string cmd = "/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/export_resnet.py --arch " +
-                    arch + " --seed 3 --onnx " + *onnx + " --features " + dir.file("ref.bin") + " --images";
+                    arch + " --seed 3 --onnx " + *onnx + " --features " + dir.file("ref.bin") + " " + extra + " --images";
   for (auto& p : images) cmd += " " + p;
   test::RunResult r = test::run(cmd);
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -109,6 +111,58 @@ void check_against_torchvision(const std::string& arch, int expected_dim, int co
 
 TEST(Backbone, ResNet18FeaturesEqualTorchvision) { check_against_torchvision("resnet18", 512, 5, 64); }
 TEST(Backbone, ResNet152FeaturesEqualTorchvision) { check_against_torchvision("resnet152", 2048, 2, 64); }
+
+TEST(Backbone, CentreCropMatchesTorchvision) {
+  // 72x69 views cropped to 64x64: offsets (4, 2.5 -> 2 by torchvision's rounding) must agree.
+  test::TempDir dir;
+  const std::vector<std::string> images = write_images(dir, 2, 72, 69);
+  std::string onnx;
+  const std::vector<float> want = torchvision_features(dir, "resnet18", images, &onnx, "--center-crop 64 64");
+  BackboneOptions o;
+  o.model = onnx;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.input_w = 72;
+  o.input_h = 69;
+  o.crop_w = o.crop_h = 64;
+  Backbone net(o, 72, 69);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> got(want.size());
+  net.extract(views, got.data());
+  EXPECT_LT(max_relative_error(got, want, 512), 1e-3);
+}
+
+TEST(Backbone, AFourDimensionalOutputLayerIsAveragedOverSpace) {
+  // The caffe-resnet152 preset reads pool5, which at 640x480 is not global: a named 4-D layer
+  // is averaged over its positions. Here the last ReLU of a ResNet-18 ([N, 512, 2, 2] at 64x64),
+  // averaged, must equal the network's own global pool.
+  test::TempDir dir;
+  const std::vector<std::string> images = write_images(dir, 3, 64, 64);
+  std::string onnx;
+  torchvision_features(dir, "resnet18", images, &onnx);
+  cv::dnn::Net raw = cv::dnn::readNet(onnx);
+  const std::vector<std::string> names = raw.getLayerNames();
+  std::string last_relu;
+  for (const std::string& n : names)
+    if (raw.getLayer(raw.getLayerId(n))->type == "ReLU") last_relu = n;
+  ASSERT_FALSE(last_relu.empty());
+  BackboneOptions o;
+  o.model = onnx;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.input_w = o.input_h = 64;
+  Backbone pooled(o, 64, 64);
+  o.output_layer = last_relu;
+  Backbone spatial(o, 64, 64);
+  EXPECT_EQ(spatial.dim(), 512);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> a(3 * 512), b(3 * 512);
+  pooled.extract(views, a.data());
+  spatial.extract(views, b.data());
+  EXPECT_LT(max_relative_error(b, a, 512), 1e-5);
+  o.output_layer = "no-such-layer";
+  EXPECT_THROW(Backbone(o, 64, 64), InputError);
+}
 
 TEST(Backbone, PresetsAndPreprocessing) {
   BackboneOptions o;

@@ -49,6 +49,8 @@ def main():
     ap.add_argument("--size", type=int, default=224, help="export input size (any size works at run time)")
     ap.add_argument("--images", nargs="*", default=[])
     ap.add_argument("--features")
+    ap.add_argument("--center-crop", type=int, nargs=2, metavar=("H", "W"),
+                    help="torchvision's center_crop of each image before normalising")
     args = ap.parse_args()
     torch.set_num_threads(1)
     model = make_model(args.arch, args.seed)
@@ -63,7 +65,10 @@ def main():
         batch = []
         for path in args.images:
             rgb = np.asarray(Image.open(path).convert("RGB"), dtype=np.float32) / 255.0
-            batch.append(torch.from_numpy(rgb).permute(2, 0, 1))
+            t = torch.from_numpy(rgb).permute(2, 0, 1)
+            if args.center_crop:
+                t = torchvision.transforms.functional.center_crop(t, args.center_crop)
+            batch.append(t)
         x = (torch.stack(batch) - mean) / std
         with torch.no_grad():
             f = model(x).numpy().astype("<f4")
