@@ -20,12 +20,15 @@ find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(simdjson REQUIRED)
+# libtorch (speaker, pre-training); found here so its imported targets are seen by tests too.
+find_package(Torch REQUIRED)
 
 enable_testing()
 
 add_subdirectory(formats)
 add_subdirectory(sampler)
 add_subdirectory(featurize)
+add_subdirectory(speaker)
 add_subdirectory(examples)
 add_subdirectory(tests)
 add_subdirectory(benchmarks)

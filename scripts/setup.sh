@@ -19,6 +19,8 @@ packages=(
   python3-numpy python3-networkx python3-torch python3-torchvision python3-pil
   # HDF5 peers of the HAMT/DUET round-trip tests
   python3-h5py hdf5-tools
+  # the independent BLEU of the speaker metric tests
+  python3-nltk
 )
 
 missing=()

@@ -14,12 +14,13 @@ add_executable(navforge_tests
   test_backbone.cpp
   test_featurize.cpp
   test_hdf5.cpp
+  test_speaker.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize)
+add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize train-speaker synth-instructions eval-speaker)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.

@@ -1,0 +1,23 @@
+
+
+# Metrics and the speaker's view of paths need no libtorch.
+add_library(navforge_speaker_data
+  src/speaker_data.cpp
+  src/metrics.cpp
+)
+target_include_directories(navforge_speaker_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(navforge_speaker_data PUBLIC navforge_featurize navforge_sampler navforge_formats)
+
+add_library(navforge_speaker
+  src/speaker.cpp
+  src/training.cpp
+)
+target_include_directories(navforge_speaker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_speaker SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_link_libraries(navforge_speaker PUBLIC navforge_speaker_data ${TORCH_LIBRARIES})
+
+foreach(tool train-speaker synth-instructions eval-speaker)
+  string(REPLACE "-" "_" src ${tool})
+  add_executable(${tool} tools/${src}.cpp)
+  target_link_libraries(${tool} PRIVATE navforge_speaker)
+endforeach()

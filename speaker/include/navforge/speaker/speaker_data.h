@@ -1,0 +1,49 @@
+#pragma once
+// What the speaker sees of a path (REFERENCE.md, "Speakers"): per step, the 36 view features
+// (a feature store's [36, D] plus the 128-d orientation relative to the agent's heading, EnvDrop's
+// interleaved layout) and the feature of the action taken (the chosen view's D features plus the
+// orientation of the next viewpoint relative to the heading; zeros for the final STOP).
+// Without a feature store D = 0 and the speaker sees geometry alone.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/sampler/geometry.h"
+
+namespace navforge {
+
+// One path as the speaker sees it: T steps (the last is STOP).
+struct SpeakerPath {
+  std::string scan;
+  std::vector<int> walk;               // viewpoint indices in the scan's graph
+  std::vector<StepAction> steps;       // trajectory_actions of the walk
+};
+
+class SpeakerWorld {
+ public:
+  // Graphs of every scan the paths use; store may be "" (orientation features only).
+  SpeakerWorld(const std::string& connectivity_dir, const std::vector<std::string>& scans, const std::string& store);
+  int feature_dim() const { return store_dim_ + 128; }  // F = D + 128
+  int store_dim() const { return store_dim_; }
+  const std::string& store_dir() const { return store_dir_; }
+  // Checks the path against the graphs (known scan, known viewpoints, consecutive neighbours,
+  // features present) and builds its steps. InputError naming `file` and `record`.
+  SpeakerPath prepare(const R2RPath& p, const std::string& file, const std::string& record) const;
+  // Fills view features [T, 36, F] and action features [T, F] for path p (T = p.steps.size()),
+  // into buffers with room for max_t steps (rows past T are left as they are).
+  void fill(const SpeakerPath& p, float* views, float* actions) const;
+
+ private:
+  std::map<std::string, HouseGraph> graphs_;
+  std::unique_ptr<FeatureStore> store_;
+  std::string store_dir_;
+  int store_dim_ = 0;
+};
+
+// The scans named by a set of R2R records, sorted and unique.
+std::vector<std::string> scans_of(const std::vector<R2RPath>& paths);
+
+}  // namespace navforge

@@ -1,0 +1,75 @@
+#include "navforge/speaker/speaker_data.h"
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "navforge/featurize/orientation.h"
+#include "navforge/formats/error.h"
+
+namespace navforge {
+
+std::vector<std::string> scans_of(const std::vector<R2RPath>& paths) {
+  std::set<std::string> s;
+  for (auto& p : paths) s.insert(p.scan);
+  return {s.begin(), s.end()};
+}
+
+SpeakerWorld::SpeakerWorld(const std::string& connectivity_dir, const std::vector<std::string>& scans,
+                           const std::string& store)
+    : store_dir_(store) {
+  for (auto& g : load_graphs(connectivity_dir, scans, 2)) {
+    std::string scan = g.scan();
+    graphs_.emplace(scan, std::move(g));
+  }
+  if (!store.empty()) {
+    store_ = std::make_unique<FeatureStore>(store);
+    if (store_->info().views != kNumViews)
+      throw InputError(store, "", "the speaker needs 36 views per viewpoint, the store has " +
+                                      std::to_string(store_->info().views));
+    store_dim_ = store_->info().dim;
+  }
+}
+
+SpeakerPath SpeakerWorld::prepare(const R2RPath& p, const std::string& file, const std::string& record) const {
+  auto it = graphs_.find(p.scan);
+  if (it == graphs_.end()) throw InputError(file, record, "scan '" + p.scan + "' has no graph");
+  const HouseGraph& g = it->second;
+  SpeakerPath out;
+  out.scan = p.scan;
+  for (auto& vp : p.path) {
+    const int i = g.index(vp);
+    if (i < 0) throw InputError(file, record, "viewpoint '" + vp + "' is not in scan " + p.scan);
+    if (store_ && !store_->contains(feature_key(p.scan, vp)))
+      throw InputError(file, record, "viewpoint " + p.scan + "_" + vp + " has no features in " + store_dir_);
+    out.walk.push_back(i);
+  }
+  out.steps = trajectory_actions(g, out.walk, p.heading);
+  if (out.steps.empty()) throw InputError(file, record, "consecutive viewpoints of the path are not neighbours");
+  return out;
+}
+
+void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) const {
+  const int f = feature_dim(), d = store_dim_;
+  std::vector<float> stored(size_t(kNumViews) * size_t(std::max(d, 1)));
+  const HouseGraph& g = graphs_.at(p.scan);
+  for (size_t t = 0; t < p.steps.size(); ++t) {
+    const StepAction& s = p.steps[t];
+    float* v = views + t * kNumViews * size_t(f);
+    float* a = actions + t * size_t(f);
+    if (d > 0) store_->get(feature_key(p.scan, g.id(s.viewpoint)), stored.data());
+    const std::vector<float> orient = view_orientation_features(s.heading, AngleLayout::kInterleaved);
+    for (int ix = 0; ix < kNumViews; ++ix) {
+      if (d > 0) std::memcpy(v + size_t(ix) * f, stored.data() + size_t(ix) * d, size_t(d) * 4);
+      std::memcpy(v + size_t(ix) * f + d, orient.data() + size_t(ix) * 128, 128 * 4);
+    }
+    if (s.action == 0) {
+      std::fill(a, a + f, 0.0f);  // STOP
+    } else {
+      if (d > 0) std::memcpy(a, stored.data() + size_t(s.action_view) * d, size_t(d) * 4);
+      orientation_feature(s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a + d);
+    }
+  }
+}
+
+}  // namespace navforge

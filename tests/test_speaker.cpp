@@ -1,0 +1,256 @@
+// The speaker: metrics against NLTK and an independent CIDEr-D, overfitting, beam search,
+// determinism and resuming, sharded synthesis, and bad input. Trained on R2R train paths over
+// the shared graphs with orientation features (no images here).
+#include <filesystem>
+#include <fstream>
+
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/speaker/training.h"
+#include "test_util.h"
+
+namespace navforge {
+namespace {
+namespace fs = std::filesystem;
+
+// The first n R2R train paths, keeping `instructions_per_path` instructions each.
+std::string write_subset(const test::TempDir& dir, const std::string& name, size_t first, size_t n,
+                         size_t instructions_per_path) {
+  std::vector<R2RPath> all = read_r2r(test::r2r_file("train"));
+  std::vector<R2RPath> sub(all.begin() + long(first), all.begin() + long(first + n));
+  for (auto& p : sub) p.instructions.resize(std::min(p.instructions.size(), instructions_per_path));
+  const std::string f = dir.file(name);
+  write_r2r(f, sub);
+  return f;
+}
+
+std::string vocab_file() { return test::shared_dir() + "/data/r2r/train_vocab.txt"; }
+
+std::string train_cmd(const std::string& train, const std::string& out, int iterations, const std::string& extra = "") {
+  return test::tool("train-speaker") + " --connectivity " + test::connectivity_dir() + " --train " + train +
+         " --vocab " + vocab_file() + " -o " + out + " --iterations " + std::to_string(iterations) +
+         " --batch 16 --hidden 128 --word-embedding 64 --feature-dropout 0 --threads 1 "
+         "--log-every 1000 " + extra;
+}
+
+TEST(SpeakerMetrics, MatchNltkAndAnIndependentCiderD) {
+  NAVFORGE_NEED_SHARED();
+  // Hypotheses that overlap their references partly: path i's first instruction scored against
+  // path i's other instructions (and, for some, against another path's).
+  std::vector<R2RPath> val = read_r2r(test::r2r_file("val_seen"));
+  std::vector<Tokens> hyps;
+  std::vector<std::vector<Tokens>> refs;
+  nlohmann::json cases = nlohmann::json::array();
+  for (size_t i = 0; i < 120; ++i) {
+    const R2RPath& p = val[i];
+    const R2RPath& other = val[(i * 7 + 3) % val.size()];
+    Tokens h = r2r_split_sentence(p.instructions[0]);
+    std::vector<Tokens> r;
+    for (size_t k = 1; k < p.instructions.size(); ++k) r.push_back(r2r_split_sentence(p.instructions[k]));
+    if (i % 3 == 0) r.push_back(r2r_split_sentence(other.instructions[0]));
+    if (i % 2 == 0) h.resize(h.size() * 2 / 3);  // short ones: the brevity penalty and the length rules matter
+    hyps.push_back(h);
+    refs.push_back(r);
+    cases.push_back({{"hyp", h}, {"refs", r}});
+  }
+  test::TempDir dir;
+  test::write_text(dir.file("cases.json"), cases.dump());
+  auto r = test::run("/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/speaker_metrics_reference.py " +
+                     dir.file("cases.json") + " 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto want = nlohmann::json::parse(r.output);
+  const BleuScore closest = corpus_bleu(hyps, refs, BleuLength::kClosest);
+  const BleuScore shortest = corpus_bleu(hyps, refs, BleuLength::kShortest);
+  for (int n = 0; n < 4; ++n) {
+    EXPECT_NEAR(closest.bleu[n], want["closest"][n].get<double>(), 1e-12) << "BLEU-" << n + 1;
+    EXPECT_NEAR(shortest.bleu[n], want["shortest"][n].get<double>(), 1e-12) << "BLEU-" << n + 1;
+  }
+  EXPECT_GT(closest.bleu[3], 0.05);
+  EXPECT_NE(closest.bleu[3], shortest.bleu[3]);  // the two length rules do differ here
+  EXPECT_NEAR(corpus_cider_d(hyps, refs), want["cider_d"].get<double>(), 1e-9);
+  // Perfect hypotheses: BLEU 1.
+  std::vector<Tokens> same;
+  std::vector<std::vector<Tokens>> same_refs;
+  for (auto& rs : refs) { same.push_back(rs[0]); same_refs.push_back({rs[0]}); }
+  EXPECT_DOUBLE_EQ(corpus_bleu(same, same_refs).bleu[3], 1.0);
+}
+
+class SpeakerTraining : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (test::shared_dir().empty()) return;
+    train_ = write_subset(dir_, "train16.json", 0, 16, 1);
+  }
+  test::TempDir dir_;
+  std::string train_;
+};
+
+TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
+  NAVFORGE_NEED_SHARED();
+  const std::string out = dir_.file("overfit");
+  auto r = test::run(train_cmd(train_, out, 400, "--dropout 0 --lr 5e-3 --val " + train_ + " --val-every 400"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The loss on the training instructions (teacher forced, eval mode: the log's val_loss) is near zero.
+  std::vector<std::string> log = read_lines(out + "/train_log.tsv");
+  ASSERT_EQ(log.size(), 2u);
+  const size_t c1 = log[1].find('\t'), c2 = log[1].find('\t', c1 + 1);
+  EXPECT_LT(std::stod(log[1].substr(c2 + 1)), 0.05) << log[1];
+
+  CheckpointInfo info;
+  Speaker model = load_checkpoint(out + "/best.safetensors", &info);
+  R2RVocab vocab(info.vocab);
+  SpeakerWorld world(test::connectivity_dir(), scans_of(read_r2r(train_)), "");
+  SpeakerCorpus corpus = load_corpus(world, train_, vocab, true);
+  std::vector<int64_t> ids;
+  for (auto& p : corpus.records) ids.push_back(p.path_id);
+  DecodeOptions d;
+  auto gen = generate(model, world, corpus.paths, ids, vocab, d);
+  // Decoding never emits <UNK>, so instructions with out-of-vocabulary words cannot come back.
+  int same = 0, reproducible = 0;
+  for (size_t i = 0; i < gen.size(); ++i) {
+    const std::vector<int32_t>& want = corpus.encoded[i][0];  // BOS .. EOS
+    if (std::count(want.begin(), want.end(), int32_t(R2RVocab::kUnk))) continue;
+    ++reproducible;
+    const bool ok = std::vector<int32_t>(want.begin() + 1, want.end() - 1) == gen[i][0].words;
+    same += ok;
+    if (!ok) std::printf("not reproduced:\n  want %s\n  got  %s\n", vocab.decode(want).c_str(), vocab.decode(gen[i][0].words).c_str());
+  }
+  EXPECT_GE(reproducible, 12);
+  EXPECT_EQ(same, reproducible) << "instructions without <UNK> reproduced by argmax";
+
+  // Beam search (no length normalisation) finds sequences at least as likely as argmax's. This
+  // is not a theorem (the greedy prefix can be pruned), and on a random, near-uniform model it
+  // fails often; it holds on trained models, which is where it is claimed. Checked on the
+  // overfit model and on one trained for 30 iterations only.
+  auto r30 = test::run(train_cmd(train_, dir_.file("early"), 30, "--dropout 0 --lr 3e-3"));
+  ASSERT_EQ(r30.exit_code, 0) << r30.output;
+  CheckpointInfo early_info;
+  Speaker early = load_checkpoint(dir_.file("early/best.safetensors"), &early_info);
+  for (Speaker* m : {&model, &early}) {
+    DecodeOptions beam;
+    beam.mode = DecodeOptions::Mode::kBeam;
+    beam.beam = 5;
+    beam.length_penalty = 0;
+    beam.max_length = 40;
+    DecodeOptions greedy;
+    greedy.max_length = 40;
+    auto a = generate(*m, world, corpus.paths, ids, vocab, greedy);
+    auto b = generate(*m, world, corpus.paths, ids, vocab, beam);
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_FALSE(b[i].empty());
+      // (the two run in batches of different shapes: float rounding differs in the 6th digit)
+      EXPECT_GE(b[i][0].logprob, a[i][0].logprob - 1e-4) << "path " << i;
+    }
+  }
+}
+
+TEST_F(SpeakerTraining, DeterministicAndResumesToTheSameBytes) {
+  NAVFORGE_NEED_SHARED();
+  const std::string val = write_subset(dir_, "val4.json", 100, 4, 3);
+  const std::string common = "--val " + val + " --val-every 20 --seed 5 --lr 3e-3 --dropout 0.3";  // dropout: RNG state must resume too
+  auto r = test::run(train_cmd(train_, dir_.file("a"), 40, common));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(train_, dir_.file("b"), 40, common));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(dir_.file("a/last.safetensors")), read_file(dir_.file("b/last.safetensors")));
+  EXPECT_EQ(read_file(dir_.file("a/best.safetensors")), read_file(dir_.file("b/best.safetensors")));
+  // Stopped at 20 and resumed to 40: the same model, optimizer and log as the straight run.
+  r = test::run(train_cmd(train_, dir_.file("c"), 20, common));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(train_, dir_.file("c"), 40, common + " --resume " + dir_.file("c/last.safetensors")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(dir_.file("a/last.safetensors")), read_file(dir_.file("c/last.safetensors")));
+  std::vector<std::string> la = read_lines(dir_.file("a/train_log.tsv")), lc = read_lines(dir_.file("c/train_log.tsv"));
+  ASSERT_EQ(la.size(), lc.size());
+  for (size_t i = 0; i < la.size(); ++i)  // all but the wall-clock column
+    EXPECT_EQ(la[i].substr(0, la[i].rfind('\t')), lc[i].substr(0, lc[i].rfind('\t')));
+}
+
+TEST_F(SpeakerTraining, SynthesisIsTheSameWhateverTheShardsAndThreads) {
+  NAVFORGE_NEED_SHARED();
+  auto r = test::run(train_cmd(train_, dir_.file("m"), 30, "--dropout 0 --lr 3e-3"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string paths = write_subset(dir_, "paths.json", 200, 30, 0);
+  auto synth = [&](const std::string& out, const std::string& extra) {
+    return test::run(test::tool("synth-instructions") + " --speaker " + dir_.file("m/best.safetensors") +
+                     " --connectivity " + test::connectivity_dir() + " --paths " + paths + " -o " + out +
+                     " --batch 8 --seed 3 " + extra);
+  };
+  for (const std::string mode : {"--mode sample -k 2 --top-p 0.9", "--mode beam --beam 3 -k 2", "--mode argmax"}) {
+    ASSERT_EQ(synth(dir_.file("one.json"), mode + " --threads 1").exit_code, 0);
+    ASSERT_EQ(synth(dir_.file("two.json"), mode + " --threads 2").exit_code, 0);
+    EXPECT_EQ(read_file(dir_.file("one.json")), read_file(dir_.file("two.json"))) << mode;
+    std::vector<R2RPath> joined;
+    for (int s = 0; s < 3; ++s) {
+      auto rr = synth(dir_.file("s" + std::to_string(s) + ".json"), mode + " --shard " + std::to_string(s) + " --num-shards 3");
+      ASSERT_EQ(rr.exit_code, 0) << rr.output;
+      for (auto& p : read_r2r(dir_.file("s" + std::to_string(s) + ".json"))) joined.push_back(p);
+    }
+    write_r2r(dir_.file("joined.json"), joined);
+    EXPECT_EQ(read_file(dir_.file("one.json")), read_file(dir_.file("joined.json"))) << mode;
+    std::vector<R2RPath> got = read_r2r(dir_.file("one.json"));
+    ASSERT_EQ(got.size(), 30u);
+    const size_t k = mode == "--mode argmax" ? 1 : 2;
+    for (auto& p : got) {
+      EXPECT_EQ(p.instructions.size(), k);
+      EXPECT_EQ(p.extra["instruction_logprobs"].size(), k);
+    }
+  }
+}
+
+TEST_F(SpeakerTraining, BadInputsAreNamed) {
+  NAVFORGE_NEED_SHARED();
+  auto r = test::run(train_cmd(train_, dir_.file("m"), 10, "--dropout 0 --lr 3e-3"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Resuming with another vocabulary.
+  std::vector<std::string> words = R2RVocab::read(vocab_file()).words();
+  words.pop_back();  // <BOS>
+  words.push_back("zyzzyva");
+  std::string text;
+  for (auto& w : words) text += w + "\n";
+  test::write_text(dir_.file("other_vocab.txt"), text);
+  r = test::run(test::tool("train-speaker") + " --connectivity " + test::connectivity_dir() + " --train " + train_ +
+                " --vocab " + dir_.file("other_vocab.txt") + " -o " + dir_.file("m") + " --iterations 20 --hidden 128 "
+                "--word-embedding 64 --resume " + dir_.file("m/last.safetensors"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("another vocabulary"), std::string::npos) << r.output;
+  // A store whose features the checkpoint was not trained with; and paths without features.
+  FeatureStoreInfo fi;
+  fi.dim = 8;
+  {
+    FeatureStoreWriter w(dir_.file("store"), fi);
+    std::vector<float> zeros(36 * 8, 0.0f);
+    const R2RPath p0 = read_r2r(train_)[0];
+    w.add(p0.scan, p0.path[0], zeros.data());
+    w.finish({});
+  }
+  const std::string synth = test::tool("synth-instructions") + " --speaker " + dir_.file("m/best.safetensors") +
+                            " --connectivity " + test::connectivity_dir() + " -o " + dir_.file("out.json");
+  r = test::run(synth + " --paths " + train_ + " --features " + dir_.file("store"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("has no features"), std::string::npos) << r.output;
+  const std::string one = write_subset(dir_, "one.json", 0, 1, 0);
+  std::vector<R2RPath> p1 = read_r2r(one);
+  p1[0].path.resize(1);
+  write_r2r(one, p1);
+  r = test::run(synth + " --paths " + one + " --features " + dir_.file("store"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("takes features of size 128"), std::string::npos) << r.output;
+  // Empty and missing files.
+  test::write_text(dir_.file("empty.json"), "[]");
+  r = test::run(synth + " --paths " + dir_.file("empty.json"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("holds no paths"), std::string::npos) << r.output;
+  r = test::run(synth + " --paths " + train_ + " --vocab " + dir_.file("other_vocab.txt"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir_.file("out.json")));
+  test::write_text(dir_.file("not_ckpt.safetensors"), "garbage");
+  r = test::run(test::tool("synth-instructions") + " --speaker " + dir_.file("not_ckpt.safetensors") + " --connectivity " +
+                test::connectivity_dir() + " --paths " + train_ + " -o " + dir_.file("out.json"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("not_ckpt.safetensors"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace navforge
