@@ -28,6 +28,7 @@ demo: build
 bench: build
 	/usr/bin/python3 benchmarks/bench_sample_paths.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	/usr/bin/python3 benchmarks/bench_featurize.py --bin $(BUILD)/bin
+	$(BUILD)/bin/bench-speaker --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
 
 clean:

@@ -1,0 +1,119 @@
+// Speaker synthesis at paper size: hidden 512, word embedding 256, features 2048 + 128, the R2R
+// vocabulary, R2R-length paths (R2R val_seen's). Prints instructions/s for argmax and beam 5 and
+// the FLOP rate achieved beside the machine's GEMM rate measured in the same run.
+//   bench-speaker --shared ../shared [--threads 2] [--batch 256] [--paths 340]
+// The model is randomly initialised and the features are random (a store is written to a
+// temporary folder): throughput does not depend on the weights, only on the lengths decoded,
+// which are fixed here by capping every instruction at R2R's mean length (29 words).
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/random.h"
+#include "navforge/speaker/training.h"
+
+using namespace navforge;
+
+namespace {
+double gemm_gflops() {
+  auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
+  auto c = a.matmul(b);
+  double best = 0;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = now_seconds();
+    for (int i = 0; i < 4; ++i) c = a.matmul(b);
+    best = std::max(best, 4 * 2.0 * 1024 * 1024 * 1024 / (now_seconds() - t0) / 1e9);
+  }
+  return best;
+}
+
+// Multiply-adds x 2 of the model for one path of T steps and one instruction of L words decoded
+// `rows` times (beam width, or 1).
+double flops(const SpeakerConfig& c, double t, double l, double rows) {
+  const double h = c.hidden, f = c.feature_dim, e = c.word_embedding, v = c.vocab, hh = h / 2;
+  const double enc = t * (2 * 4 * hh * (f + hh) + h * f + 2 * 36 * f + (f + h) * h + 2 * 4 * hh * (h + hh));
+  const double dec_word = 4 * h * (e + h) + h * h + 2 * t * h + 2 * h * h + h * v;
+  return 2 * (enc + rows * l * dec_word);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"speaker synthesis benchmark", "bench-speaker"};
+  std::string shared = "../shared", tmp = "/tmp/navforge-bench-speaker";
+  int threads = 2, batch = 256, limit = 340, words = 29;
+  app.add_option("--shared", shared)->capture_default_str();
+  app.add_option("--threads", threads)->capture_default_str();
+  app.add_option("--batch", batch, "paths per forward pass")->capture_default_str();
+  app.add_option("--paths", limit, "paths (R2R val_seen's first N)")->capture_default_str();
+  app.add_option("--words", words, "words per instruction (R2R's mean is 29)")->capture_default_str();
+  app.add_option("--tmp", tmp)->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    torch::set_num_threads(threads);
+    const std::string conn = shared + "/data/matterport/connectivity";
+    std::vector<R2RPath> records = read_r2r(shared + "/data/r2r/R2R_val_seen.json");
+    if (int(records.size()) > limit) records.resize(size_t(limit));
+    // A store of random F16 features for the viewpoints these paths visit.
+    std::filesystem::remove_all(tmp);
+    {
+      FeatureStoreInfo info;
+      info.dim = 2048;
+      info.dtype = DType::F16;
+      FeatureStoreWriter w(tmp, info);
+      std::set<std::pair<std::string, std::string>> seen;
+      std::vector<float> f(36 * 2048);
+      Rng rng(1);
+      for (auto& p : records)
+        for (auto& vp : p.path)
+          if (seen.insert({p.scan, vp}).second) {
+            for (auto& x : f) x = float(rng.uniform());
+            w.add(p.scan, vp, f.data());
+          }
+      w.finish({});
+    }
+    SpeakerWorld world(conn, scans_of(records), tmp);
+    R2RVocab vocab = R2RVocab::read(shared + "/data/r2r/train_vocab.txt");
+    SpeakerConfig cfg;
+    cfg.feature_dim = world.feature_dim();
+    cfg.store_dim = world.store_dim();
+    cfg.vocab = int(vocab.size());
+    torch::manual_seed(0);
+    Speaker model(cfg);
+    std::vector<SpeakerPath> paths;
+    std::vector<int64_t> ids;
+    double steps = 0;
+    for (auto& p : records) {
+      paths.push_back(world.prepare(p, "R2R_val_seen.json", std::to_string(p.path_id)));
+      ids.push_back(p.path_id);
+      steps += double(paths.back().steps.size());
+    }
+    const double mean_t = steps / double(paths.size());
+    const double gemm = gemm_gflops();
+    std::printf("speaker synthesis: %zu R2R val_seen paths (%.2f steps each), hidden %d, embedding %d, F = %d, vocab %d, "
+                "%d words per instruction, batch %d, %d threads\n",
+                paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, batch, threads);
+    std::printf("  GEMM (1024^2 float32, torch): %.1f GFLOP/s\n", gemm);
+    for (int beam : {1, 5}) {
+      DecodeOptions d;
+      d.mode = beam == 1 ? DecodeOptions::Mode::kArgmax : DecodeOptions::Mode::kBeam;
+      d.beam = beam;
+      d.batch = beam == 1 ? batch : std::max(1, batch / beam);
+      d.max_length = words;  // a random model rarely says EOS: every instruction runs to this length
+      d.length_penalty = 0;
+      generate(model, world, {paths.begin(), paths.begin() + std::min<long>(long(paths.size()), 16)}, ids, vocab, d);  // warm-up
+      const double t0 = now_seconds();
+      auto gen = generate(model, world, paths, ids, vocab, d);
+      const double dt = now_seconds() - t0;
+      double len = 0;
+      for (auto& g : gen) len += double(g[0].words.size()) + 1;
+      len /= double(gen.size());
+      const double per = flops(cfg, mean_t, len, beam);
+      const double rate = double(paths.size()) / dt;
+      std::printf("  %-8s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h\n",
+                  beam == 1 ? "argmax" : "beam 5", rate, len, rate * per / 1e9, rate * per / 1e9 / gemm,
+                  1e6 / rate / 3600);
+    }
+    std::filesystem::remove_all(tmp);
+  });
+}
