@@ -3,7 +3,8 @@
 #   examples/demo.sh BIN_DIR OUT_DIR
 # Today: grid-shaped synthetic houses with painted skyboxes -> navigation graphs (Matterport
 # connectivity format) -> sample-paths (R2R format) with its statistics -> featurize (36 views
-# per viewpoint through a randomly initialised ResNet-18 exported to ONNX) -> a feature store.
+# per viewpoint through a randomly initialised ResNet-18 exported to ONNX) -> a feature store ->
+# template instructions -> train-speaker -> synth-instructions on held-out houses -> BLEU.
 # Later stages join as they land.
 set -euo pipefail
 bin=${1:-build/bin}
@@ -41,6 +42,33 @@ mkdir -p "$out/models"
   --width 320 --height 240 -o "$out/features_grid000_r02_c02_views.png"
 "$bin/feature-store" info "$out/features"
 
+echo "== 5. template instructions (turns, distances, wall colours) for 600 train and 150 held-out paths"
+"$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/train_scans.txt" -n 600 --seed 2 \
+  -o "$out/speaker_train_paths.json"
+"$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/unseen_scans.txt" -n 150 --seed 3 \
+  --path-id-base 3000000 -o "$out/speaker_unseen_paths.json"
+"$bin/make-grid-instructions" --world "$out/world" --paths "$out/speaker_train_paths.json" -k 3 --seed 1 \
+  -o "$out/instructions_train.json"
+"$bin/make-grid-instructions" --world "$out/world" --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 \
+  -o "$out/instructions_unseen.json"
+
+echo "== 6. train-speaker on the train houses (features from the store), validated on the held-out houses"
+"$bin/train-speaker" --connectivity "$out/world" --features "$out/features" --train "$out/instructions_train.json" \
+  --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
+  --dropout 0.3 --lr 3e-3 --val-every 150 --log-every 100 --threads "$threads" --seed 1 -o "$out/speaker"
+
+echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored against the templates"
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+  --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode argmax --threads "$threads" \
+  -o "$out/synth_unseen_argmax.json"
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+  --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode beam --beam 3 --threads "$threads" \
+  -o "$out/synth_unseen_beam.json"
+"$bin/eval-speaker" --predictions "$out/synth_unseen_argmax.json" --references "$out/instructions_unseen.json" \
+  | tee "$out/speaker_eval_argmax.txt"
+"$bin/eval-speaker" --predictions "$out/synth_unseen_beam.json" --references "$out/instructions_unseen.json" \
+  > "$out/speaker_eval_beam.txt"
+
 t1=$(date +%s.%N)
 echo
 echo "== demo summary"
@@ -49,6 +77,8 @@ echo "train paths:          $(grep -c '"path_id"' "$out/paths_train.json")"
 echo "held-out paths:       $(cat "$out"/paths_unseen.*.json | grep -c '"path_id"')"
 echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's/^[^:]*: //')"
 echo "views of a viewpoint: $out/features_grid000_r02_c02_views.png"
+echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
+echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "outputs:              $out/"
-echo "not built yet:        speaker, make-triplets, pretrain-shards, rendered houses (README: Status)"
+echo "not built yet:        make-triplets, pretrain-shards, pre-training, houses from meshes (README: Status)"

@@ -6,7 +6,8 @@
 // With --skyboxes, every viewpoint also gets a Matterport skybox of its house seen as one box
 // room (floor checkerboard, ceiling, four walls of the house's colours with stripes), painted
 // by casting each face texel's ray against the box: views are consistent with the geometry, so
-// features differ by position and direction the way real ones do.
+// features differ by position and direction the way real ones do. The walls' colour names go
+// to <output>/rooms.json, from which make-grid-instructions writes instructions.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +26,16 @@
 using namespace navforge;
 
 namespace {
+// Wall colours come from a named palette so that instructions can name them (make-grid-instructions).
+struct NamedColour {
+  const char* name;
+  cv::Vec3b bgr;
+};
+const NamedColour kPalette[] = {{"red", {40, 40, 200}},     {"green", {60, 160, 60}},  {"blue", {200, 90, 40}},
+                                {"yellow", {40, 210, 230}}, {"orange", {30, 130, 240}}, {"purple", {150, 50, 130}},
+                                {"pink", {180, 120, 240}},  {"teal", {150, 150, 30}},   {"grey", {140, 140, 140}},
+                                {"brown", {40, 80, 130}}};
+
 struct Room {
   double x0, x1, y0, y1, ceiling = 2.7;
   cv::Vec3b walls[4];  // colours of the walls at x0, x1, y0, y1
@@ -111,6 +122,7 @@ int main(int argc, char** argv) {
     if (layout != "strip" && layout != "faces") throw InputError("", "--skybox-layout", "'" + layout + "' is unknown");
     std::filesystem::create_directories(out);
     std::string scans;
+    nlohmann::ordered_json rooms = nlohmann::ordered_json::object();  // per house: its box and wall colours
     for (int h = 0; h < houses; ++h) {
       Rng rng(hash_combine(seed, uint64_t(h)));
       int rows = min_side + int(rng.below(uint64_t(max_side - min_side + 1)));
@@ -144,8 +156,17 @@ int main(int argc, char** argv) {
       write_connectivity(connectivity_file(out, name), c);
       if (face_size > 0) {
         Room room{-0.8, (cols - 1) * spacing + 0.8, -0.8, (rows - 1) * spacing + 0.8};
-        for (auto& wall : room.walls)
-          wall = cv::Vec3b(uint8_t(60 + rng.below(180)), uint8_t(60 + rng.below(180)), uint8_t(60 + rng.below(180)));
+        // Four different palette colours, for the walls at x0 (west), x1 (east), y0 (south), y1 (north).
+        std::vector<int> pick(std::size(kPalette));
+        for (size_t i = 0; i < pick.size(); ++i) pick[i] = int(i);
+        for (size_t i = pick.size(); i > 1; --i) std::swap(pick[i - 1], pick[rng.below(i)]);
+        nlohmann::ordered_json walls = nlohmann::ordered_json::object();
+        const char* sides[4] = {"west", "east", "south", "north"};
+        for (int w = 0; w < 4; ++w) {
+          room.walls[w] = kPalette[pick[size_t(w)]].bgr;
+          walls[sides[w]] = kPalette[pick[size_t(w)]].name;
+        }
+        rooms[name] = {{"box", {room.x0, room.x1, room.y0, room.y1}}, {"walls", walls}};
         const std::string dir = skybox_dir(out + "/images", name);
         std::filesystem::create_directories(dir);
         parallel_for(c.viewpoints.size(), threads, [&](size_t i) {
@@ -161,6 +182,7 @@ int main(int argc, char** argv) {
       scans += std::string(name) + "\n";
     }
     write_file_atomic(out + "/scans.txt", scans);
+    if (face_size > 0) write_file_atomic(out + "/rooms.json", rooms.dump(1) + "\n");
     std::fprintf(stderr, "make-grid-world: %d houses in %s\n", houses, out.c_str());
   });
 }
