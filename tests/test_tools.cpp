@@ -152,3 +152,41 @@ TEST(ShardInfoTool, DescribesGoodShardsAndNamesCorruptOnes) {
   EXPECT_EQ(changed.exit_code, 1);
   EXPECT_NE(changed.output.find("sha256 differs"), std::string::npos) << changed.output;
 }
+
+TEST(GridInstructionsTool, TurnsAndWallsFollowTheGeometry) {
+  // An L-shaped path in a 3x3 grid house (spacing 2 m): two steps north, then two east.
+  TempDir dir;
+  auto r = run(test::tool("make-grid-world") + " --houses 1 --min-side 3 --max-side 3 --skyboxes 8 -o " + dir.file("w"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rooms = nlohmann::json::parse(read_file(dir.file("w/rooms.json")));
+  const std::string north = rooms["grid000"]["walls"]["north"], east = rooms["grid000"]["walls"]["east"];
+  R2RPath p;
+  p.scan = "grid000";
+  p.path_id = 7;
+  p.path = {"grid000_r00_c00", "grid000_r01_c00", "grid000_r02_c00", "grid000_r02_c01", "grid000_r02_c02"};
+  p.heading = 0;  // facing north (+y) already
+  write_r2r(dir.file("p.json"), {p});
+  r = run(test::tool("make-grid-instructions") + " --world " + dir.file("w") + " --paths " + dir.file("p.json") +
+          " -k 5 -o " + dir.file("i.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<R2RPath> got = read_r2r(dir.file("i.json"));
+  ASSERT_EQ(got[0].instructions.size(), 5u);
+  for (const std::string& text : got[0].instructions) {
+    // Straight ahead toward the north wall, then a right turn toward the east one, 4 m; the end,
+    // (4, 4), is 0.8 m from both the east and the north wall, so the stop may name either.
+    EXPECT_EQ(text.find("Turn"), text.find("Turn right")) << text;
+    EXPECT_EQ(text.find("Turn left"), std::string::npos) << text;
+    EXPECT_EQ(text.find("Turn around"), std::string::npos) << text;
+    EXPECT_NE(text.find(". Turn right"), std::string::npos) << text;
+    if (text.find(" wall. Turn") != std::string::npos) EXPECT_NE(text.find(north + " wall. Turn"), std::string::npos) << text;
+    EXPECT_TRUE(text.ends_with(east + " wall.") || text.ends_with(north + " wall.")) << text;
+    EXPECT_EQ(text.find("meter", text.find("Turn right")) == std::string::npos ||
+                  text.find("4 meters", text.find("Turn right")) != std::string::npos,
+              true)
+        << text;
+  }
+  // The same seed, the same instructions.
+  r = run(test::tool("make-grid-instructions") + " --world " + dir.file("w") + " --paths " + dir.file("p.json") +
+          " -k 5 -o " + dir.file("again.json"));
+  EXPECT_EQ(read_file(dir.file("i.json")), read_file(dir.file("again.json")));
+}
