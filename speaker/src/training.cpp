@@ -412,6 +412,22 @@ struct Sample {
   uint32_t path, instr;
 };
 
+// Decoder inputs (BOS w1 .. wn) and targets (w1 .. wn EOS) of encoded instructions, padded.
+std::pair<torch::Tensor, torch::Tensor> teacher_forcing(const std::vector<const std::vector<int32_t>*>& seqs,
+                                                        int64_t* words = nullptr) {
+  int64_t l = 0;
+  for (auto* s : seqs) l = std::max<int64_t>(l, int64_t(s->size()) - 1);
+  auto in = torch::zeros({int64_t(seqs.size()), l}, torch::kLong), tgt = torch::zeros({int64_t(seqs.size()), l}, torch::kLong);
+  auto ia = in.accessor<int64_t, 2>(), ta = tgt.accessor<int64_t, 2>();
+  for (size_t r = 0; r < seqs.size(); ++r)
+    for (size_t k = 0; k + 1 < seqs[r]->size(); ++k) {
+      ia[int64_t(r)][int64_t(k)] = (*seqs[r])[k];
+      ta[int64_t(r)][int64_t(k)] = (*seqs[r])[k + 1];
+      if (words) ++*words;
+    }
+  return {in, tgt};
+}
+
 // Validation: teacher-forced loss and argmax BLEU-4 (closest reference length) on the first
 // `limit` paths.
 std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val,
@@ -431,14 +447,7 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
       }
     if (ptrs.empty()) continue;
     SpeakerBatch b = make_batch(world, ptrs, device);
-    int64_t l = 0;
-    for (auto* s : seqs) l = std::max<int64_t>(l, int64_t(s->size()) - 1);
-    auto in = torch::zeros({int64_t(seqs.size()), l}, torch::kLong), tgt = torch::zeros({int64_t(seqs.size()), l}, torch::kLong);
-    for (size_t r = 0; r < seqs.size(); ++r)
-      for (size_t k = 0; k + 1 < seqs[r]->size(); ++k) {
-        in[int64_t(r)][int64_t(k)] = (*seqs[r])[k];
-        tgt[int64_t(r)][int64_t(k)] = (*seqs[r])[k + 1];
-      }
+    auto [in, tgt] = teacher_forcing(seqs);
     auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
     auto loss = torch::nn::functional::cross_entropy(
         logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
@@ -559,16 +568,7 @@ double train_speaker(const TrainOptions& o) {
       seqs.push_back(&train.encoded[order[i].path][order[i].instr]);
     }
     SpeakerBatch b = make_batch(world, ptrs, device);
-    int64_t l = 0;
-    for (auto* s : seqs) l = std::max<int64_t>(l, int64_t(s->size()) - 1);
-    auto in = torch::zeros({int64_t(seqs.size()), l}, torch::kLong), tgt = torch::zeros({int64_t(seqs.size()), l}, torch::kLong);
-    auto ia = in.accessor<int64_t, 2>(), ta = tgt.accessor<int64_t, 2>();
-    for (size_t r = 0; r < seqs.size(); ++r)
-      for (size_t k = 0; k + 1 < seqs[r]->size(); ++k) {
-        ia[int64_t(r)][int64_t(k)] = (*seqs[r])[k];
-        ta[int64_t(r)][int64_t(k)] = (*seqs[r])[k + 1];
-        ++words;
-      }
+    auto [in, tgt] = teacher_forcing(seqs, &words);
     auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
     auto loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
                                                      torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
