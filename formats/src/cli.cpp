@@ -1,5 +1,7 @@
 #include "navforge/formats/cli.h"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +16,12 @@
 namespace navforge {
 
 int tool_main(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  // Stages allocate the same large buffers (batches, activations, shards) over and over. By
+  // default glibc maps each block over 128 KB afresh and unmaps it on free, so every reuse pays
+  // first-touch page faults (a quarter of the speaker's decoding time, measured); keeping freed
+  // memory for reuse removes them.
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   app.set_version_flag("--version", std::string(app.get_name()) + " (navforge) " + NAVFORGE_VERSION);
   try {
     app.parse(argc, argv);

@@ -64,10 +64,12 @@ SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, t
   auto ctx = std::get<0>(rnn::pad_packed_sequence(std::get<0>(lstm1_->forward_with_packed_input(packed)), true, 0.0, t));
   ctx = drop_(ctx);  // [B, T, H]
   // Each step's state attends over its 36 views.
-  auto q = view_in_(ctx);                                      // [B, T, F]
-  auto scores = (views * q.unsqueeze(2)).sum(-1);              // [B, T, 36]
-  auto attn = torch::softmax(scores, -1);
-  auto seen = (attn.unsqueeze(-1) * views).sum(2);             // [B, T, F]
+  // As batched matrix products over the B·T steps: no [B, T, 36, F] temporaries.
+  const int64_t f = views.size(3);
+  auto v = views.reshape({b * t, 36, f});
+  auto q = view_in_(ctx).reshape({b * t, f, 1});                      // [B·T, F, 1]
+  auto attn = torch::softmax(torch::bmm(v, q).squeeze(-1), -1);       // [B·T, 36]
+  auto seen = torch::bmm(attn.unsqueeze(1), v).reshape({b, t, f});    // [B, T, F]
   auto x = drop_(torch::tanh(view_out_(torch::cat({seen, ctx}, -1))));
   auto out2 = lstm2_->forward_with_packed_input(rnn::pack_padded_sequence(x, lengths, true, false));
   auto enc = std::get<0>(rnn::pad_packed_sequence(std::get<0>(out2), true, 0.0, t));

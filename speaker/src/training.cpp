@@ -15,6 +15,18 @@
 namespace navforge {
 namespace fs = std::filesystem;
 
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+
+void set_speaker_threads(int threads) {
+  threads = std::max(1, threads);
+  if (openblas_set_num_threads) {
+    openblas_set_num_threads(threads);
+    torch::set_num_threads(1);
+  } else {
+    torch::set_num_threads(threads);  // another BLAS: let libtorch share out the threads
+  }
+}
+
 torch::Device parse_device(const std::string& name) {
   if (name == "cpu") return torch::kCPU;
   if (name.rfind("cuda", 0) == 0) {
@@ -470,7 +482,7 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
 }  // namespace
 
 double train_speaker(const TrainOptions& o) {
-  torch::set_num_threads(std::max(1, o.threads));
+  set_speaker_threads(o.threads);
   const torch::Device device = parse_device(o.device);
   if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0))
     throw InputError("", "options", "batch, iterations, --val-every, --log-every and --lr must be positive");

@@ -97,4 +97,10 @@ SpeakerScores score_instructions(const std::vector<Tokens>& hypotheses, const st
 
 torch::Device parse_device(const std::string& name);
 
+// CPU threads for the speaker: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
+// libtorch's OpenMP elementwise work. Two pools on the same cores spin against each other: with
+// both at 2 on this 2-core machine decoding ran at 90 instructions/s, with this split at 131
+// (bench-speaker, paper size), and GEMM itself is not slowed.
+void set_speaker_threads(int threads);
+
 }  // namespace navforge
