@@ -46,15 +46,13 @@ Rendered render_job(const FeaturizeOptions& o, const ViewRenderer& renderer, con
 }
 
 // Whether a shard already on disk is this run's, with exactly these keys (less its skipped ones).
-enum class Existing { kAbsent, kReusable, kCorrupt };
+enum class Existing { kAbsent, kReusable, kCorrupt, kForeign };
 Existing check_existing(const std::string& path, const std::string& run, const std::vector<Job>& jobs, size_t begin,
                         size_t end) {
   if (!fs::exists(path)) return Existing::kAbsent;
   try {
     ShardReader r(path);
-    if (r.metadata("run") != run)
-      throw InputError(path, "", "was made by a featurize run with other options or inputs; "
-                                 "remove the output folder or choose another -o");
+    if (r.metadata("run") != run) return Existing::kForeign;
     std::set<std::string> skipped;
     for (auto& s : nlohmann::json::parse(r.metadata("skipped"))) skipped.insert(s.at("key").get<std::string>());
     const TensorView& k = r.tensor("keys");
@@ -67,12 +65,14 @@ Existing check_existing(const std::string& path, const std::string& run, const s
       if (std::string(p, strnlen(p, size_t(k.shape[1]))) != key) return Existing::kCorrupt;
     }
     return row == k.rows() ? Existing::kReusable : Existing::kCorrupt;
-  } catch (const InputError& e) {
-    if (e.message().find("other options") != std::string::npos) throw;
-    return Existing::kCorrupt;
   } catch (const std::exception&) {
-    return Existing::kCorrupt;
+    return Existing::kCorrupt;  // unreadable: a torn or damaged shard
   }
+}
+
+void refuse_foreign(const std::string& path) {
+  throw InputError(path, "", "was made by a featurize run with other options or inputs; "
+                             "remove the output folder or choose another -o");
 }
 }  // namespace
 
@@ -142,6 +142,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
     const std::string path = (fs::path(o.output) / feature_shard_name(size_t(c))).string();
     const Existing ex = check_existing(path, run, jobs, begin, end);
+    if (ex == Existing::kForeign) refuse_foreign(path);
     if (ex == Existing::kReusable) {
       ++rep.shards_reused;
       continue;
@@ -194,8 +195,9 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
       return rep;  // another process's shard is still to come
     }
     const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
-    if (check_existing(path, run, jobs, begin, end) != Existing::kReusable)
-      throw InputError(path, "", "is damaged or incomplete; rerun featurize to make it again");
+    const Existing ex = check_existing(path, run, jobs, begin, end);
+    if (ex == Existing::kForeign) refuse_foreign(path);
+    if (ex != Existing::kReusable) throw InputError(path, "", "is damaged or incomplete; rerun featurize to make it again");
     ShardReader r(path);
     for (auto& s : nlohmann::ordered_json::parse(r.metadata("skipped"))) skipped.push_back(s);
     entries.push_back(describe_shard(o.output, name, r.tensor("keys").rows()));
