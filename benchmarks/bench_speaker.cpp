@@ -1,7 +1,7 @@
 // Speaker synthesis at paper size: hidden 512, word embedding 256, features 2048 + 128, the R2R
 // vocabulary, R2R-length paths (R2R val_seen's). Prints instructions/s for argmax and beam 5 and
 // the FLOP rate achieved beside the machine's GEMM rate measured in the same run.
-//   bench-speaker --shared ../shared [--threads 2] [--batch 256] [--paths 340]
+//   bench-speaker --shared ../shared [--threads 2] [--batch 64] [--paths 340]
 // The model is randomly initialised and the features are random (a store is written to a
 // temporary folder): throughput does not depend on the weights, only on the lengths decoded,
 // which are fixed here by capping every instruction at R2R's mean length (29 words).
@@ -42,7 +42,7 @@ double flops(const SpeakerConfig& c, double t, double l, double rows) {
 int main(int argc, char** argv) {
   CLI::App app{"speaker synthesis benchmark", "bench-speaker"};
   std::string shared = "../shared", tmp = "/tmp/navforge-bench-speaker";
-  int threads = 2, batch = 256, limit = 340, words = 29;
+  int threads = 2, batch = 64, limit = 340, words = 29;
   app.add_option("--shared", shared)->capture_default_str();
   app.add_option("--threads", threads)->capture_default_str();
   app.add_option("--batch", batch, "paths per forward pass")->capture_default_str();
@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
       d.batch = beam == 1 ? batch : std::max(1, batch / beam);
       d.max_length = words;  // a random model rarely says EOS: every instruction runs to this length
       d.length_penalty = 0;
+      d.threads = threads;
       generate(model, world, {paths.begin(), paths.begin() + std::min<long>(long(paths.size()), 16)}, ids, vocab, d);  // warm-up
       const double t0 = now_seconds();
       auto gen = generate(model, world, paths, ids, vocab, d);

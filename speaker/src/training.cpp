@@ -16,6 +16,23 @@ namespace navforge {
 namespace fs = std::filesystem;
 
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+extern "C" int openblas_get_num_threads() __attribute__((weak));
+
+namespace {
+// Sets OpenBLAS's thread count for a scope (nothing with another BLAS).
+struct BlasThreads {
+  int saved = 0;
+  explicit BlasThreads(int n) {
+    if (openblas_set_num_threads && openblas_get_num_threads) {
+      saved = openblas_get_num_threads();
+      openblas_set_num_threads(n);
+    }
+  }
+  ~BlasThreads() {
+    if (saved > 0) openblas_set_num_threads(saved);
+  }
+};
+}  // namespace
 
 void set_speaker_threads(int threads) {
   threads = std::max(1, threads);
@@ -386,22 +403,31 @@ std::vector<std::vector<Generated>> generate(Speaker& model, const SpeakerWorld&
     throw InputError("", "options", "decoding needs positive per-path count, batch, max length, beam, temperature, top-p");
   if (o.mode == DecodeOptions::Mode::kBeam && o.per_path > o.beam)
     throw InputError("", "options", "beam search gives at most --beam instructions per path");
-  torch::NoGradGuard no_grad;
   model->eval();
+  // Workers decode whole batches, each with a single-threaded BLAS: a batch's numbers then do
+  // not depend on --threads (a multi-threaded GEMM rounds differently with its thread count),
+  // and small per-step products run without synchronisation.
+  const size_t batches = (paths.size() + size_t(o.batch) - 1) / size_t(o.batch);
+  std::vector<std::vector<std::vector<Generated>>> parts(batches);
+  {
+    BlasThreads single(1);
+    parallel_for(batches, device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
+      torch::NoGradGuard no_grad;
+      const size_t at = bi * size_t(o.batch), end = std::min(paths.size(), at + size_t(o.batch));
+      std::vector<const SpeakerPath*> ptrs;
+      for (size_t i = at; i < end; ++i) ptrs.push_back(&paths[i]);
+      SpeakerBatch b = make_batch(world, ptrs, device);
+      SpeakerContext e = model->encode(b.actions, b.views, b.lengths);
+      std::vector<int64_t> ids(path_ids.begin() + long(at), path_ids.begin() + long(end));
+      parts[bi] = o.mode == DecodeOptions::Mode::kBeam
+                      ? beam_search(model, e, vocab, int64_t(end - at), o)
+                      : greedy_or_sample(model, e, vocab, ids, o, o.mode == DecodeOptions::Mode::kArgmax ? 1 : o.per_path);
+    });
+  }
   std::vector<std::vector<Generated>> out;
   out.reserve(paths.size());
-  for (size_t at = 0; at < paths.size(); at += size_t(o.batch)) {
-    const size_t end = std::min(paths.size(), at + size_t(o.batch));
-    std::vector<const SpeakerPath*> ptrs;
-    for (size_t i = at; i < end; ++i) ptrs.push_back(&paths[i]);
-    SpeakerBatch b = make_batch(world, ptrs, device);
-    SpeakerContext e = model->encode(b.actions, b.views, b.lengths);
-    std::vector<int64_t> ids(path_ids.begin() + long(at), path_ids.begin() + long(end));
-    auto part = o.mode == DecodeOptions::Mode::kBeam
-                    ? beam_search(model, e, vocab, int64_t(end - at), o)
-                    : greedy_or_sample(model, e, vocab, ids, o, o.mode == DecodeOptions::Mode::kArgmax ? 1 : o.per_path);
+  for (auto& part : parts)
     for (auto& p : part) out.push_back(std::move(p));
-  }
   return out;
 }
 
@@ -443,7 +469,7 @@ std::pair<torch::Tensor, torch::Tensor> teacher_forcing(const std::vector<const 
 // Validation: teacher-forced loss and argmax BLEU-4 (closest reference length) on the first
 // `limit` paths.
 std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val,
-                                   const R2RVocab& vocab, int limit, int batch, torch::Device device) {
+                                   const R2RVocab& vocab, int limit, int batch, int threads, torch::Device device) {
   const size_t n = limit > 0 ? std::min(val.paths.size(), size_t(limit)) : val.paths.size();
   torch::NoGradGuard ng;
   model->eval();
@@ -472,6 +498,7 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
   for (size_t i = 0; i < n; ++i) ids.push_back(val.records[i].path_id);
   DecodeOptions d;
   d.batch = batch;
+  d.threads = threads;
   auto gen = generate(model, world, paths, ids, vocab, d, device);
   std::vector<Tokens> hyps;
   for (auto& g : gen) hyps.push_back(r2r_split_sentence(vocab.decode(g[0].words)));
@@ -599,7 +626,7 @@ double train_speaker(const TrainOptions& o) {
     }
     if (done % o.val_every == 0 || done == o.iterations) {
       double vloss = 0, bleu = -1;
-      if (!o.val_file.empty()) std::tie(vloss, bleu) = validate(model, world, val, vocab, o.val_paths, 64, device);
+      if (!o.val_file.empty()) std::tie(vloss, bleu) = validate(model, world, val, vocab, o.val_paths, 64, o.threads, device);
       char row[256];
       std::snprintf(row, sizeof row, "%lld\t%.5f\t%.5f\t%.5f\t%.1f\n", (long long)done, loss_acc / double(std::max<int64_t>(loss_n, 1)),
                     vloss, bleu, now_seconds() - t0);

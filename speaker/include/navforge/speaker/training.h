@@ -73,6 +73,7 @@ struct DecodeOptions {
   int max_length = 80;    // words, EOS excluded
   uint64_t seed = 0;
   int batch = 64;         // paths per forward pass
+  int threads = 1;        // workers, each decoding whole batches with a single-threaded BLAS
 };
 bool decode_mode_from_name(const std::string& name, DecodeOptions::Mode* out);
 
@@ -81,7 +82,8 @@ struct Generated {
   double logprob = 0;          // the model's log-probability of words + EOS (temperature 1)
 };
 // For each path, per_path instructions. Deterministic for the seed: sampling draws for path i
-// depend on (seed, path_ids[i], k) only, and batches are formed from whole `batch`-sized slices.
+// depend on (seed, path_ids[i], k) only, batches are formed from whole `batch`-sized slices, and
+// each batch is computed by one worker with a single-threaded BLAS, whatever o.threads is.
 std::vector<std::vector<Generated>> generate(Speaker& model, const SpeakerWorld& world,
                                              const std::vector<SpeakerPath>& paths,
                                              const std::vector<int64_t>& path_ids, const R2RVocab& vocab,
@@ -97,10 +99,11 @@ SpeakerScores score_instructions(const std::vector<Tokens>& hypotheses, const st
 
 torch::Device parse_device(const std::string& name);
 
-// CPU threads for the speaker: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
+// CPU threads for training: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
 // libtorch's OpenMP elementwise work. Two pools on the same cores spin against each other: with
 // both at 2 on this 2-core machine decoding ran at 90 instructions/s, with this split at 131
-// (bench-speaker, paper size), and GEMM itself is not slowed.
+// (bench-speaker, paper size), and GEMM itself is not slowed. (Decoding then runs `threads`
+// workers with a single-threaded BLAS each: see generate.)
 void set_speaker_threads(int threads);
 
 }  // namespace navforge
