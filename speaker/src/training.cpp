@@ -187,18 +187,23 @@ CheckpointInfo read_checkpoint_info(const std::string& path) {
   return info;
 }
 
-Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::optim::Adam* opt, torch::Device device) {
+Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::Device device) {
   *info = read_checkpoint_info(path);
   ShardReader r(path);
   Speaker model(info->config);
   for (auto& p : model->named_parameters()) copy_into(r, "model." + p.key(), p.value());
   model->to(device);
-  if (opt) {
-    if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
+  return model;
+}
+
+void restore_training_state(const std::string& path, Speaker& model, torch::optim::Adam& optimizer) {
+  ShardReader r(path);
+  if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
+  {
     auto steps = nlohmann::json::parse(r.metadata("adam_steps"));
-    auto& state = opt->state();
+    auto& state = optimizer.state();
     // The optimizer was built over this model's parameters, in the same order.
-    auto params = opt->param_groups()[0].params();
+    auto params = optimizer.param_groups()[0].params();
     auto named = model->named_parameters();
     if (params.size() != named.size()) throw std::logic_error("optimizer does not match the model");
     for (size_t i = 0; i < named.size(); ++i) {
@@ -218,7 +223,6 @@ Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::op
     at::Generator gen = at::detail::getDefaultCPUGenerator();
     gen.set_state(st);
   }
-  return model;
 }
 
 // ---- decoding ----
@@ -546,21 +550,15 @@ double train_speaker(const TrainOptions& o) {
     throw InputError(o.resume, "config", "the checkpoint takes features of size " + std::to_string(info.config.feature_dim) +
                                              ", the data give " + std::to_string(cfg.feature_dim));
   torch::manual_seed(o.seed);
-  Speaker model(cfg);
+  Speaker model = o.resume.empty() ? Speaker(cfg) : load_checkpoint(o.resume, &info, device);
   model->to(device);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
   int64_t start = 0;
   double best = -1;
   if (!o.resume.empty()) {
-    CheckpointInfo ci;
-    Speaker loaded = load_checkpoint(o.resume, &ci, nullptr, device);
-    for (size_t i = 0; i < model->parameters().size(); ++i) {
-      torch::NoGradGuard ng;
-      model->parameters()[i].copy_(loaded->parameters()[i]);
-    }
-    load_checkpoint(o.resume, &ci, &opt, device);  // optimizer moments and the RNG state
-    start = ci.iteration;
-    best = ci.best_bleu;
+    restore_training_state(o.resume, model, opt);  // Adam's moments and the RNG state
+    start = info.iteration;
+    best = info.best_bleu;
   }
   fs::create_directories(o.output_dir);
   write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());

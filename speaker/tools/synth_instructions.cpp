@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     d.threads = threads;
     const torch::Device dev = parse_device(device);
     CheckpointInfo info;
-    Speaker model = load_checkpoint(ckpt, &info, nullptr, dev);
+    Speaker model = load_checkpoint(ckpt, &info, dev);
     R2RVocab vocab(info.vocab);
     if (!vocab_file.empty() && R2RVocab::read(vocab_file).words() != info.vocab)
       throw InputError(ckpt, "vocab", "the checkpoint's vocabulary is not " + vocab_file + "'s");

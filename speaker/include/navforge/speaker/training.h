@@ -41,8 +41,10 @@ struct CheckpointInfo {
 void save_checkpoint(const std::string& path, Speaker& model, const CheckpointInfo& info,
                      torch::optim::Adam* optimizer = nullptr);
 // InputError naming the file (and the tensor) when it is not a speaker checkpoint or does not fit.
-Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::optim::Adam* optimizer = nullptr,
-                        torch::Device device = torch::kCPU);
+Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::Device device = torch::kCPU);
+// Adam's moments and the CPU RNG state of a checkpoint saved with its optimizer, into an
+// optimizer built over `model`'s parameters.
+void restore_training_state(const std::string& path, Speaker& model, torch::optim::Adam& optimizer);
 CheckpointInfo read_checkpoint_info(const std::string& path);
 
 struct TrainOptions {
