@@ -8,3 +8,6 @@ target_link_libraries(navforge_sampler PUBLIC navforge_formats)
 
 add_executable(sample-paths tools/sample_paths.cpp)
 target_link_libraries(sample-paths PRIVATE navforge_sampler)
+
+add_executable(export-candviews tools/export_candviews.cpp)
+target_link_libraries(export-candviews PRIVATE navforge_sampler)

@@ -20,7 +20,7 @@ target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions train-speaker synth-instructions eval-speaker)
+add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.

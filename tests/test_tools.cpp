@@ -190,3 +190,39 @@ TEST(GridInstructionsTool, TurnsAndWallsFollowTheGeometry) {
           " -k 5 -o " + dir.file("again.json"));
   EXPECT_EQ(read_file(dir.file("i.json")), read_file(dir.file("again.json")));
 }
+
+TEST(ExportCandviewsTool, EveryNeighbourOfTheNinetyGraphsCheckedInPython) {
+  NAVFORGE_NEED_SHARED();
+  TempDir dir;
+  auto r = run(test::tool("export-candviews") + " --connectivity " + test::connectivity_dir() + " -o " + dir.file("c.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // An independent reading: every included viewpoint's unobstructed, included neighbours, each in
+  // the view whose 30-degree heading is nearest its direction (MatterSim: heading from +y, right positive).
+  test::write_text(dir.file("check.py"), R"(
+import glob, json, math, os, sys
+cand = json.load(open(sys.argv[1]))
+entries = bad = 0
+for f in sorted(glob.glob(os.path.join(sys.argv[2], '*_connectivity.json'))):
+    scan = os.path.basename(f)[:-len('_connectivity.json')]
+    vps = json.load(open(f))
+    for i, v in enumerate(vps):
+        if not v['included']:
+            continue
+        got = cand[scan + '_' + v['image_id']]
+        want = {vps[j]['image_id'] for j, u in enumerate(v['unobstructed']) if u and vps[j]['included'] and j != i}
+        if set(got) != want:
+            bad += 1
+        for n, (ix, dist, rh, re) in got.items():
+            w = next(x for x in vps if x['image_id'] == n)
+            dx, dy = w['pose'][3] - v['pose'][3], w['pose'][7] - v['pose'][7]
+            d = math.atan2(dx, dy) - (ix % 12) * math.pi / 6
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+            if not (0 <= ix < 36 and abs(d) <= math.pi / 12 + 1e-9 and abs(math.hypot(rh, re) - dist) < 1e-9):
+                bad += 1
+            entries += 1
+print(len(cand), entries, bad)
+)");
+  r = run("/usr/bin/python3 " + dir.file("check.py") + " " + dir.file("c.json") + " " + test::connectivity_dir());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "10567 42936 0\n");
+}

@@ -1,0 +1,55 @@
+// export-candviews: scanvp_candview_relangles.json, the file HAMT, DUET and ScaleVLN read to find,
+// for every navigable neighbour of every viewpoint, the one of the 36 views it is seen best in
+// (REFERENCE.md): {"<scan>_<vp>": {"<neighbour>": [view_index, angular_distance, rel_heading,
+// rel_elevation]}}. Their repositories ship the file for Matterport3D but not the script.
+#include <cstdio>
+#include <thread>
+
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/sampler/geometry.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Write scanvp_candview_relangles.json (HAMT/DUET/ScaleVLN) for house graphs.", "export-candviews"};
+  std::string conn, out, scans_csv, scans_file;
+  int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  app.add_option("-o,--output", out, "output JSON")->required();
+  app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder)");
+  app.add_option("--scans-file", scans_file, "file of scan ids, one per line");
+  app.add_option("--threads", threads, "threads for reading graphs")->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    const std::vector<HouseGraph> graphs = load_graphs(conn, select_scans(conn, scans_csv, scans_file), threads);
+    std::string json = "{";
+    size_t viewpoints = 0, entries = 0;
+    for (const HouseGraph& g : graphs)
+      for (int v = 0; v < g.size(); ++v) {
+        if (!g.included(v)) continue;
+        json += viewpoints++ ? ",\n" : "\n";
+        append_json_string(json, g.scan() + "_" + g.id(v));
+        json += ":{";
+        bool first = true;
+        for (const CandidateView& c : candidate_views(g, v)) {
+          if (!first) json += ",";
+          first = false;
+          append_json_string(json, g.id(c.viewpoint));
+          json += ":[";
+          append_json_int(json, c.view_index);
+          for (double x : {c.angular_distance, c.rel_heading, c.rel_elevation}) {
+            json += ",";
+            append_json_double(json, x);
+          }
+          json += "]";
+          ++entries;
+        }
+        json += "}";
+      }
+    json += "\n}\n";
+    write_file_atomic(out, json);
+    std::fprintf(stderr, "export-candviews: %zu viewpoints, %zu neighbour views -> %s\n", viewpoints, entries, out.c_str());
+  });
+}
