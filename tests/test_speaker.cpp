@@ -76,6 +76,29 @@ TEST(SpeakerMetrics, MatchNltkAndAnIndependentCiderD) {
   EXPECT_DOUBLE_EQ(corpus_bleu(same, same_refs).bleu[3], 1.0);
 }
 
+TEST(SpeakerMetrics, EvalToolScoresTheMostCommonInstructionBaseline) {
+  test::TempDir dir;
+  auto path = [](int64_t id, std::vector<std::string> instr) {
+    R2RPath p;
+    p.scan = "s";
+    p.path_id = id;
+    p.path = {"a", "b"};
+    p.instructions = std::move(instr);
+    return p;
+  };
+  write_r2r(dir.file("train.json"), {path(1, {"Go left.", "Walk up the stairs."}), path(2, {"walk up the STAIRS .", "Stop."})});
+  write_r2r(dir.file("val.json"), {path(7, {"walk up the stairs .", "climb the stairs"}), path(8, {"turn left"})});
+  auto r = test::run(test::tool("eval-speaker") + " --baseline-most-common " + dir.file("train.json") + " --references " +
+                     dir.file("val.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("baseline: \"walk up the stairs .\" (2 times"), std::string::npos) << r.output;
+  // As if predicted: the same scores through --predictions.
+  write_r2r(dir.file("pred.json"), {path(7, {"walk up the stairs."}), path(8, {"walk up the stairs."})});
+  auto p = test::run(test::tool("eval-speaker") + " --predictions " + dir.file("pred.json") + " --references " + dir.file("val.json"));
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_EQ(r.output.substr(r.output.find('\n') + 1), p.output);
+}
+
 class SpeakerTraining : public ::testing::Test {
  protected:
   void SetUp() override {
