@@ -29,6 +29,11 @@ std::string feature_shard_name(size_t i) {
   return buf;
 }
 
+std::string shard_key(const TensorView& keys, int64_t row) {
+  const char* p = reinterpret_cast<const char*>(keys.row(row));
+  return std::string(p, strnlen(p, size_t(keys.shape[1])));
+}
+
 FeatureShardBuffer::FeatureShardBuffer(const FeatureStoreInfo& info, size_t capacity_records)
     : info_(info),
       capacity_(capacity_records),
@@ -160,8 +165,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
         k.shape.size() != 2 || k.shape[0] != n)
       throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
     for (int64_t i = 0; i < n; ++i) {
-      const char* p = reinterpret_cast<const char*>(k.row(i));
-      std::string key(p, strnlen(p, size_t(k.shape[1])));
+      std::string key = shard_key(k, i);
       if (!index_.emplace(key, std::make_pair(s, uint32_t(i))).second)
         throw InputError(r->path(), key, "key appears twice in the store");
       keys_.push_back(std::move(key));

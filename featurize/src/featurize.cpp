@@ -46,25 +46,28 @@ Rendered render_job(const FeaturizeOptions& o, const ViewRenderer& renderer, con
 }
 
 // Whether a shard already on disk is this run's, with exactly these keys (less its skipped ones).
+// For a reusable one, its record count and skipped list go to *records and *skipped_out.
 enum class Existing { kAbsent, kReusable, kCorrupt, kForeign };
 Existing check_existing(const std::string& path, const std::string& run, const std::vector<Job>& jobs, size_t begin,
-                        size_t end) {
+                        size_t end, int64_t* records = nullptr, nlohmann::ordered_json* skipped_out = nullptr) {
   if (!fs::exists(path)) return Existing::kAbsent;
   try {
     ShardReader r(path);
     if (r.metadata("run") != run) return Existing::kForeign;
+    const auto listed = nlohmann::ordered_json::parse(r.metadata("skipped"));
     std::set<std::string> skipped;
-    for (auto& s : nlohmann::json::parse(r.metadata("skipped"))) skipped.insert(s.at("key").get<std::string>());
+    for (auto& s : listed) skipped.insert(s.at("key").get<std::string>());
     const TensorView& k = r.tensor("keys");
     int64_t row = 0;
     for (size_t i = begin; i < end; ++i) {
       const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
       if (skipped.count(key)) continue;
-      if (row >= k.rows()) return Existing::kCorrupt;
-      const char* p = reinterpret_cast<const char*>(k.row(row++));
-      if (std::string(p, strnlen(p, size_t(k.shape[1]))) != key) return Existing::kCorrupt;
+      if (row >= k.rows() || shard_key(k, row++) != key) return Existing::kCorrupt;
     }
-    return row == k.rows() ? Existing::kReusable : Existing::kCorrupt;
+    if (row != k.rows()) return Existing::kCorrupt;
+    if (records) *records = row;
+    if (skipped_out) *skipped_out = listed;
+    return Existing::kReusable;
   } catch (const std::exception&) {
     return Existing::kCorrupt;  // unreadable: a torn or damaged shard
   }
@@ -136,10 +139,15 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   info.model = o.model_name;
   const size_t per_vp = size_t(36) * size_t(info.dim);
 
+  // Store shard c holds viewpoints [begin, end) of jobs.
+  auto slice = [&](int c) {
+    const size_t begin = size_t(c) * size_t(o.per_shard);
+    return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
+  };
   std::vector<float> features(per_vp);
   FeatureShardBuffer data(info, size_t(o.per_shard));
   for (int c = o.shard; c < rep.shards; c += o.num_shards) {
-    const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
+    const auto [begin, end] = slice(c);
     const std::string path = (fs::path(o.output) / feature_shard_name(size_t(c))).string();
     const Existing ex = check_existing(path, run, jobs, begin, end);
     if (ex == Existing::kForeign) refuse_foreign(path);
@@ -194,13 +202,14 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
       rep.seconds = now_seconds() - t_start;
       return rep;  // another process's shard is still to come
     }
-    const size_t begin = size_t(c) * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
-    const Existing ex = check_existing(path, run, jobs, begin, end);
+    const auto [begin, end] = slice(c);
+    int64_t records = 0;
+    nlohmann::ordered_json listed;
+    const Existing ex = check_existing(path, run, jobs, begin, end, &records, &listed);
     if (ex == Existing::kForeign) refuse_foreign(path);
     if (ex != Existing::kReusable) throw InputError(path, "", "is damaged or incomplete; rerun featurize to make it again");
-    ShardReader r(path);
-    for (auto& s : nlohmann::ordered_json::parse(r.metadata("skipped"))) skipped.push_back(s);
-    entries.push_back(describe_shard(o.output, name, r.tensor("keys").rows()));
+    for (auto& s : listed) skipped.push_back(s);
+    entries.push_back(describe_shard(o.output, name, records));
   }
   // The run digest goes beside the store's description, so a rerun recognises a finished store.
   write_feature_manifest(o.output, info, entries, provenance, {{"skipped", skipped}, {"run", run}});

@@ -563,15 +563,14 @@ double train_speaker(const TrainOptions& o) {
   fs::create_directories(o.output_dir);
   write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());
   const std::string log_path = o.output_dir + "/train_log.tsv";
-  std::string log = start > 0 && fs::exists(log_path) ? read_file(log_path) : "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n";
-  if (start > 0) {  // drop rows past the checkpoint (a run killed after its last save)
-    std::string kept;
-    for (auto& line : split_lines(log)) {
+  std::string log = "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n";
+  if (start > 0 && fs::exists(log_path)) {  // resuming: keep the rows up to the checkpoint (a killed run may have more)
+    log.clear();
+    for (auto& line : read_lines(log_path)) {
       if (line.empty()) continue;
       if (std::isdigit(static_cast<unsigned char>(line[0])) && std::stoll(line) > start) continue;
-      kept += line + "\n";
+      log += line + "\n";
     }
-    log = kept;
   }
 
   std::vector<Sample> samples;

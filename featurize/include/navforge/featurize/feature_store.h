@@ -31,6 +31,8 @@ constexpr int kFeatureStoreSchemaVersion = 2;
 inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
 // "features-00012.safetensors"
 std::string feature_shard_name(size_t index);
+// Row `row` of a shard's `keys` tensor (zero-padded ASCII) as a string.
+std::string shard_key(const TensorView& keys, int64_t row);
 
 // The building blocks of a store, for writers that make shards out of order (featurize) as
 // well as FeatureStoreWriter.
