@@ -166,9 +166,10 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
       throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
     for (int64_t i = 0; i < n; ++i) {
       std::string key = shard_key(k, i);
-      if (!index_.emplace(key, std::make_pair(s, uint32_t(i))).second)
+      if (!index_.emplace(key, uint32_t(keys_.size())).second)
         throw InputError(r->path(), key, "key appears twice in the store");
       keys_.push_back(std::move(key));
+      location_.emplace_back(s, uint32_t(i));
     }
     r->advise_random();
     features_.push_back(&f);
@@ -179,8 +180,18 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
 void FeatureStore::get(const std::string& key, float* out) const {
   auto it = index_.find(key);
   if (it == index_.end()) throw InputError(dir_, key, "no features for this viewpoint");
+  get(it->second, out);
+}
+
+int64_t FeatureStore::find(const std::string& key) const {
+  auto it = index_.find(key);
+  return it == index_.end() ? -1 : int64_t(it->second);
+}
+
+void FeatureStore::get(size_t index, float* out) const {
+  const auto [shard, row_index] = location_.at(index);
   const size_t n = size_t(info_.views) * size_t(info_.dim);
-  const uint8_t* row = features_[it->second.first]->row(it->second.second);
+  const uint8_t* row = features_[shard]->row(row_index);
   if (info_.dtype == DType::F32) {
     std::memcpy(out, row, n * 4);
   } else {

@@ -96,6 +96,15 @@ std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Ca
 
 std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
                                            const Camera& cam) {
+  std::vector<CandidateView> views;
+  return trajectory_actions(g, walk, start_heading, [&](int vp) -> const std::vector<CandidateView>& {
+    views = candidate_views(g, vp, cam);
+    return views;
+  });
+}
+
+std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
+                                           const CandidateViewsOf& views_of) {
   std::vector<StepAction> steps;
   double heading = wrap_two_pi(start_heading);
   for (size_t t = 0; t < walk.size(); ++t) {
@@ -108,7 +117,7 @@ std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vecto
       s.next_viewpoint = walk[t + 1];
       s.rel_heading = it->rel_heading;
       s.rel_elevation = it->rel_elevation;
-      for (const CandidateView& v : candidate_views(g, walk[t], cam))
+      for (const CandidateView& v : views_of(walk[t]))
         if (v.viewpoint == walk[t + 1]) s.action_view = v.view_index;
       heading = heading_between(g.position(walk[t]), g.position(walk[t + 1]));
     }

@@ -96,6 +96,10 @@ class FeatureStore {
   // views * dim floats into out; InputError naming the store and the key when absent.
   void get(const std::string& key, float* out) const;
   std::vector<float> get(const std::string& key) const;
+  // The record's position in keys() (what triplets and pre-training shards reference), -1 when absent.
+  int64_t find(const std::string& key) const;
+  // Record `index` of keys() as views * dim floats; std::out_of_range past the end.
+  void get(size_t index, float* out) const;
   // Keys in store order (shard by shard, row by row).
   const std::vector<std::string>& keys() const { return keys_; }
   const std::string& dir() const { return dir_; }
@@ -108,7 +112,8 @@ class FeatureStore {
   std::vector<std::unique_ptr<ShardReader>> shards_;
   std::vector<const TensorView*> features_;  // each shard's `features`, looked up once at open
   std::vector<std::string> keys_;
-  std::unordered_map<std::string, std::pair<uint32_t, uint32_t>> index_;  // key -> (shard, row)
+  std::unordered_map<std::string, uint32_t> index_;     // key -> position in keys_
+  std::vector<std::pair<uint32_t, uint32_t>> location_;  // position -> (shard, row)
   nlohmann::ordered_json skipped_ = nlohmann::ordered_json::array();
 };
 

@@ -2,6 +2,7 @@
 // MatterSim's geometry conventions (REFERENCE.md): world z up, heading from +y with right
 // positive, elevation up positive; 36 discretized views ix = heading_step + 12 * level with
 // heading (ix % 12) * 30 deg and elevation (ix / 12 - 1) * 30 deg.
+#include <functional>
 #include <vector>
 
 #include "navforge/sampler/house_graph.h"
@@ -75,5 +76,10 @@ struct StepAction {
 // Returns an empty vector when two consecutive viewpoints are not neighbours.
 std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
                                            const Camera& cam = {});
+// The same with each viewpoint's candidate_views supplied by the caller (a cache: computing them
+// is most of the cost, and stages that walk millions of steps meet each viewpoint many times).
+using CandidateViewsOf = std::function<const std::vector<CandidateView>&(int viewpoint)>;
+std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
+                                           const CandidateViewsOf& views_of);
 
 }  // namespace navforge

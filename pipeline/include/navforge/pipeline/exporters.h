@@ -1,0 +1,40 @@
+#pragma once
+// The pre-training and fine-tuning files other tools read (REFERENCE.md, "Files other tools
+// read"), made from a triplet set, so every file describes the same trajectories and teacher
+// actions as the pre-training shards:
+//
+//   prevalent  PREVALENT's pre-training JSON: one record per instruction with instr_encoding
+//              ([CLS] s1 [SEP] s2 [SEP] ..., padded to 80), path [(scan, vp, view, heading,
+//              elevation)], teacher_actions (candidate index, STOP 0), teacher_action_emd
+//              [(view, rel_heading, rel_elevation)], STOP (-1, 90, 90)
+//   enc        HAMT/ScaleVLN *_enc.json: R2R records with instr_encodings (one per instruction)
+//   duet       DUET pre-training jsonl: one line per instruction
+//   hamt       HAMT pre-training jsonl: one line per path
+#include <string>
+
+#include "navforge/formats/tokenizer.h"
+#include "navforge/pipeline/triplets.h"
+
+namespace navforge {
+
+enum class ExportFormat { kPrevalent, kEnc, kDuet, kHamt };
+// "prevalent", "enc", "duet", "hamt"; InputError otherwise.
+ExportFormat export_format_from_name(const std::string& name);
+
+struct ExportOptions {
+  // Encodings: PREVALENT splits sentences and pads to 80; HAMT/DUET files hold [CLS] text [SEP]
+  // unpadded (their loaders cut to their own maximum). -1 keeps the format's default.
+  int split_sentences = -1;
+  int max_length = -1;  // 0: no limit, no padding
+  int threads = 1;
+};
+
+struct ExportStats {
+  int64_t records = 0, instructions = 0, truncated = 0;
+};
+
+// Writes the file atomically.
+ExportStats export_corpus(const TripletSet& triplets, const WordPiece& vocab, ExportFormat format,
+                          const ExportOptions& options, const std::string& out_file);
+
+}  // namespace navforge

@@ -1,0 +1,130 @@
+#pragma once
+// make-triplets: PREVALENT's image-text-action triplets (REFERENCE.md, "PREVALENT pre-training
+// data"), one per (instruction, step of its trajectory), in a triplet set (schema
+// navforge.triplets, docs/formats.md):
+//
+//   <dir>/instructions.safetensors   one row per instruction: path_id, number within the path,
+//                                    scan, start heading, distance, its first triplet and step
+//                                    count, the text; plus the feature store's key table, so a
+//                                    triplet's feature_index names a viewpoint without the store
+//   <dir>/triplets-NNNNN.safetensors one row per triplet, fixed width (candidates padded to K)
+//   <dir>/manifest.json
+//
+// Features are referenced by their row in the feature store's keys(), never copied.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "navforge/formats/manifest.h"
+#include "navforge/formats/shard.h"
+
+namespace navforge {
+
+constexpr int kTripletSchemaVersion = 1;
+constexpr const char* kTripletSchema = "navforge.triplets";
+
+struct TripletOptions {
+  bool recorded_path = false;   // the file's path instead of the shortest path start -> goal
+  bool unique = false;          // drop an instruction text already given for the same path_id
+  int64_t per_shard = 1 << 20;  // triplets per shard
+  int threads = 1;
+  int max_listed = 10;          // offenders listed in an error
+};
+
+struct TripletStats {
+  int64_t paths = 0, instructions = 0, triplets = 0, duplicates_dropped = 0;
+  int max_candidates = 0;
+};
+
+// Reads and merges the instruction files (records with the same path_id are one path: their
+// instructions are concatenated in file order, and scan and path must agree), builds every
+// trajectory, and writes the triplet set into out_dir (which must not exist; it appears whole
+// or not at all). InputError for an unknown scan or viewpoint, a start and goal that are not
+// connected, or a viewpoint without features, naming the file and the first offenders.
+TripletStats make_triplets(const std::vector<std::string>& instruction_files, const std::string& connectivity_dir,
+                           const std::string& feature_store, const std::string& out_dir, const TripletOptions& options,
+                           Provenance provenance);
+
+// One triplet as stored (candidate k of the arrays is PREVALENT's candidate index k + 1).
+struct Triplet {
+  int32_t instruction;       // row of the instruction table
+  int16_t step, num_steps;
+  int32_t feature_index;     // the viewpoint: row of the feature store's keys()
+  int8_t view_index;         // the discretized view the agent faces
+  float heading, elevation;  // radians
+  int16_t num_candidates;
+  const int32_t* cand_feature_index;  // [K]: -1 past num_candidates
+  const int8_t* cand_view_index;      // [K]
+  const float* cand_rel_heading;      // [K], from the agent's heading
+  const float* cand_rel_elevation;    // [K]
+  int16_t teacher_action;             // candidate index, STOP = 0
+  int8_t teacher_view;                // 36-view index of the next viewpoint, STOP = -1
+  float teacher_rel_heading, teacher_rel_elevation;  // of the next viewpoint (0, 0 for STOP)
+};
+
+// The instruction table and the viewpoint key table of a triplet or pre-training set.
+class InstructionTable {
+ public:
+  explicit InstructionTable(const std::string& file);
+  size_t size() const { return size_t(path_id_.size()); }
+  int64_t path_id(size_t i) const { return path_id_[i]; }
+  int number(size_t i) const { return number_[i]; }  // j of instr_id "<path_id>_<j>"
+  std::string instr_id(size_t i) const { return std::to_string(path_id(i)) + "_" + std::to_string(number(i)); }
+  const std::string& scan(size_t i) const { return scans_[size_t(scan_index_[i])]; }
+  double heading(size_t i) const { return heading_[i]; }
+  double distance(size_t i) const { return distance_[i]; }
+  int64_t first_triplet(size_t i) const { return first_triplet_[i]; }
+  int num_steps(size_t i) const { return num_steps_[i]; }
+  std::string_view text(size_t i) const;
+  const std::vector<std::string>& keys() const { return keys_; }  // the feature store's, in its order
+  std::string viewpoint(int32_t feature_index) const;             // the key's part after "<scan>_"
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+  std::unique_ptr<ShardReader> shard_;
+  std::span<const int64_t> path_id_, first_triplet_, text_offsets_;
+  std::span<const int32_t> number_, scan_index_, num_steps_;
+  std::span<const double> heading_, distance_;
+  std::span<const uint8_t> text_;
+  std::vector<std::string> scans_, keys_;
+};
+
+// Writes an instruction table (make-triplets, and pretrain-shards copying it).
+struct InstructionRows {
+  std::vector<int64_t> path_id, first_triplet;
+  std::vector<int32_t> number, scan_index, num_steps;
+  std::vector<double> heading, distance;
+  std::vector<int64_t> text_offsets{0};
+  std::string text;
+  std::vector<std::string> scans, keys;
+};
+void write_instruction_table(const std::string& file, const InstructionRows& rows, const std::string& schema);
+
+// A triplet set opened for reading: shards mapped, triplets reached in O(1) by global index.
+class TripletSet {
+ public:
+  explicit TripletSet(const std::string& dir, bool verify_hashes = false);
+  ~TripletSet();
+  int64_t size() const { return total_; }
+  int max_candidates() const { return max_candidates_; }
+  Triplet get(int64_t i) const;
+  const InstructionTable& instructions() const { return *instructions_; }
+  const Manifest& manifest() const { return manifest_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  struct Shard;
+  std::string dir_;
+  Manifest manifest_;
+  std::unique_ptr<InstructionTable> instructions_;
+  std::vector<std::unique_ptr<Shard>> shards_;
+  std::vector<int64_t> starts_;  // first global index of each shard
+  int64_t total_ = 0;
+  int max_candidates_ = 0;
+};
+
+}  // namespace navforge

@@ -1,0 +1,420 @@
+#include "navforge/pipeline/pretrain.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+
+#include <unistd.h>
+
+#include "columns.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/version.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/random.h"
+#include "navforge/sampler/geometry.h"
+
+namespace fs = std::filesystem;
+
+namespace navforge {
+
+// ---- tokenization ----------------------------------------------------------------------------
+
+std::vector<std::string> split_sentences(std::string_view text) {
+  std::vector<std::string> out;
+  size_t start = 0, i = 0;
+  auto flush = [&](size_t end) {
+    size_t b = start, e = end;
+    while (b < e && std::isspace(static_cast<unsigned char>(text[b]))) ++b;
+    while (e > b && std::isspace(static_cast<unsigned char>(text[e - 1]))) --e;
+    if (e > b) out.emplace_back(text.substr(b, e - b));
+    start = end;
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '.' || c == '!' || c == '?') {
+      size_t j = i;
+      while (j < text.size() && (text[j] == '.' || text[j] == '!' || text[j] == '?')) ++j;
+      if (j == text.size() || std::isspace(static_cast<unsigned char>(text[j]))) flush(j);
+      i = j;
+    } else {
+      ++i;
+    }
+  }
+  flush(text.size());
+  return out;
+}
+
+std::vector<int32_t> encode_instruction(const WordPiece& vocab, std::string_view text, bool split, int max_length,
+                                        bool* truncated) {
+  std::vector<int32_t> ids{vocab.cls_id()};
+  if (split) {
+    for (const std::string& s : split_sentences(text)) {
+      for (int32_t id : vocab.encode(s)) ids.push_back(id);
+      ids.push_back(vocab.sep_id());
+    }
+    if (ids.size() == 1) ids.push_back(vocab.sep_id());  // an empty instruction is [CLS] [SEP]
+  } else {
+    for (int32_t id : vocab.encode(text)) ids.push_back(id);
+    ids.push_back(vocab.sep_id());
+  }
+  if (truncated) *truncated = false;
+  if (max_length > 0) {
+    if (int(ids.size()) > max_length) {
+      ids.resize(size_t(max_length));
+      ids.back() = vocab.sep_id();
+      if (truncated) *truncated = true;
+    }
+    ids.resize(size_t(max_length), vocab.pad_id());
+  }
+  return ids;
+}
+
+// ---- pretrain-shards -------------------------------------------------------------------------
+
+namespace {
+
+std::string pretrain_shard_name(size_t index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "pretrain-%05zu.safetensors", index);
+  return name;
+}
+
+// The salts that keep the shuffle, the epoch orders and the masking apart for one seed.
+constexpr uint64_t kShuffleSalt = 0x73687566ull, kOrderSalt = 0x6f726472ull, kMaskSalt = 0x6d61736bull;
+
+// Tokens of one chunk's rows: U16 when the vocabulary fits, else I32.
+struct TokenColumns {
+  TokenColumns(int64_t n, int L, bool wide) : wide(wide), L(L), num_tokens(size_t(n)) {
+    if (wide) ids32.resize(size_t(n) * size_t(L));
+    else ids16.resize(size_t(n) * size_t(L));
+  }
+  bool wide;
+  int L;
+  std::vector<uint16_t> ids16;
+  std::vector<int32_t> ids32;
+  std::vector<int16_t> num_tokens;
+};
+
+}  // namespace
+
+PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const std::string& bert_vocab,
+                                        const std::string& out_dir, const PretrainShardOptions& o,
+                                        Provenance provenance) {
+  if (o.max_length < 2) throw InputError("", "--max-length", "must be at least 2 ([CLS] and [SEP])");
+  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
+  if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
+  const TripletSet triplets(triplets_dir);
+  const InstructionTable& table = triplets.instructions();
+  const WordPiece vocab = WordPiece::read(bert_vocab);
+  const bool wide = vocab.size() > 65536;
+  const int L = o.max_length;
+  PretrainShardStats stats;
+  stats.records = triplets.size();
+  stats.instructions = int64_t(table.size());
+
+  // Every instruction tokenized once, in parallel; rows are written in instruction order.
+  double t0 = now_seconds();
+  std::vector<int32_t> tokens(table.size() * size_t(L));
+  std::vector<int16_t> lengths(table.size());
+  std::vector<char> cut(table.size());
+  parallel_for(table.size(), o.threads, [&](size_t i) {
+    bool truncated = false;
+    std::vector<int32_t> ids = encode_instruction(vocab, table.text(i), o.split_sentences, L, &truncated);
+    std::copy(ids.begin(), ids.end(), tokens.begin() + ptrdiff_t(i * size_t(L)));
+    lengths[i] = int16_t(std::find(ids.begin(), ids.end(), vocab.pad_id()) - ids.begin());
+    cut[i] = truncated;
+  });
+  stats.truncated = std::count(cut.begin(), cut.end(), 1);
+  stats.tokenize_seconds = now_seconds() - t0;
+
+  // The global order: output row p holds triplet source[p] (Fisher-Yates, seeded).
+  t0 = now_seconds();
+  const int64_t N = triplets.size();
+  std::vector<int64_t> destination(static_cast<size_t>(N));  // triplet i -> output row
+  {
+    std::vector<int64_t> source(static_cast<size_t>(N));
+    std::iota(source.begin(), source.end(), 0);
+    Rng rng(hash_combine(o.seed, kShuffleSalt));
+    for (int64_t i = N - 1; i > 0; --i) std::swap(source[size_t(i)], source[rng.below(uint64_t(i) + 1)]);
+    for (int64_t p = 0; p < N; ++p) destination[size_t(source[size_t(p)])] = p;
+  }
+  const int K = triplets.max_candidates();
+  const int64_t record_bytes = 4 * 2 + 4 * 4 + 2 * 5 + 2 + K * (4 + 4 + 4 + 1) + int64_t(L) * (wide ? 4 : 2);
+  const int64_t shards_per_chunk =
+      std::max<int64_t>(1, o.memory_bytes / std::max<int64_t>(1, record_bytes * o.per_shard));
+  const int64_t num_shards = std::max<int64_t>(1, (N + o.per_shard - 1) / o.per_shard);
+
+  // The triplet shards' views, read sequentially once per chunk.
+  std::vector<std::unique_ptr<ShardReader>> readers;
+  std::vector<std::unique_ptr<TripletColumnsView>> views;
+  std::vector<int64_t> starts;
+  int64_t at = 0;
+  for (const ShardEntry& e : triplets.manifest().shards) {
+    readers.push_back(std::make_unique<ShardReader>((fs::path(triplets_dir) / e.file).string()));
+    views.push_back(std::make_unique<TripletColumnsView>(*readers.back(), e.records, K));
+    starts.push_back(at);
+    at += e.records;
+  }
+
+  const std::string tmp = out_dir + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors");
+    std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
+    for (int64_t first_shard = 0; first_shard < num_shards; first_shard += shards_per_chunk) {
+      const int64_t last_shard = std::min(num_shards, first_shard + shards_per_chunk);
+      const int64_t begin = first_shard * o.per_shard, end = std::min(N, last_shard * o.per_shard);
+      // One buffer per output shard of the chunk.
+      std::vector<TripletColumns> cols;
+      std::vector<TokenColumns> tok;
+      for (int64_t s = first_shard; s < last_shard; ++s) {
+        const int64_t n = std::min(o.per_shard, N - s * o.per_shard);
+        cols.emplace_back(n, K);
+        tok.emplace_back(n, L, wide);
+      }
+      ++stats.passes;
+      // One pass over the triplets: each lands in its row if that row is in this chunk.
+      parallel_for(views.size(), o.threads, [&](size_t s) {
+        const int64_t rows = triplets.manifest().shards[s].records;
+        for (int64_t r = 0; r < rows; ++r) {
+          const int64_t p = destination[size_t(starts[s] + r)];
+          if (p < begin || p >= end) continue;
+          const size_t k = size_t((p - begin) / o.per_shard);
+          const int64_t row = (p - begin) % o.per_shard;
+          views[s]->copy_to(r, cols[k], row);
+          const size_t ins = size_t(cols[k].instruction[size_t(row)]);
+          const int32_t* ids = &tokens[ins * size_t(L)];
+          TokenColumns& t = tok[k];
+          if (wide) std::copy(ids, ids + L, &t.ids32[size_t(row) * size_t(L)]);
+          else
+            for (int j = 0; j < L; ++j) t.ids16[size_t(row) * size_t(L) + size_t(j)] = uint16_t(ids[j]);
+          t.num_tokens[size_t(row)] = lengths[ins];
+        }
+      });
+      // The chunk's shards, written in parallel.
+      parallel_for(cols.size(), o.threads, [&](size_t k) {
+        const int64_t s = first_shard + int64_t(k), n = cols[k].rows();
+        const TokenColumns& t = tok[k];
+        ShardWriter w;
+        cols[k].add_to(w);
+        if (wide) w.add_borrowed("input_ids", DType::I32, {n, L}, t.ids32.data(), t.ids32.size() * 4);
+        else w.add_borrowed("input_ids", DType::U16, {n, L}, t.ids16.data(), t.ids16.size() * 2);
+        w.add_borrowed("num_tokens", DType::I16, {n}, t.num_tokens.data(), t.num_tokens.size() * 2);
+        w.set_metadata("schema", kPretrainSchema);
+        w.set_metadata("schema_version", std::to_string(kPretrainSchemaVersion));
+        const std::string name = pretrain_shard_name(size_t(s));
+        w.write((fs::path(tmp) / name).string());
+        shards[size_t(s)] = describe_shard(tmp, name, n);
+      });
+    }
+    stats.shards = num_shards;
+    stats.shuffle_seconds = now_seconds() - t0;
+
+    Manifest m;
+    m.schema = kPretrainSchema;
+    m.schema_version = kPretrainSchemaVersion;
+    m.shards = std::move(shards);
+    m.provenance = std::move(provenance);
+    if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+    m.provenance.seed = o.seed;
+    m.provenance.inputs.push_back(describe_input(manifest_path(triplets_dir)));
+    m.provenance.inputs.push_back(describe_input(bert_vocab));
+    const ShardEntry table_entry = describe_shard(tmp, "instructions.safetensors", stats.instructions);
+    m.extra["max_length"] = L;
+    m.extra["max_candidates"] = K;
+    m.extra["split_sentences"] = o.split_sentences;
+    m.extra["token_dtype"] = wide ? "I32" : "U16";
+    m.extra["vocab_size"] = int64_t(vocab.size());
+    m.extra["special_ids"] = {{"pad", vocab.pad_id()}, {"unk", vocab.unk_id()}, {"cls", vocab.cls_id()},
+                              {"sep", vocab.sep_id()}, {"mask", vocab.mask_id()}};
+    m.extra["instructions"] = stats.instructions;
+    m.extra["truncated"] = stats.truncated;
+    m.extra["instruction_table"] = {{"file", table_entry.file}, {"bytes", table_entry.bytes},
+                                    {"sha256", table_entry.sha256}};
+    m.extra["feature_keys"] = int64_t(table.keys().size());
+    write_manifest(tmp, m);
+    fs::rename(tmp, out_dir);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  return stats;
+}
+
+// ---- the reader ------------------------------------------------------------------------------
+
+struct PretrainReader::Shard {
+  std::unique_ptr<ShardReader> reader;
+  std::unique_ptr<TripletColumnsView> view;
+  const uint16_t* ids16 = nullptr;
+  const int32_t* ids32 = nullptr;
+  const int16_t* num_tokens = nullptr;
+};
+
+PretrainReader::~PretrainReader() = default;
+
+PretrainReader::PretrainReader(const std::string& dir, const std::string& feature_store, ReaderOptions options,
+                               bool verify_hashes)
+    : dir_(dir), manifest_(read_manifest(dir)), options_(options) {
+  const std::string mpath = manifest_path(dir);
+  if (manifest_.schema != kPretrainSchema)
+    throw InputError(mpath, "schema", "'" + manifest_.schema + "' is not a set of pre-training shards");
+  if (manifest_.schema_version != kPretrainSchemaVersion)
+    throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
+  std::string token_dtype;
+  try {
+    length_ = manifest_.extra.at("max_length").get<int>();
+    max_candidates_ = manifest_.extra.at("max_candidates").get<int>();
+    token_dtype = manifest_.extra.at("token_dtype").get<std::string>();
+    vocab_size_ = manifest_.extra.at("vocab_size").get<int64_t>();
+    const auto& sp = manifest_.extra.at("special_ids");
+    mask_id_ = sp.at("mask").get<int32_t>();
+    for (const char* k : {"pad", "unk", "cls", "sep", "mask"}) special_ids_.push_back(sp.at(k).get<int32_t>());
+  } catch (const std::exception& e) {
+    throw InputError(mpath, "extra", std::string("incomplete description of the shards: ") + e.what());
+  }
+  if (options_.masking.probability < 0 || options_.masking.probability > 1)
+    throw InputError("", "--mask-probability", "must be in [0, 1]");
+  instructions_ = std::make_unique<InstructionTable>((fs::path(dir) / "instructions.safetensors").string());
+  for (const ShardEntry& e : manifest_.shards) {
+    verify_shard(dir, e, verify_hashes);
+    auto s = std::make_unique<Shard>();
+    s->reader = std::make_unique<ShardReader>((fs::path(dir) / e.file).string());
+    s->view = std::make_unique<TripletColumnsView>(*s->reader, e.records, max_candidates_);
+    const TensorView& ids = s->reader->tensor("input_ids");
+    const TensorView& nt = s->reader->tensor("num_tokens");
+    if (ids.shape != std::vector<int64_t>{e.records, length_} || nt.shape != std::vector<int64_t>{e.records} ||
+        nt.dtype != DType::I16 || std::string(dtype_name(ids.dtype)) != token_dtype)
+      throw InputError(s->reader->path(), "input_ids", "shape or dtype disagrees with the manifest");
+    if (ids.dtype == DType::U16) s->ids16 = ids.as<uint16_t>().data();
+    else s->ids32 = ids.as<int32_t>().data();
+    s->num_tokens = nt.as<int16_t>().data();
+    starts_.push_back(total_);
+    total_ += e.records;
+    shards_.push_back(std::move(s));
+  }
+  if (!feature_store.empty()) {
+    store_ = std::make_unique<FeatureStore>(feature_store);
+    if (store_->info().views != kNumViews)
+      throw InputError(feature_store, "", "pre-training needs 36 views per viewpoint, the store has " +
+                                              std::to_string(store_->info().views));
+    // Rows are referenced by position: the store must be the one the triplets were made with.
+    if (store_->keys() != instructions_->keys())
+      throw InputError(feature_store, "", "its viewpoints are not those the triplets were made with (" +
+                                              std::to_string(store_->size()) + " keys vs " +
+                                              std::to_string(instructions_->keys().size()) + ")");
+  }
+}
+
+std::pair<size_t, int64_t> PretrainReader::locate(int64_t i) const {
+  if (i < 0 || i >= total_) throw std::out_of_range("pre-training record index");
+  const size_t s = size_t(std::upper_bound(starts_.begin(), starts_.end(), i) - starts_.begin()) - 1;
+  return {s, i - starts_[s]};
+}
+
+Triplet PretrainReader::triplet(int64_t i) const {
+  auto [s, r] = locate(i);
+  return shards_[s]->view->get(r);
+}
+
+int PretrainReader::num_tokens(int64_t i) const {
+  auto [s, r] = locate(i);
+  return shards_[s]->num_tokens[r];
+}
+
+void PretrainReader::tokens(int64_t i, int32_t* out) const {
+  auto [s, r] = locate(i);
+  const Shard& sh = *shards_[s];
+  for (int j = 0; j < length_; ++j)
+    out[j] = sh.ids16 ? int32_t(sh.ids16[size_t(r) * size_t(length_) + size_t(j)])
+                      : sh.ids32[size_t(r) * size_t(length_) + size_t(j)];
+}
+
+std::vector<int64_t> PretrainReader::epoch_order(int epoch) const {
+  std::vector<int64_t> order(static_cast<size_t>(total_));
+  std::iota(order.begin(), order.end(), 0);
+  if (!options_.shuffle_epochs || epoch == 0) return order;
+  // Shards in the order of their keys, and each shard's rows in the order of theirs (ties by
+  // index): one shard at a time, so reads stay local.
+  const uint64_t epoch_key = hash_combine(hash_combine(options_.masking.seed, kOrderSalt), uint64_t(epoch));
+  auto sorted = [](size_t n, auto&& key_of) {
+    std::vector<std::pair<uint64_t, size_t>> keyed(n);
+    for (size_t i = 0; i < n; ++i) keyed[i] = {key_of(i), i};
+    std::sort(keyed.begin(), keyed.end());
+    return keyed;
+  };
+  size_t at = 0;
+  for (auto [shard_key, s] : sorted(shards_.size(), [&](size_t s) { return hash_combine(epoch_key, s); })) {
+    const int64_t rows = manifest_.shards[s].records;
+    for (auto [k, r] : sorted(size_t(rows), [&](size_t r) { return hash_combine(shard_key, r); }))
+      order[at++] = starts_[s] + int64_t(r);
+  }
+  return order;
+}
+
+void PretrainReader::batch(const std::vector<int64_t>& order, int epoch, int64_t b, int batch_size,
+                           PretrainBatch* out) const {
+  const int64_t begin = b * batch_size;
+  if (batch_size < 1 || begin < 0 || begin >= int64_t(order.size())) throw std::out_of_range("batch index");
+  const int64_t n = std::min<int64_t>(batch_size, int64_t(order.size()) - begin);
+  assemble(order.data() + begin, size_t(n), epoch, out);
+}
+
+void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, PretrainBatch* out) const {
+  const size_t L = size_t(length_);
+  const int D = store_ ? store_->info().dim : 0;
+  const size_t F = store_ ? size_t(D + kOrientationDim) : 0;
+  out->size = int64_t(n);
+  out->length = int64_t(L);
+  out->feature_dim = int64_t(F);
+  out->sample.assign(samples, samples + n);
+  out->input_ids.resize(n * L);
+  out->mlm_labels.resize(n * L);
+  out->attention_mask.resize(n * L);
+  out->teacher_action.resize(n);
+  out->teacher_view.resize(n);
+  out->visual.resize(n * size_t(kNumViews) * F);
+  const uint64_t mask_seed = hash_combine(hash_combine(options_.masking.seed, kMaskSalt), uint64_t(epoch));
+  parallel_for(n, options_.threads, [&](size_t b) {
+    const int64_t i = samples[b];
+    std::vector<int32_t> ids(L);
+    tokens(i, ids.data());
+    const int len = num_tokens(i);
+    // Per token j: three draws splitmix64(base + 3j + k), k = 0 (masked?), 1 (how), 2 (random id).
+    const uint64_t base = hash_combine(mask_seed, uint64_t(i));
+    for (size_t j = 0; j < L; ++j) {
+      int64_t id = ids[j], label = -1;
+      const bool special = std::find(special_ids_.begin(), special_ids_.end(), ids[j]) != special_ids_.end();
+      if (int(j) < len && !special && unit_double(splitmix64(base + 3 * j)) < options_.masking.probability) {
+        label = id;
+        const uint64_t how = splitmix64(base + 3 * j + 1) % 10;
+        if (how < 8) id = mask_id_;
+        else if (how == 8) id = int64_t(splitmix64(base + 3 * j + 2) % uint64_t(vocab_size_));
+      }
+      out->input_ids[b * L + j] = id;
+      out->mlm_labels[b * L + j] = label;
+      out->attention_mask[b * L + j] = int(j) < len ? 1 : 0;
+    }
+    const Triplet t = triplet(i);
+    out->teacher_action[b] = t.teacher_action;
+    out->teacher_view[b] = t.teacher_view;
+    if (!store_) return;
+    // [36, D] from the store, then each view's orientation relative to the step's heading.
+    std::vector<float> stored(size_t(kNumViews) * size_t(D));
+    store_->get(size_t(t.feature_index), stored.data());
+    const std::vector<float> orient = view_orientation_features(double(t.heading), options_.layout);
+    float* v = &out->visual[b * size_t(kNumViews) * F];
+    for (int ix = 0; ix < kNumViews; ++ix) {
+      std::memcpy(v + size_t(ix) * F, &stored[size_t(ix) * size_t(D)], size_t(D) * 4);
+      std::memcpy(v + size_t(ix) * F + size_t(D), &orient[size_t(ix) * kOrientationDim], kOrientationDim * 4);
+    }
+  });
+}
+
+}  // namespace navforge

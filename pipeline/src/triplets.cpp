@@ -1,0 +1,509 @@
+#include "navforge/pipeline/triplets.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <unistd.h>
+
+#include "columns.h"
+#include "navforge/featurize/feature_store.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/version.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/sampler/geometry.h"
+
+namespace fs = std::filesystem;
+
+namespace navforge {
+
+// ---- columns ---------------------------------------------------------------------------------
+
+void TripletColumns::add_to(ShardWriter& w) const {
+  const int64_t n = n_, K = k_;
+  auto add = [&](const char* name, DType t, std::vector<int64_t> shape, const auto& v) {
+    w.add_borrowed(name, t, std::move(shape), v.data(), v.size() * sizeof(v[0]));
+  };
+  add("instruction", DType::I32, {n}, instruction);
+  add("feature_index", DType::I32, {n}, feature_index);
+  add("heading", DType::F32, {n}, heading);
+  add("elevation", DType::F32, {n}, elevation);
+  add("teacher_rel_heading", DType::F32, {n}, teacher_rel_heading);
+  add("teacher_rel_elevation", DType::F32, {n}, teacher_rel_elevation);
+  add("cand_feature_index", DType::I32, {n, K}, cand_feature_index);
+  add("cand_rel_heading", DType::F32, {n, K}, cand_rel_heading);
+  add("cand_rel_elevation", DType::F32, {n, K}, cand_rel_elevation);
+  add("step", DType::I16, {n}, step);
+  add("num_steps", DType::I16, {n}, num_steps);
+  add("num_candidates", DType::I16, {n}, num_candidates);
+  add("teacher_action", DType::I16, {n}, teacher_action);
+  add("view_index", DType::I8, {n}, view_index);
+  add("teacher_view", DType::I8, {n}, teacher_view);
+  add("cand_view_index", DType::I8, {n, K}, cand_view_index);
+}
+
+namespace {
+template <class T>
+std::span<const T> column(const ShardReader& r, const char* name, int64_t rows, int width) {
+  const TensorView& t = r.tensor(name);
+  std::vector<int64_t> want{rows};
+  if (width > 0) want.push_back(width);
+  if (t.dtype != dtype_of<T>() || t.shape != want)
+    throw InputError(r.path(), name, std::string("expected ") + dtype_name(dtype_of<T>()) + " of " +
+                                         std::to_string(rows) + (width > 0 ? " x " + std::to_string(width) : "") +
+                                         " elements");
+  return t.as<T>();
+}
+}  // namespace
+
+TripletColumnsView::TripletColumnsView(const ShardReader& r, int64_t n, int K)
+    : k_(K),
+      instruction_(column<int32_t>(r, "instruction", n, 0)),
+      feature_index_(column<int32_t>(r, "feature_index", n, 0)),
+      cand_feature_index_(column<int32_t>(r, "cand_feature_index", n, K)),
+      step_(column<int16_t>(r, "step", n, 0)),
+      num_steps_(column<int16_t>(r, "num_steps", n, 0)),
+      num_candidates_(column<int16_t>(r, "num_candidates", n, 0)),
+      teacher_action_(column<int16_t>(r, "teacher_action", n, 0)),
+      view_index_(column<int8_t>(r, "view_index", n, 0)),
+      teacher_view_(column<int8_t>(r, "teacher_view", n, 0)),
+      cand_view_index_(column<int8_t>(r, "cand_view_index", n, K)),
+      heading_(column<float>(r, "heading", n, 0)),
+      elevation_(column<float>(r, "elevation", n, 0)),
+      teacher_rel_heading_(column<float>(r, "teacher_rel_heading", n, 0)),
+      teacher_rel_elevation_(column<float>(r, "teacher_rel_elevation", n, 0)),
+      cand_rel_heading_(column<float>(r, "cand_rel_heading", n, K)),
+      cand_rel_elevation_(column<float>(r, "cand_rel_elevation", n, K)) {}
+
+Triplet TripletColumnsView::get(int64_t row) const {
+  const size_t r = size_t(row), c = r * size_t(k_);
+  return Triplet{instruction_[r],          step_[r],
+                 num_steps_[r],            feature_index_[r],
+                 view_index_[r],           heading_[r],
+                 elevation_[r],            num_candidates_[r],
+                 &cand_feature_index_[c],  &cand_view_index_[c],
+                 &cand_rel_heading_[c],    &cand_rel_elevation_[c],
+                 teacher_action_[r],       teacher_view_[r],
+                 teacher_rel_heading_[r],  teacher_rel_elevation_[r]};
+}
+
+void TripletColumnsView::copy_to(int64_t row, TripletColumns& dst, int64_t to) const {
+  const size_t r = size_t(row), t = size_t(to), K = size_t(k_);
+  dst.instruction[t] = instruction_[r];
+  dst.feature_index[t] = feature_index_[r];
+  dst.step[t] = step_[r];
+  dst.num_steps[t] = num_steps_[r];
+  dst.num_candidates[t] = num_candidates_[r];
+  dst.teacher_action[t] = teacher_action_[r];
+  dst.view_index[t] = view_index_[r];
+  dst.teacher_view[t] = teacher_view_[r];
+  dst.heading[t] = heading_[r];
+  dst.elevation[t] = elevation_[r];
+  dst.teacher_rel_heading[t] = teacher_rel_heading_[r];
+  dst.teacher_rel_elevation[t] = teacher_rel_elevation_[r];
+  std::memcpy(&dst.cand_feature_index[t * K], &cand_feature_index_[r * K], K * 4);
+  std::memcpy(&dst.cand_view_index[t * K], &cand_view_index_[r * K], K);
+  std::memcpy(&dst.cand_rel_heading[t * K], &cand_rel_heading_[r * K], K * 4);
+  std::memcpy(&dst.cand_rel_elevation[t * K], &cand_rel_elevation_[r * K], K * 4);
+}
+
+// ---- instruction table -----------------------------------------------------------------------
+
+namespace {
+// A list of strings as one zero-padded U8 [n, width] tensor (the feature store's `keys` layout).
+void add_string_table(ShardWriter& w, const std::string& name, const std::vector<std::string>& v) {
+  size_t width = 1;
+  for (auto& s : v) width = std::max(width, s.size());
+  std::vector<uint8_t> bytes(v.size() * width, 0);
+  for (size_t i = 0; i < v.size(); ++i) std::memcpy(&bytes[i * width], v[i].data(), v[i].size());
+  w.add(name, DType::U8, {int64_t(v.size()), int64_t(width)}, bytes.data(), bytes.size());
+}
+
+std::vector<std::string> read_string_table(const ShardReader& r, const std::string& name) {
+  const TensorView& t = r.tensor(name);
+  if (t.dtype != DType::U8 || t.shape.size() != 2) throw InputError(r.path(), name, "expected U8 [n, width]");
+  std::vector<std::string> out;
+  out.reserve(size_t(t.rows()));
+  for (int64_t i = 0; i < t.rows(); ++i) out.push_back(shard_key(t, i));
+  return out;
+}
+}  // namespace
+
+void write_instruction_table(const std::string& file, const InstructionRows& rows, const std::string& schema) {
+  const int64_t n = int64_t(rows.path_id.size());
+  ShardWriter w;
+  w.add("path_id", DType::I64, {n}, rows.path_id.data(), size_t(n) * 8);
+  w.add("first_triplet", DType::I64, {n}, rows.first_triplet.data(), size_t(n) * 8);
+  w.add("text_offsets", DType::I64, {n + 1}, rows.text_offsets.data(), size_t(n + 1) * 8);
+  w.add("heading", DType::F64, {n}, rows.heading.data(), size_t(n) * 8);
+  w.add("distance", DType::F64, {n}, rows.distance.data(), size_t(n) * 8);
+  w.add("number", DType::I32, {n}, rows.number.data(), size_t(n) * 4);
+  w.add("scan_index", DType::I32, {n}, rows.scan_index.data(), size_t(n) * 4);
+  w.add("num_steps", DType::I32, {n}, rows.num_steps.data(), size_t(n) * 4);
+  w.add("text", DType::U8, {int64_t(rows.text.size())}, rows.text.data(), rows.text.size());
+  add_string_table(w, "scans", rows.scans);
+  add_string_table(w, "keys", rows.keys);
+  w.set_metadata("schema", schema);
+  w.set_metadata("table", "instructions");
+  w.write(file);
+}
+
+InstructionTable::InstructionTable(const std::string& file) : file_(file), shard_(std::make_unique<ShardReader>(file)) {
+  const ShardReader& r = *shard_;
+  if (r.metadata("table") != "instructions") throw InputError(file, "", "not an instruction table");
+  const int64_t n = r.tensor("path_id").rows();
+  path_id_ = column<int64_t>(r, "path_id", n, 0);
+  first_triplet_ = column<int64_t>(r, "first_triplet", n, 0);
+  text_offsets_ = column<int64_t>(r, "text_offsets", n + 1, 0);
+  heading_ = column<double>(r, "heading", n, 0);
+  distance_ = column<double>(r, "distance", n, 0);
+  number_ = column<int32_t>(r, "number", n, 0);
+  scan_index_ = column<int32_t>(r, "scan_index", n, 0);
+  num_steps_ = column<int32_t>(r, "num_steps", n, 0);
+  text_ = r.tensor("text").as<uint8_t>();
+  scans_ = read_string_table(r, "scans");
+  keys_ = read_string_table(r, "keys");
+  for (int64_t i = 0; i < n; ++i) {
+    const size_t k = size_t(i);
+    if (scan_index_[k] < 0 || size_t(scan_index_[k]) >= scans_.size() || text_offsets_[k] > text_offsets_[k + 1] ||
+        text_offsets_[k + 1] > int64_t(text_.size()) || num_steps_[k] < 1)
+      throw InputError(file, "instruction " + std::to_string(i), "inconsistent instruction table");
+  }
+}
+
+std::string_view InstructionTable::text(size_t i) const {
+  return {reinterpret_cast<const char*>(text_.data()) + text_offsets_[i],
+          size_t(text_offsets_[i + 1] - text_offsets_[i])};
+}
+
+std::string InstructionTable::viewpoint(int32_t feature_index) const {
+  const std::string& key = keys_.at(size_t(feature_index));
+  const size_t u = key.find('_');
+  return u == std::string::npos ? key : key.substr(u + 1);
+}
+
+// ---- triplet sets ----------------------------------------------------------------------------
+
+namespace {
+std::string triplet_shard_name(size_t index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "triplets-%05zu.safetensors", index);
+  return name;
+}
+}  // namespace
+
+struct TripletSet::Shard {
+  std::unique_ptr<ShardReader> reader;
+  std::unique_ptr<TripletColumnsView> view;
+};
+
+TripletSet::~TripletSet() = default;
+
+TripletSet::TripletSet(const std::string& dir, bool verify_hashes) : dir_(dir), manifest_(read_manifest(dir)) {
+  const std::string mpath = manifest_path(dir);
+  if (manifest_.schema != kTripletSchema) throw InputError(mpath, "schema", "'" + manifest_.schema + "' is not a triplet set");
+  if (manifest_.schema_version != kTripletSchemaVersion)
+    throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
+  try {
+    max_candidates_ = manifest_.extra.at("max_candidates").get<int>();
+  } catch (const std::exception& e) {
+    throw InputError(mpath, "extra.max_candidates", e.what());
+  }
+  instructions_ = std::make_unique<InstructionTable>((fs::path(dir) / "instructions.safetensors").string());
+  for (const ShardEntry& e : manifest_.shards) {
+    verify_shard(dir, e, verify_hashes);
+    auto s = std::make_unique<Shard>();
+    s->reader = std::make_unique<ShardReader>((fs::path(dir) / e.file).string());
+    s->view = std::make_unique<TripletColumnsView>(*s->reader, e.records, max_candidates_);
+    starts_.push_back(total_);
+    total_ += e.records;
+    shards_.push_back(std::move(s));
+  }
+}
+
+Triplet TripletSet::get(int64_t i) const {
+  if (i < 0 || i >= total_) throw std::out_of_range("triplet index");
+  const size_t s = size_t(std::upper_bound(starts_.begin(), starts_.end(), i) - starts_.begin()) - 1;
+  return shards_[s]->view->get(i - starts_[s]);
+}
+
+// ---- make-triplets ---------------------------------------------------------------------------
+
+namespace {
+
+struct MergedPath {
+  R2RPath path;
+  std::string file, record;  // where it was first given, for errors
+};
+
+// Offenders of one kind of problem, listed in the error with the first few named.
+class Offenders {
+ public:
+  explicit Offenders(int max_listed) : max_(max_listed) {}
+  void add(const std::string& file, const std::string& record, const std::string& what) {
+    if (file_.empty()) file_ = file;
+    if (int(listed_.size()) < max_) listed_.push_back(format_error(file, record, what));
+    ++count_;
+  }
+  void throw_if_any() const {
+    if (!count_) return;
+    std::string msg = std::to_string(count_) + " path(s) cannot be made into triplets";
+    if (count_ > listed_.size()) msg += " (first " + std::to_string(listed_.size()) + " listed)";
+    msg += ":";
+    for (auto& l : listed_) msg += "\n  " + l;
+    throw InputError(file_, "", msg);
+  }
+
+ private:
+  int max_;
+  size_t count_ = 0;
+  std::string file_;
+  std::vector<std::string> listed_;
+};
+
+std::vector<MergedPath> merge_instruction_files(const std::vector<std::string>& files, bool unique, int64_t* dropped) {
+  std::vector<MergedPath> merged;
+  std::unordered_map<int64_t, size_t> by_id;
+  std::vector<std::unordered_set<std::string>> seen;
+  for (const std::string& file : files) {
+    std::vector<R2RPath> paths = read_r2r(file);
+    for (size_t i = 0; i < paths.size(); ++i) {
+      R2RPath& p = paths[i];
+      const std::string record = "record " + std::to_string(i) + " (path_id " + std::to_string(p.path_id) + ")";
+      auto [it, fresh] = by_id.emplace(p.path_id, merged.size());
+      if (fresh) {
+        merged.push_back({std::move(p), file, record});
+        seen.emplace_back();
+        auto& m = merged.back().path;
+        if (unique) {
+          std::vector<std::string> kept;
+          for (auto& s : m.instructions)
+            if (seen.back().insert(s).second) kept.push_back(std::move(s));
+            else ++*dropped;
+          m.instructions = std::move(kept);
+        }
+        continue;
+      }
+      MergedPath& m = merged[it->second];
+      if (m.path.scan != p.scan || m.path.path != p.path)
+        throw InputError(file, record, "path_id " + std::to_string(p.path_id) + " was given with another scan or path by " +
+                                           m.file + " " + m.record);
+      for (auto& s : p.instructions) {
+        if (unique && !seen[it->second].insert(s).second) {
+          ++*dropped;
+          continue;
+        }
+        m.path.instructions.push_back(std::move(s));
+      }
+    }
+  }
+  return merged;
+}
+
+}  // namespace
+
+TripletStats make_triplets(const std::vector<std::string>& instruction_files, const std::string& connectivity_dir,
+                           const std::string& feature_store, const std::string& out_dir, const TripletOptions& o,
+                           Provenance provenance) {
+  if (instruction_files.empty()) throw InputError("", "", "no instruction files given");
+  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
+  if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
+  TripletStats stats;
+  std::vector<MergedPath> paths = merge_instruction_files(instruction_files, o.unique, &stats.duplicates_dropped);
+  const FeatureStore store(feature_store);
+
+  // Graphs of the scans the paths name; an unknown scan is an offender, not a missing file.
+  Offenders offenders(o.max_listed);
+  std::set<std::string> scan_set;
+  for (auto& m : paths) {
+    if (fs::exists(connectivity_file(connectivity_dir, m.path.scan))) scan_set.insert(m.path.scan);
+    else offenders.add(m.file, m.record, "unknown scan '" + m.path.scan + "' (no " +
+                                              connectivity_file(connectivity_dir, m.path.scan) + ")");
+  }
+  offenders.throw_if_any();
+  const std::vector<std::string> scans(scan_set.begin(), scan_set.end());
+  std::vector<HouseGraph> graphs = load_graphs(connectivity_dir, scans, o.threads);
+  std::map<std::string, size_t> scan_index;
+  for (size_t s = 0; s < scans.size(); ++s) scan_index[scans[s]] = s;
+
+  // Per scan: shortest paths (unless the recorded walks are used), each viewpoint's candidate
+  // views and feature row, and K = the most navigable neighbours any viewpoint has.
+  std::vector<AllPairs> all_pairs(o.recorded_path ? 0 : graphs.size());
+  std::vector<std::vector<std::vector<CandidateView>>> views(graphs.size());
+  std::vector<std::vector<int32_t>> feature_row(graphs.size());
+  parallel_for(graphs.size(), o.threads, [&](size_t s) {
+    const HouseGraph& g = graphs[s];
+    if (!o.recorded_path) all_pairs[s].compute(g);
+    views[s].resize(size_t(g.size()));
+    feature_row[s].resize(size_t(g.size()));
+    for (int v = 0; v < g.size(); ++v) {
+      if (g.included(v)) views[s][size_t(v)] = candidate_views(g, v);
+      feature_row[s][size_t(v)] = int32_t(store.find(feature_key(g.scan(), g.id(v))));
+    }
+  });
+  int K = 0;
+  for (auto& g : graphs)
+    for (int v = 0; v < g.size(); ++v)
+      if (g.included(v)) K = std::max(K, int(g.neighbours(v).size()));
+  stats.max_candidates = K;
+
+  // Every path's steps, in parallel; problems are collected per path and reported in order.
+  std::vector<std::vector<StepRecord>> steps(paths.size());
+  std::vector<std::string> problem(paths.size());
+  parallel_for(paths.size(), o.threads, [&](size_t i) {
+    const R2RPath& p = paths[i].path;
+    const size_t s = scan_index.at(p.scan);
+    const HouseGraph& g = graphs[s];
+    std::vector<int> walk;
+    for (auto& vp : p.path) {
+      const int v = g.index(vp);
+      if (v < 0 || !g.included(v)) {
+        problem[i] = "viewpoint '" + vp + "' is " + (v < 0 ? "not in" : "excluded from") + " scan " + p.scan;
+        return;
+      }
+      walk.push_back(v);
+    }
+    if (!o.recorded_path) {
+      if (!all_pairs[s].reachable(walk.front(), walk.back())) {
+        problem[i] = "start " + p.path.front() + " and goal " + p.path.back() + " are not connected in scan " + p.scan;
+        return;
+      }
+      walk = all_pairs[s].path(walk.front(), walk.back());
+    }
+    const std::vector<StepAction> actions = trajectory_actions(
+        g, walk, p.heading, [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; });
+    if (actions.empty()) {
+      problem[i] = "consecutive viewpoints of the path are not neighbours";
+      return;
+    }
+    for (size_t t = 0; t < actions.size(); ++t) {
+      const StepAction& a = actions[t];
+      StepRecord r;
+      r.step = int16_t(t);
+      r.num_steps = int16_t(actions.size());
+      r.feature_index = feature_row[s][size_t(a.viewpoint)];
+      r.heading = float(a.heading);
+      r.elevation = 0;
+      r.view_index = int8_t(nearest_view(a.heading, 0));
+      r.teacher_action = int16_t(a.action);
+      r.teacher_view = int8_t(a.action_view);
+      r.teacher_rel_heading = float(a.rel_heading);
+      r.teacher_rel_elevation = float(a.rel_elevation);
+      if (r.feature_index < 0) {
+        problem[i] = "viewpoint " + feature_key(p.scan, g.id(a.viewpoint)) + " has no features in " + feature_store;
+        return;
+      }
+      const std::vector<CandidateView>& cv = views[s][size_t(a.viewpoint)];
+      for (const Candidate& c : panorama_candidates(g, a.viewpoint, a.heading)) {
+        const int32_t row = feature_row[s][size_t(c.viewpoint)];
+        if (row < 0) {
+          problem[i] = "neighbour " + feature_key(p.scan, g.id(c.viewpoint)) + " has no features in " + feature_store;
+          return;
+        }
+        auto it = std::find_if(cv.begin(), cv.end(), [&](const CandidateView& x) { return x.viewpoint == c.viewpoint; });
+        r.cand_feature_index.push_back(row);
+        r.cand_view_index.push_back(int8_t(it == cv.end() ? -1 : it->view_index));
+        r.cand_rel_heading.push_back(float(c.rel_heading));
+        r.cand_rel_elevation.push_back(float(c.rel_elevation));
+      }
+      steps[i].push_back(std::move(r));
+    }
+  });
+  for (size_t i = 0; i < paths.size(); ++i)
+    if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
+  offenders.throw_if_any();
+
+  // The instruction table: one row per instruction, its triplets consecutive.
+  InstructionRows rows;
+  rows.scans = scans;
+  rows.keys = store.keys();
+  std::vector<int32_t> path_of;  // instruction row -> merged path
+  int64_t next = 0;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const R2RPath& p = paths[i].path;
+    for (size_t j = 0; j < p.instructions.size(); ++j) {
+      rows.path_id.push_back(p.path_id);
+      rows.number.push_back(int32_t(j));
+      rows.scan_index.push_back(int32_t(scan_index.at(p.scan)));
+      rows.heading.push_back(p.heading);
+      rows.distance.push_back(p.distance);
+      rows.first_triplet.push_back(next);
+      rows.num_steps.push_back(int32_t(steps[i].size()));
+      rows.text += p.instructions[j];
+      rows.text_offsets.push_back(int64_t(rows.text.size()));
+      path_of.push_back(int32_t(i));
+      next += int64_t(steps[i].size());
+    }
+  }
+  stats.paths = int64_t(paths.size());
+  stats.instructions = int64_t(path_of.size());
+  stats.triplets = next;
+
+  // Into a temporary folder, renamed into place when whole.
+  const std::string tmp = out_dir + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
+    std::vector<ShardEntry> shards;
+    const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
+    for (int64_t s = 0; s < num_shards; ++s) {
+      const int64_t begin = s * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+      TripletColumns cols(n, K);
+      // The instructions overlapping [begin, begin + n), each filling its rows.
+      const auto first = std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) - 1 -
+                         rows.first_triplet.begin();
+      const auto last = std::lower_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin + n) -
+                        rows.first_triplet.begin();
+      if (n > 0)
+        parallel_for(size_t(last - first), o.threads, [&](size_t k) {
+          const size_t ins = size_t(first) + k;
+          const auto& st = steps[size_t(path_of[ins])];
+          for (size_t t = 0; t < st.size(); ++t) {
+            const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
+            if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
+          }
+        });
+      ShardWriter w;
+      cols.add_to(w);
+      w.set_metadata("schema", kTripletSchema);
+      w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
+      w.set_metadata("max_candidates", std::to_string(K));
+      const std::string name = triplet_shard_name(size_t(s));
+      w.write((fs::path(tmp) / name).string());
+      shards.push_back(describe_shard(tmp, name, n));
+    }
+    Manifest m;
+    m.schema = kTripletSchema;
+    m.schema_version = kTripletSchemaVersion;
+    m.shards = std::move(shards);
+    m.provenance = std::move(provenance);
+    if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+    for (auto& f : instruction_files) m.provenance.inputs.push_back(describe_input(f));
+    m.provenance.inputs.push_back(describe_input(manifest_path(feature_store)));
+    for (auto& s : scans) m.provenance.inputs.push_back(describe_input(connectivity_file(connectivity_dir, s)));
+    const ShardEntry table = describe_shard(tmp, "instructions.safetensors", stats.instructions);
+    m.extra["max_candidates"] = K;
+    m.extra["trajectory"] = o.recorded_path ? "recorded" : "shortest";
+    m.extra["paths"] = stats.paths;
+    m.extra["instructions"] = stats.instructions;
+    m.extra["instruction_table"] = {{"file", table.file}, {"bytes", table.bytes}, {"sha256", table.sha256}};
+    m.extra["feature_store"] = feature_store;
+    m.extra["feature_keys"] = int64_t(store.size());
+    write_manifest(tmp, m);
+    fs::rename(tmp, out_dir);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  return stats;
+}
+
+}  // namespace navforge

@@ -1,0 +1,47 @@
+// make-triplets: R2R-format instruction files (human or synthesized, merged per path_id) + house
+// graphs + a feature store -> PREVALENT's image-text-action triplets (docs/formats.md,
+// navforge.triplets): one per instruction and step of its trajectory.
+#include <cstdio>
+#include <thread>
+
+#include "navforge/formats/cli.h"
+#include "navforge/pipeline/triplets.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Make image-text-action triplets from instructions, house graphs and a feature store.", "make-triplets"};
+  std::vector<std::string> instructions;
+  std::string conn, features, out;
+  TripletOptions o;
+  o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--instructions", instructions, "R2R-format files; records sharing a path_id are merged")
+      ->required()->expected(1, -1);
+  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  app.add_option("--features", features, "feature store folder (its rows are referenced, not copied)")->required();
+  app.add_option("-o,--output", out, "output folder (must not exist)")->required();
+  app.add_flag("--recorded-path", o.recorded_path, "walk each record's path instead of the shortest start-goal path");
+  app.add_flag("--unique", o.unique, "drop an instruction already given for the same path_id");
+  app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
+  app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
+  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    Provenance p;
+    p.tool = "make-triplets";
+    p.arguments["instructions"] = instructions;
+    p.arguments["connectivity"] = conn;
+    p.arguments["features"] = features;
+    p.arguments["trajectory"] = o.recorded_path ? "recorded" : "shortest";
+    p.arguments["unique"] = o.unique;
+    p.arguments["per_shard"] = o.per_shard;
+    const double t0 = now_seconds();
+    const TripletStats s = make_triplets(instructions, conn, features, out, o, p);
+    const double dt = now_seconds() - t0;
+    std::fprintf(stderr,
+                 "make-triplets: %lld paths, %lld instructions (%lld duplicates dropped) -> %lld triplets "
+                 "(%.2f per instruction, up to %d candidates) in %.2f s (%.0f triplets/s) -> %s\n",
+                 (long long)s.paths, (long long)s.instructions, (long long)s.duplicates_dropped, (long long)s.triplets,
+                 s.instructions ? double(s.triplets) / double(s.instructions) : 0.0, s.max_candidates, dt,
+                 dt > 0 ? double(s.triplets) / dt : 0.0, out.c_str());
+  });
+}

@@ -1,0 +1,48 @@
+// pretrain-shards: a triplet set -> tokenized, globally shuffled, fixed-width pre-training shards
+// (docs/formats.md, navforge.pretrain). Masking is left to the reader.
+#include <cstdio>
+#include <thread>
+
+#include "navforge/formats/cli.h"
+#include "navforge/pipeline/pretrain.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Tokenize and shuffle a triplet set into pre-training shards.", "pretrain-shards"};
+  std::string triplets, vocab, out;
+  PretrainShardOptions o;
+  o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  bool no_split = false;
+  double memory_mb = double(o.memory_bytes >> 20);
+  app.add_option("--triplets", triplets, "triplet set folder (make-triplets)")->required();
+  app.add_option("--bert-vocab", vocab, "bert-base-uncased vocab.txt")->required();
+  app.add_option("-o,--output", out, "output folder (must not exist)")->required();
+  app.add_option("--max-length", o.max_length, "tokens per instruction, [CLS] and [SEP]s included")->capture_default_str();
+  app.add_flag("--no-split-sentences", no_split, "[CLS] text [SEP] instead of one [SEP] per sentence");
+  app.add_option("--per-shard", o.per_shard, "records per shard")->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the global shuffle")->capture_default_str();
+  app.add_option("--memory-mb", memory_mb, "records held in memory at once by the shuffle (MB); more passes below")
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    o.split_sentences = !no_split;
+    o.memory_bytes = int64_t(memory_mb * 1048576.0);
+    Provenance p;
+    p.tool = "pretrain-shards";
+    p.arguments["triplets"] = triplets;
+    p.arguments["bert_vocab"] = vocab;
+    p.arguments["max_length"] = o.max_length;
+    p.arguments["split_sentences"] = o.split_sentences;
+    p.arguments["per_shard"] = o.per_shard;
+    const double t0 = now_seconds();
+    const PretrainShardStats s = make_pretrain_shards(triplets, vocab, out, o, p);
+    const double dt = now_seconds() - t0;
+    std::fprintf(stderr,
+                 "pretrain-shards: %lld records of %lld instructions (%lld truncated to %d tokens) -> %lld shards "
+                 "in %d pass(es); tokenize %.2f s, shuffle+write %.2f s, total %.2f s (%.0f records/s) -> %s\n",
+                 (long long)s.records, (long long)s.instructions, (long long)s.truncated, o.max_length,
+                 (long long)s.shards, s.passes, s.tokenize_seconds, s.shuffle_seconds, dt,
+                 dt > 0 ? double(s.records) / dt : 0.0, out.c_str());
+  });
+}
