@@ -15,13 +15,22 @@ add_executable(navforge_tests
   test_featurize.cpp
   test_hdf5.cpp
   test_speaker.cpp
+  test_pipeline.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker)
+add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker
+  make-triplets pretrain-shards pretrain-batches export-pretrain)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The pipeline stages end to end from outside, with the Python reader package (numpy, torch,
+# networkx from scripts/setup.sh) and the R2R data.
+add_test(NAME python_pipeline
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_pipeline.py)
+set_tests_properties(python_pipeline PROPERTIES TIMEOUT 600
+  ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
 add_test(NAME demo_runs
