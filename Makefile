@@ -30,6 +30,7 @@ bench: build
 	/usr/bin/python3 benchmarks/bench_featurize.py --bin $(BUILD)/bin
 	$(BUILD)/bin/bench-speaker --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
+	/usr/bin/python3 benchmarks/bench_pretrain.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 
 clean:
 	rm -rf $(BUILD) demo-out bench-out

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "navforge/featurize/feature_store.h"
+#include "navforge/sampler/house_graph.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/random.h"
 
@@ -47,16 +48,26 @@ int main(int argc, char** argv) {
   std::string dir = "/tmp/navforge-bench-store";
   int viewpoints = 10567, dim = 2048;
   bool f32 = false, keep = false;
+  std::string conn;
   app.add_option("--dir", dir, "scratch folder for the store")->capture_default_str();
   app.add_option("--viewpoints", viewpoints)->capture_default_str();
   app.add_option("--dim", dim)->capture_default_str();
   app.add_flag("--f32", f32, "float32 instead of float16");
   app.add_flag("--keep", keep, "keep the store afterwards");
+  app.add_option("--connectivity", conn, "key the store by these graphs' included viewpoints (so other stages "
+                                         "can use it), instead of --viewpoints made-up keys");
   return tool_main(app, argc, argv, [&] {
     std::filesystem::remove_all(dir);
     FeatureStoreInfo info;
     info.dim = dim;
     info.dtype = f32 ? DType::F32 : DType::F16;
+    std::vector<std::pair<std::string, std::string>> scan_vps;
+    if (!conn.empty()) {
+      for (const HouseGraph& g : load_graphs(conn, list_scans(conn), 2))
+        for (int v = 0; v < g.size(); ++v)
+          if (g.included(v)) scan_vps.emplace_back(g.scan(), g.id(v));
+      viewpoints = int(scan_vps.size());
+    }
     std::vector<float> feat(size_t(36) * size_t(dim));
     double t0 = now_seconds();
     {
@@ -65,7 +76,8 @@ int main(int argc, char** argv) {
         for (size_t k = 0; k < feat.size(); k += 97) feat[k] = float(v) + float(k);
         char vp[40];
         std::snprintf(vp, sizeof vp, "%032x", v * 2654435761u);
-        w.add("scan" + std::to_string(v % 90), vp, feat.data());
+        if (conn.empty()) w.add("scan" + std::to_string(v % 90), vp, feat.data());
+        else w.add(scan_vps[size_t(v)].first, scan_vps[size_t(v)].second, feat.data());
       }
       w.finish({});
     }

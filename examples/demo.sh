@@ -69,6 +69,25 @@ echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored
 "$bin/eval-speaker" --predictions "$out/synth_unseen_beam.json" --references "$out/instructions_unseen.json" \
   > "$out/speaker_eval_beam.txt"
 
+echo "== 8. make-triplets: template + synthesized instructions (merged per path_id) -> image-text-action triplets"
+"$bin/make-triplets" --instructions "$out/instructions_train.json" "$out/synth_unseen_argmax.json" \
+  "$out/synth_unseen_beam.json" --connectivity "$out/world" --features "$out/features" --threads "$threads" \
+  -o "$out/triplets"
+
+echo "== 9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; one PREVALENT batch read back"
+"$bin/pretrain-shards" --triplets "$out/triplets" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
+  --per-shard 4096 --seed 1 --threads "$threads" -o "$out/pretrain"
+"$bin/pretrain-batches" --data "$out/pretrain" --features "$out/features" --batch 96 --batches 0 \
+  --threads "$threads" 2>&1 | tee "$out/pretrain_batches.txt"
+
+echo "== 10. the files HAMT, DUET, ScaleVLN and PREVALENT read"
+mkdir -p "$out/exports"
+for f in prevalent enc duet hamt; do
+  "$bin/export-pretrain" --triplets "$out/triplets" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
+    --format $f -o "$out/exports/pretrain.$f.$( [[ $f == duet || $f == hamt ]] && echo jsonl || echo json )"
+done
+"$bin/export-candviews" --connectivity "$out/world" -o "$out/exports/scanvp_candview_relangles.json"
+
 t1=$(date +%s.%N)
 echo
 echo "== demo summary"
@@ -79,6 +98,9 @@ echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's
 echo "views of a viewpoint: $out/features_grid000_r02_c02_views.png"
 echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
 echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
+echo "triplets:             $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(m['total_records'], 'from', m['extra']['instructions'], 'instructions')" "$out/triplets/manifest.json")"
+echo "pre-training shards:  $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(len(m['shards']), 'shards,', m['total_records'], 'records')" "$out/pretrain/manifest.json"); reader: $(sed -n 's/.*: \([0-9.]* batches\/s\).*/\1/p' "$out/pretrain_batches.txt") of 96"
+echo "exports:              $(ls "$out/exports" | tr '\n' ' ')"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "outputs:              $out/"
-echo "not built yet:        make-triplets, pretrain-shards, pre-training, houses from meshes (README: Status)"
+echo "not built yet:        pre-training, houses from meshes (README: Status)"

@@ -30,6 +30,20 @@ TEST(Sha256, MatchesPublishedVectors) {
   EXPECT_EQ(h.hex_digest(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+TEST(Sha256, HardwareAndPortableCodeAgree) {
+  if (!sha256_hardware_available()) GTEST_SKIP() << "this CPU has no SHA extensions";
+  std::string data;
+  uint64_t x = 1;
+  for (int i = 0; i < 5000; ++i) data += char((x = x * 6364136223846793005ull + 1442695040888963407ull) >> 56);
+  for (size_t len : {0, 1, 55, 56, 63, 64, 65, 127, 128, 1000, 5000}) {
+    const std::string hw = sha256_hex(std::string_view(data).substr(0, len));
+    sha256_force_portable(true);
+    const std::string portable = sha256_hex(std::string_view(data).substr(0, len));
+    sha256_force_portable(false);
+    EXPECT_EQ(hw, portable) << len;
+  }
+}
+
 TEST(Sha256, FileAgreesWithCoreutils) {
   TempDir dir;
   std::string text;

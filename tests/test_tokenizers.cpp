@@ -120,6 +120,22 @@ TEST(WordPiece, MatchesCheckedInReferenceIds) {
     EXPECT_EQ(wp.encode(c["text"].get<std::string>()), c["ids"].get<std::vector<int32_t>>()) << c["text"];
 }
 
+// encode() takes a byte-level path for ASCII text; it must agree with the general (Unicode) path.
+TEST(WordPiece, AsciiPathAgreesWithGeneralPath) {
+  NAVFORGE_NEED_SHARED();
+  auto wp = WordPiece::read(test::shared_dir() + "/data/bert/bert-base-uncased-vocab.txt");
+  std::vector<std::string> texts = {"", " ", "Walk UP the stairs.", "turn\tleft\r\nthen\x0bright\x01now\x7f!",
+                                    "go (2.5m) -> the 'blue' door; stop:here?", "xqzxqzjjj qwxyzzy",
+                                    std::string(101, 'a') + " b", std::string(100, 'a'), "a--b,,c..d", "~`^_|{}[]@#$%&*+=<>"};
+  for (auto& p : read_r2r(test::r2r_file("val_seen")))
+    for (auto& t : p.instructions) texts.push_back(t);
+  for (const std::string& t : texts) {
+    std::vector<int32_t> general;
+    for (auto& tok : wp.tokenize(t)) general.push_back(wp.id(tok));
+    EXPECT_EQ(wp.encode(t), general) << t;
+  }
+}
+
 TEST(WordPiece, MatchesPythonReferenceOnAllOfTrain) {
   NAVFORGE_NEED_SHARED();
   test::TempDir dir;

@@ -178,7 +178,9 @@ TEST(GridInstructionsTool, TurnsAndWallsFollowTheGeometry) {
     EXPECT_EQ(text.find("Turn left"), std::string::npos) << text;
     EXPECT_EQ(text.find("Turn around"), std::string::npos) << text;
     EXPECT_NE(text.find(". Turn right"), std::string::npos) << text;
-    if (text.find(" wall. Turn") != std::string::npos) EXPECT_NE(text.find(north + " wall. Turn"), std::string::npos) << text;
+    if (text.find(" wall. Turn") != std::string::npos) {
+      EXPECT_NE(text.find(north + " wall. Turn"), std::string::npos) << text;
+    }
     EXPECT_TRUE(text.ends_with(east + " wall.") || text.ends_with(north + " wall.")) << text;
     EXPECT_EQ(text.find("meter", text.find("Turn right")) == std::string::npos ||
                   text.find("4 meters", text.find("Turn right")) != std::string::npos,

@@ -93,8 +93,63 @@ std::vector<std::string> WordPiece::tokenize(std::string_view text) const {
 
 std::vector<int32_t> WordPiece::encode(std::string_view text) const {
   std::vector<int32_t> ids;
+  bool ascii = true;
+  for (unsigned char c : text) ascii &= c < 0x80;
+  if (ascii) {
+    encode_ascii(text, &ids);
+    return ids;
+  }
   for (auto& t : tokenize(text)) ids.push_back(id(t));
   return ids;
+}
+
+// What basic_words + wordpiece do, restricted to ASCII (all of R2R and of what speakers write),
+// without the UTF-32 round trips: a control byte other than \t \n \r is dropped, those and ' '
+// separate words, A-Z are lowered, and every ASCII punctuation character (BERT's _is_punctuation:
+// 33-47, 58-64, 91-96, 123-126) is a word of its own. Tested equal to the general path.
+void WordPiece::encode_ascii(std::string_view text, std::vector<int32_t>* ids) const {
+  std::string word, sub;
+  auto flush = [&] {
+    if (word.empty()) return;
+    if (word.size() > kMaxWordChars) {
+      ids->push_back(unk_);
+      word.clear();
+      return;
+    }
+    const size_t first = ids->size();
+    for (size_t start = 0; start < word.size();) {
+      size_t end = word.size();
+      int32_t found = -1;
+      for (; end > start; --end) {
+        sub.assign(start ? "##" : "");
+        sub.append(word, start, end - start);
+        auto it = index_.find(sub);
+        if (it != index_.end()) { found = it->second; break; }
+      }
+      if (found < 0) {  // the whole word is [UNK]
+        ids->resize(first);
+        ids->push_back(unk_);
+        break;
+      }
+      ids->push_back(found);
+      start = end;
+    }
+    word.clear();
+  };
+  for (unsigned char c : text) {
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+      flush();
+    } else if (c < 0x20 || c == 0x7f) {
+      continue;
+    } else if ((c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126)) {
+      flush();
+      word.assign(1, char(c));
+      flush();
+    } else {
+      word += (c >= 'A' && c <= 'Z') ? char(c - 'A' + 'a') : char(c);
+    }
+  }
+  flush();
 }
 
 int32_t WordPiece::id(const std::string& token) const {

@@ -451,34 +451,31 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
   fs::create_directories(tmp);
   try {
     write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
-    std::vector<ShardEntry> shards;
+    // Shards are filled, written and hashed in parallel, one per thread at a time.
     const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
-    for (int64_t s = 0; s < num_shards; ++s) {
-      const int64_t begin = s * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+    std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
+    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
+      const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
       TripletColumns cols(n, K);
       // The instructions overlapping [begin, begin + n), each filling its rows.
-      const auto first = std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) - 1 -
-                         rows.first_triplet.begin();
-      const auto last = std::lower_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin + n) -
-                        rows.first_triplet.begin();
-      if (n > 0)
-        parallel_for(size_t(last - first), o.threads, [&](size_t k) {
-          const size_t ins = size_t(first) + k;
-          const auto& st = steps[size_t(path_of[ins])];
-          for (size_t t = 0; t < st.size(); ++t) {
-            const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
-            if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
-          }
-        });
+      size_t ins = size_t(std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) -
+                          rows.first_triplet.begin()) - 1;
+      for (; n > 0 && ins < path_of.size() && rows.first_triplet[ins] < begin + n; ++ins) {
+        const auto& st = steps[size_t(path_of[ins])];
+        for (size_t t = 0; t < st.size(); ++t) {
+          const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
+          if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
+        }
+      }
       ShardWriter w;
       cols.add_to(w);
       w.set_metadata("schema", kTripletSchema);
       w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
       w.set_metadata("max_candidates", std::to_string(K));
-      const std::string name = triplet_shard_name(size_t(s));
+      const std::string name = triplet_shard_name(s);
       w.write((fs::path(tmp) / name).string());
-      shards.push_back(describe_shard(tmp, name, n));
-    }
+      shards[s] = describe_shard(tmp, name, n);
+    });
     Manifest m;
     m.schema = kTripletSchema;
     m.schema_version = kTripletSchemaVersion;

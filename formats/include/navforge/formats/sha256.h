@@ -17,7 +17,8 @@ class Sha256 {
   std::string hex_digest();
 
  private:
-  void block(const uint8_t* p);
+  void blocks(const uint8_t* p, size_t n);  // the CPU's SHA instructions where it has them
+  void block(const uint8_t* p);             // portable
   uint32_t h_[8];
   uint8_t buf_[64];
   size_t buf_len_ = 0;
@@ -25,6 +26,9 @@ class Sha256 {
 };
 
 std::string sha256_hex(std::string_view data);
+// Whether the x86 SHA extensions are used; tests switch them off to compare with the portable code.
+bool sha256_hardware_available();
+void sha256_force_portable(bool on);
 // Streams the file; InputError naming it when unreadable.
 std::string sha256_file(const std::string& path);
 

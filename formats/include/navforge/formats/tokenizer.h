@@ -67,6 +67,7 @@ class WordPiece {
 
  private:
   void wordpiece(const std::u32string& word, std::vector<std::string>* out) const;
+  void encode_ascii(std::string_view text, std::vector<int32_t>* ids) const;
   std::vector<std::string> tokens_;
   std::unordered_map<std::string, int32_t> index_;
   int32_t pad_ = -1, unk_ = -1, cls_ = -1, sep_ = -1, mask_ = -1;
