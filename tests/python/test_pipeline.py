@@ -323,6 +323,34 @@ class GridCorpus(unittest.TestCase):
         self.assertIn(missing, p.stderr)
         self.assertIn("has no features", p.stderr)
         self.assertFalse(os.path.exists(out))
+        # an unknown scan, and a start cut off from its goal (its edges removed from a copy of the graphs)
+        records = load_json(self.instr_files[0])
+        records[0]["scan"] = "no_such_scan"
+        cut = os.path.join(self.tmp, "cut-world")
+        shutil.copytree(self.world, cut, ignore=shutil.ignore_patterns("images"))
+        scan, start = records[5]["scan"], records[5]["path"][0]
+        graph = load_json(os.path.join(cut, f"{scan}_connectivity.json"))
+        k = [v["image_id"] for v in graph].index(start)
+        for i, v in enumerate(graph):
+            v["unobstructed"][k] = False
+            if i == k:
+                v["unobstructed"] = [False] * len(graph)
+        with open(os.path.join(cut, f"{scan}_connectivity.json"), "w") as f:
+            json.dump(graph, f)
+        with open(bad_file, "w") as f:
+            json.dump(records, f)
+        p = run("make-triplets", "--instructions", bad_file, "--connectivity", cut, "--features", self.store,
+                "-o", out, expect=1)
+        self.assertIn("unknown scan 'no_such_scan'", p.stderr)
+        records[0] = load_json(self.instr_files[0])[0]
+        with open(bad_file, "w") as f:
+            json.dump(records, f)
+        p = run("make-triplets", "--instructions", bad_file, "--connectivity", cut, "--features", self.store,
+                "--max-listed", 2, "-o", out, expect=1)
+        self.assertIn(f"record 5 (path_id {records[5]['path_id']})", p.stderr)
+        self.assertIn(f"start {start} and goal", p.stderr)
+        self.assertIn("are not connected", p.stderr)
+        self.assertFalse(os.path.exists(out))
         # another store than the triplets were made with
         p = run("pretrain-batches", "--data", self.pretrain, "--features", partial, expect=1)
         self.assertIn("not those the triplets were made with", p.stderr)
