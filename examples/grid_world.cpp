@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
         }
       write_connectivity(connectivity_file(out, name), c);
       if (face_size > 0) {
-        Room room{-0.8, (cols - 1) * spacing + 0.8, -0.8, (rows - 1) * spacing + 0.8};
+        Room room{-0.8, (cols - 1) * spacing + 0.8, -0.8, (rows - 1) * spacing + 0.8, 2.7, {}};
         // Four different palette colours, for the walls at x0 (west), x1 (east), y0 (south), y1 (north).
         std::vector<int> pick(std::size(kPalette));
         for (size_t i = 0; i < pick.size(); ++i) pick[i] = int(i);

@@ -11,6 +11,22 @@
 
 namespace navforge {
 
+void write_folder_atomic(const std::string& dir, const std::function<void(const std::string& tmp)>& fill) {
+  namespace fs = std::filesystem;
+  if (fs::exists(dir)) throw InputError(dir, "", "output folder exists already");
+  const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    fill(tmp);
+    fs::rename(tmp, dir);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   tmp_path_ = path_ + ".tmp-" + std::to_string(::getpid());
   file_ = std::fopen(tmp_path_.c_str(), "wb");

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <numeric>
 
-#include <unistd.h>
 
 #include "columns.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/version.h"
 #include "navforge/formats/error.h"
@@ -160,10 +160,7 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
     at += e.records;
   }
 
-  const std::string tmp = out_dir + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
+  write_folder_atomic(out_dir, [&](const std::string& tmp) {
     fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors");
     std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
     for (int64_t first_shard = 0; first_shard < num_shards; first_shard += shards_per_chunk) {
@@ -238,12 +235,7 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
                                     {"sha256", table_entry.sha256}};
     m.extra["feature_keys"] = int64_t(table.keys().size());
     write_manifest(tmp, m);
-    fs::rename(tmp, out_dir);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  });
   return stats;
 }
 

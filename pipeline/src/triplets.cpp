@@ -9,10 +9,10 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <unistd.h>
 
 #include "columns.h"
 #include "navforge/featurize/feature_store.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/version.h"
 #include "navforge/formats/connectivity.h"
@@ -446,10 +446,7 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
   stats.triplets = next;
 
   // Into a temporary folder, renamed into place when whole.
-  const std::string tmp = out_dir + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
+  write_folder_atomic(out_dir, [&](const std::string& tmp) {
     write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
     // Shards are filled, written and hashed in parallel, one per thread at a time.
     const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
@@ -494,12 +491,7 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
     m.extra["feature_store"] = feature_store;
     m.extra["feature_keys"] = int64_t(store.size());
     write_manifest(tmp, m);
-    fs::rename(tmp, out_dir);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  });
   return stats;
 }
 

@@ -3,6 +3,7 @@
 // An AtomicFile destroyed without commit() (an exception, an early return) removes its
 // temporary, so a failed run leaves no output behind and never a torn file.
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,10 @@ class AtomicFile {
   std::string path_, tmp_path_;
   std::FILE* file_ = nullptr;
 };
+
+// A whole folder, atomically: fill(tmp) writes into "<dir>.tmp-<pid>", which is renamed to dir
+// when fill returns and removed if it throws. dir must not exist (InputError).
+void write_folder_atomic(const std::string& dir, const std::function<void(const std::string& tmp)>& fill);
 
 // The whole file in one call.
 void write_file_atomic(const std::string& path, std::string_view contents);
