@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--words", words, "words per instruction (R2R's mean is 29)")->capture_default_str();
   app.add_option("--tmp", tmp)->capture_default_str();
   return tool_main(app, argc, argv, [&] {
-    set_speaker_threads(threads);
+    set_torch_threads(threads);
     const std::string conn = shared + "/data/matterport/connectivity";
     std::vector<R2RPath> records = read_r2r(shared + "/data/r2r/R2R_val_seen.json");
     if (int(records.size()) > limit) records.resize(size_t(limit));

@@ -14,7 +14,7 @@ add_library(navforge_speaker
 )
 target_include_directories(navforge_speaker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(navforge_speaker SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(navforge_speaker PUBLIC navforge_speaker_data ${TORCH_LIBRARIES})
+target_link_libraries(navforge_speaker PUBLIC navforge_speaker_data navforge_nn)
 
 foreach(tool train-speaker synth-instructions eval-speaker)
   string(REPLACE "-" "_" src ${tool})

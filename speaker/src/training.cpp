@@ -15,44 +15,6 @@
 namespace navforge {
 namespace fs = std::filesystem;
 
-extern "C" void openblas_set_num_threads(int) __attribute__((weak));
-extern "C" int openblas_get_num_threads() __attribute__((weak));
-
-namespace {
-// Sets OpenBLAS's thread count for a scope (nothing with another BLAS).
-struct BlasThreads {
-  int saved = 0;
-  explicit BlasThreads(int n) {
-    if (openblas_set_num_threads && openblas_get_num_threads) {
-      saved = openblas_get_num_threads();
-      openblas_set_num_threads(n);
-    }
-  }
-  ~BlasThreads() {
-    if (saved > 0) openblas_set_num_threads(saved);
-  }
-};
-}  // namespace
-
-void set_speaker_threads(int threads) {
-  threads = std::max(1, threads);
-  if (openblas_set_num_threads) {
-    openblas_set_num_threads(threads);
-    torch::set_num_threads(1);
-  } else {
-    torch::set_num_threads(threads);  // another BLAS: let libtorch share out the threads
-  }
-}
-
-torch::Device parse_device(const std::string& name) {
-  if (name == "cpu") return torch::kCPU;
-  if (name.rfind("cuda", 0) == 0) {
-    if (!torch::cuda::is_available()) throw InputError("", "--device", "this libtorch has no CUDA device");
-    return torch::Device(name);
-  }
-  throw InputError("", "--device", "'" + name + "' is not cpu or cuda[:N]");
-}
-
 // ---- data ----
 
 SpeakerCorpus load_corpus(const SpeakerWorld& world, const std::string& file, const R2RVocab& vocab,
@@ -118,24 +80,6 @@ std::vector<std::string> split_lines(const std::string& s) {
   return out;
 }
 
-std::string param_key(const torch::Tensor& p) { return c10::guts::to_string(p.unsafeGetTensorImpl()); }
-
-void add_tensor(ShardWriter& w, const std::string& name, const torch::Tensor& t) {
-  auto c = t.detach().to(torch::kCPU).to(torch::kFloat).contiguous();
-  std::vector<int64_t> shape(c.sizes().begin(), c.sizes().end());
-  w.add(name, DType::F32, shape, c.data_ptr<float>(), size_t(c.numel()) * 4);
-}
-
-void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst) {
-  if (!r.has(name)) throw InputError(r.path(), name, "missing from the checkpoint");
-  const TensorView& v = r.tensor(name);
-  std::vector<int64_t> want(dst.sizes().begin(), dst.sizes().end());
-  if (v.dtype != DType::F32 || v.shape != want)
-    throw InputError(r.path(), name, "shape or dtype does not fit the model");
-  auto src = torch::from_blob(const_cast<uint8_t*>(v.data), dst.sizes(), torch::kFloat);
-  torch::NoGradGuard ng;
-  dst.copy_(src);
-}
 }  // namespace
 
 void save_checkpoint(const std::string& path, Speaker& model, const CheckpointInfo& info, torch::optim::Adam* opt) {
@@ -153,8 +97,7 @@ void save_checkpoint(const std::string& path, Speaker& model, const CheckpointIn
       by_name[p.key()] = std::to_string(s.step());
     }
     w.set_metadata("adam_steps", nlohmann::json(by_name).dump());
-    auto rng = at::detail::getDefaultCPUGenerator().get_state();
-    w.add("rng.torch_cpu", DType::U8, {rng.numel()}, rng.data_ptr<uint8_t>(), size_t(rng.numel()));
+    add_rng_state(w);
   }
   w.set_metadata("schema", kSchema);
   w.set_metadata("schema_version", std::to_string(kSchemaVersion));
@@ -218,10 +161,7 @@ void restore_training_state(const std::string& path, Speaker& model, torch::opti
       s->exp_avg_sq(v);
       state[param_key(params[i])] = std::move(s);
     }
-    const TensorView& g = r.tensor("rng.torch_cpu");
-    auto st = torch::from_blob(const_cast<uint8_t*>(g.data), {int64_t(g.bytes)}, torch::kUInt8).clone();
-    at::Generator gen = at::detail::getDefaultCPUGenerator();
-    gen.set_state(st);
+    restore_rng_state(r);
   }
 }
 
@@ -414,7 +354,7 @@ std::vector<std::vector<Generated>> generate(Speaker& model, const SpeakerWorld&
   const size_t batches = (paths.size() + size_t(o.batch) - 1) / size_t(o.batch);
   std::vector<std::vector<std::vector<Generated>>> parts(batches);
   {
-    BlasThreads single(1);
+    ScopedBlasThreads single(1);
     parallel_for(batches, device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
       torch::NoGradGuard no_grad;
       const size_t at = bi * size_t(o.batch), end = std::min(paths.size(), at + size_t(o.batch));
@@ -513,7 +453,7 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
 }  // namespace
 
 double train_speaker(const TrainOptions& o) {
-  set_speaker_threads(o.threads);
+  set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
   if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0))
     throw InputError("", "options", "batch, iterations, --val-every, --log-every and --lr must be positive");

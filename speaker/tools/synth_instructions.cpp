@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   return tool_main(app, argc, argv, [&] {
     if (!decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");
     if (num_shards < 1 || shard < 0 || shard >= num_shards) throw InputError("", "--shard", "need 0 <= shard < num-shards");
-    set_speaker_threads(threads);
+    set_torch_threads(threads);
     d.threads = threads;
     const torch::Device dev = parse_device(device);
     CheckpointInfo info;

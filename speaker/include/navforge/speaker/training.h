@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "navforge/formats/tokenizer.h"
+#include "navforge/nn/torch_io.h"
 #include "navforge/speaker/metrics.h"
 #include "navforge/speaker/speaker.h"
 #include "navforge/speaker/speaker_data.h"
@@ -99,13 +100,6 @@ struct SpeakerScores {
 };
 SpeakerScores score_instructions(const std::vector<Tokens>& hypotheses, const std::vector<std::vector<Tokens>>& references);
 
-torch::Device parse_device(const std::string& name);
 
-// CPU threads for training: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
-// libtorch's OpenMP elementwise work. Two pools on the same cores spin against each other: with
-// both at 2 on this 2-core machine decoding ran at 90 instructions/s, with this split at 131
-// (bench-speaker, paper size), and GEMM itself is not slowed. (Decoding then runs `threads`
-// workers with a single-threaded BLAS each: see generate.)
-void set_speaker_threads(int threads);
 
 }  // namespace navforge

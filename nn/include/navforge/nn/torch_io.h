@@ -1,0 +1,46 @@
+#pragma once
+// What every libtorch stage shares: CPU threads, devices, and moving tensors in and out of
+// safetensors checkpoints (docs/formats.md).
+#include <string>
+
+#include <torch/torch.h>
+
+#include "navforge/formats/shard.h"
+
+namespace navforge {
+
+// CPU threads for training: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
+// libtorch's OpenMP elementwise work. Two pools on the same cores spin against each other: with
+// both at 2 on this 2-core machine speaker decoding ran at 90 instructions/s, with this split at
+// 131 (bench-speaker, paper size), and GEMM itself is not slowed.
+void set_torch_threads(int threads);
+
+// Sets OpenBLAS's thread count for a scope (nothing with another BLAS): workers that each run
+// whole batches use one BLAS thread apiece.
+class ScopedBlasThreads {
+ public:
+  explicit ScopedBlasThreads(int n);
+  ~ScopedBlasThreads();
+  ScopedBlasThreads(const ScopedBlasThreads&) = delete;
+  ScopedBlasThreads& operator=(const ScopedBlasThreads&) = delete;
+
+ private:
+  int saved_ = 0;
+};
+
+// "cpu" or "cuda[:N]"; InputError naming --device when this libtorch has no such device.
+torch::Device parse_device(const std::string& name);
+
+// A stable key for a parameter tensor (the optimizers' state maps are keyed by it).
+std::string param_key(const torch::Tensor& p);
+// The tensor as F32 (moved to the CPU) into a checkpoint.
+void add_tensor(ShardWriter& w, const std::string& name, const torch::Tensor& t);
+// A checkpoint's F32 tensor into dst (same shape, any device); InputError naming the file and
+// the tensor when it is missing or does not fit.
+void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst);
+
+// The CPU generator's state, saved into and restored from a checkpoint ("rng.torch_cpu").
+void add_rng_state(ShardWriter& w);
+void restore_rng_state(const ShardReader& r);
+
+}  // namespace navforge

@@ -1,0 +1,73 @@
+#include "navforge/nn/torch_io.h"
+
+#include <algorithm>
+
+#include "navforge/formats/error.h"
+
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+extern "C" int openblas_get_num_threads() __attribute__((weak));
+
+namespace navforge {
+
+void set_torch_threads(int threads) {
+  threads = std::max(1, threads);
+  if (openblas_set_num_threads) {
+    openblas_set_num_threads(threads);
+    torch::set_num_threads(1);
+  } else {
+    torch::set_num_threads(threads);  // another BLAS: let libtorch share out the threads
+  }
+}
+
+ScopedBlasThreads::ScopedBlasThreads(int n) {
+  if (openblas_set_num_threads && openblas_get_num_threads) {
+    saved_ = openblas_get_num_threads();
+    openblas_set_num_threads(n);
+  }
+}
+
+ScopedBlasThreads::~ScopedBlasThreads() {
+  if (saved_ > 0) openblas_set_num_threads(saved_);
+}
+
+torch::Device parse_device(const std::string& name) {
+  if (name == "cpu") return torch::kCPU;
+  if (name.rfind("cuda", 0) == 0) {
+    if (!torch::cuda::is_available()) throw InputError("", "--device", "this libtorch has no CUDA device");
+    return torch::Device(name);
+  }
+  throw InputError("", "--device", "'" + name + "' is not cpu or cuda[:N]");
+}
+
+std::string param_key(const torch::Tensor& p) { return c10::guts::to_string(p.unsafeGetTensorImpl()); }
+
+void add_tensor(ShardWriter& w, const std::string& name, const torch::Tensor& t) {
+  auto c = t.detach().to(torch::kCPU).to(torch::kFloat).contiguous();
+  std::vector<int64_t> shape(c.sizes().begin(), c.sizes().end());
+  w.add(name, DType::F32, shape, c.data_ptr<float>(), size_t(c.numel()) * 4);
+}
+
+void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst) {
+  if (!r.has(name)) throw InputError(r.path(), name, "missing from the checkpoint");
+  const TensorView& v = r.tensor(name);
+  std::vector<int64_t> want(dst.sizes().begin(), dst.sizes().end());
+  if (v.dtype != DType::F32 || v.shape != want)
+    throw InputError(r.path(), name, "shape or dtype does not fit the model");
+  auto src = torch::from_blob(const_cast<uint8_t*>(v.data), dst.sizes(), torch::kFloat);
+  torch::NoGradGuard ng;
+  dst.copy_(src);
+}
+
+void add_rng_state(ShardWriter& w) {
+  auto rng = at::detail::getDefaultCPUGenerator().get_state();
+  w.add("rng.torch_cpu", DType::U8, {rng.numel()}, rng.data_ptr<uint8_t>(), size_t(rng.numel()));
+}
+
+void restore_rng_state(const ShardReader& r) {
+  const TensorView& g = r.tensor("rng.torch_cpu");
+  auto st = torch::from_blob(const_cast<uint8_t*>(g.data), {int64_t(g.bytes)}, torch::kUInt8).clone();
+  at::Generator gen = at::detail::getDefaultCPUGenerator();
+  gen.set_state(st);
+}
+
+}  // namespace navforge
