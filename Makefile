@@ -31,6 +31,7 @@ bench: build
 	$(BUILD)/bin/bench-speaker --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
 	/usr/bin/python3 benchmarks/bench_pretrain.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
+	$(BUILD)/bin/bench-pretrain-model
 
 clean:
 	rm -rf $(BUILD) demo-out bench-out

@@ -17,18 +17,6 @@
 using namespace navforge;
 
 namespace {
-double gemm_gflops() {
-  auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
-  auto c = a.matmul(b);
-  double best = 0;
-  for (int r = 0; r < 5; ++r) {
-    const double t0 = now_seconds();
-    for (int i = 0; i < 4; ++i) c = a.matmul(b);
-    best = std::max(best, 4 * 2.0 * 1024 * 1024 * 1024 / (now_seconds() - t0) / 1e9);
-  }
-  return best;
-}
-
 // Multiply-adds x 2 of the model for one path of T steps and one instruction of L words decoded
 // `rows` times (beam width, or 1).
 double flops(const SpeakerConfig& c, double t, double l, double rows) {
@@ -89,7 +77,7 @@ int main(int argc, char** argv) {
       steps += double(paths.back().steps.size());
     }
     const double mean_t = steps / double(paths.size());
-    const double gemm = gemm_gflops();
+    const double gemm = measured_gemm_gflops();
     std::printf("speaker synthesis: %zu R2R val_seen paths (%.2f steps each), hidden %d, embedding %d, F = %d, vocab %d, "
                 "%d words per instruction, batch %d, %d threads\n",
                 paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, batch, threads);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
@@ -56,6 +57,20 @@ void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst)
   auto src = torch::from_blob(const_cast<uint8_t*>(v.data), dst.sizes(), torch::kFloat);
   torch::NoGradGuard ng;
   dst.copy_(src);
+}
+
+double measured_gemm_gflops(torch::Device device) {
+  auto a = torch::randn({1024, 1024}).to(device), b = torch::randn({1024, 1024}).to(device);
+  auto c = a.matmul(b);
+  double best = 0;
+  for (int r = 0; r < 5; ++r) {
+    if (device.is_cuda()) torch::cuda::synchronize();
+    const double t0 = now_seconds();
+    for (int i = 0; i < 4; ++i) c = a.matmul(b);
+    if (device.is_cuda()) torch::cuda::synchronize();
+    best = std::max(best, 4 * 2.0 * 1024 * 1024 * 1024 / (now_seconds() - t0) / 1e9);
+  }
+  return best;
 }
 
 void add_rng_state(ShardWriter& w) {

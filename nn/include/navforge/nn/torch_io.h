@@ -39,6 +39,10 @@ void add_tensor(ShardWriter& w, const std::string& name, const torch::Tensor& t)
 // the tensor when it is missing or does not fit.
 void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst);
 
+// The best of a few 1024 x 1024 float32 products on this device, GFLOP/s: what benchmarks
+// compare a model's FLOP rate with.
+double measured_gemm_gflops(torch::Device device = torch::kCPU);
+
 // The CPU generator's state, saved into and restored from a checkpoint ("rng.torch_cpu").
 void add_rng_state(ShardWriter& w);
 void restore_rng_state(const ShardReader& r);

@@ -1,0 +1,303 @@
+// The PREVALENT encoder and its training: gradients of the layers against finite differences,
+// padding that does not leak, and on a small grid-world corpus: training lifts the accuracies,
+// the action loss is what teaches actions, a seed gives the same checkpoint bytes, and a resumed
+// run is the straight run; `encode` writes the language stream's outputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "navforge/featurize/feature_store.h"
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/formats/random.h"
+#include "navforge/pretrain/training.h"
+#include "navforge/sampler/house_graph.h"
+#include "test_util.h"
+
+using namespace navforge;
+namespace fs = std::filesystem;
+
+namespace {
+
+PrevalentConfig small_config() {
+  PrevalentConfig c;
+  c.vocab = 40;
+  c.hidden = 8;
+  c.heads = 2;
+  c.ffn = 12;
+  c.language_layers = 1;
+  c.cross_layers = 1;
+  c.max_positions = 16;
+  c.visual_dim = 6;
+  c.actions = 5;
+  c.dropout = 0;
+  return c;
+}
+
+// Central differences of f at a sample of the entries of each tensor, against autograd: the
+// worst relative error (|a - n| / max(1e-3, |a| + |n|)). Double precision, eps 1e-6.
+template <class F>
+double worst_gradient_error(F&& f, std::vector<torch::Tensor> tensors, int samples_per_tensor) {
+  torch::Tensor loss = f();
+  for (auto& t : tensors)
+    if (t.grad().defined()) t.mutable_grad().zero_();
+  loss.backward();
+  double worst = 0;
+  Rng rng(7);
+  torch::NoGradGuard ng;
+  for (auto& t : tensors) {
+    // No gradient: the tensor does not reach the loss (the last layer's vision stream), so the
+    // differences must be zero too.
+    const torch::Tensor g = t.grad().defined() ? t.grad().clone() : torch::zeros_like(t);
+    auto flat = t.view({-1});
+    for (int s = 0; s < samples_per_tensor; ++s) {
+      const int64_t i = int64_t(rng.below(uint64_t(flat.numel())));
+      const double x = flat[i].item<double>(), eps = 1e-6;
+      flat[i] = x + eps;
+      const double up = f().template item<double>();
+      flat[i] = x - eps;
+      const double down = f().template item<double>();
+      flat[i] = x;
+      const double numeric = (up - down) / (2 * eps), analytic = g.view({-1})[i].item<double>();
+      worst = std::max(worst, std::abs(numeric - analytic) / std::max(1e-3, std::abs(numeric) + std::abs(analytic)));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(Prevalent, LayerGradientsMatchFiniteDifferences) {
+  torch::manual_seed(3);
+  const PrevalentConfig c = small_config();
+  auto x = torch::randn({2, 5, c.hidden}, torch::kDouble).requires_grad_();
+  auto ctx = torch::randn({2, 4, c.hidden}, torch::kDouble).requires_grad_();
+  auto mask = torch::tensor({1, 1, 1, 0, 1, 1, 0, 0}, torch::kLong).view({2, 4});
+  auto lmask = torch::tensor({1, 1, 1, 1, 0, 1, 1, 1, 0, 0}, torch::kLong).view({2, 5});
+  auto weights = torch::randn({2, 5, c.hidden}, torch::kDouble);
+  auto vweights = torch::randn({2, 4, c.hidden}, torch::kDouble);
+
+  AttentionBlock attention(c);
+  attention->to(torch::kDouble);
+  auto params = attention->parameters();
+  params.push_back(x);
+  params.push_back(ctx);
+  EXPECT_LT(worst_gradient_error([&] { return (attention(x, ctx, mask) * weights).sum(); }, params, 6), 1e-5);
+
+  FeedForward ffn(c);
+  ffn->to(torch::kDouble);
+  params = ffn->parameters();
+  params.push_back(x);
+  EXPECT_LT(worst_gradient_error([&] { return (ffn(x) * weights).sum(); }, params, 6), 1e-5);
+
+  CrossLayer cross(c);
+  cross->to(torch::kDouble);
+  params = cross->parameters();
+  params.push_back(x);
+  params.push_back(ctx);
+  EXPECT_LT(worst_gradient_error(
+                [&] {
+                  auto [l, v] = cross(x, lmask, ctx, mask);
+                  return (l * weights).sum() + (v * vweights).sum();
+                },
+                params, 4),
+            1e-5);
+}
+
+TEST(Prevalent, ModelGradientsMatchFiniteDifferencesWithTiedMlmHead) {
+  torch::manual_seed(4);
+  const PrevalentConfig c = small_config();
+  Prevalent model(c);
+  model->to(torch::kDouble);
+  auto ids = torch::tensor({2, 7, 9, 3, 0, 2, 11, 3, 0, 0}, torch::kLong).view({2, 5});
+  auto mask = (ids != 0).to(torch::kLong);
+  auto visual = torch::randn({2, 4, c.visual_dim}, torch::kDouble);
+  auto positions = torch::tensor({1, 2, 6}, torch::kLong);
+  auto targets = torch::tensor({5, 9, 30}, torch::kLong);
+  auto actions = torch::tensor({1, 4}, torch::kLong);
+  auto loss = [&] {
+    auto out = model->forward(ids, mask, visual);
+    return torch::nn::functional::cross_entropy(model->mlm_logits(out.language, positions), targets) +
+           torch::nn::functional::cross_entropy(model->action_logits(out.pooled), actions);
+  };
+  EXPECT_LT(worst_gradient_error(loss, model->parameters(), 3), 1e-5);
+  // The MLM decoder is the word embedding: one tensor, not two.
+  int embeddings = 0;
+  for (auto& p : model->named_parameters()) embeddings += p.value().size(0) == c.vocab && p.value().dim() == 2;
+  EXPECT_EQ(embeddings, 1);
+}
+
+TEST(Prevalent, PaddingDoesNotChangeRealTokens) {
+  torch::manual_seed(5);
+  const PrevalentConfig c = small_config();
+  Prevalent model(c);
+  model->eval();
+  auto a = torch::tensor({2, 7, 9, 3, 0, 0}, torch::kLong).view({1, 6});
+  auto b = torch::tensor({2, 7, 9, 3, 13, 21}, torch::kLong).view({1, 6});  // other ids where the mask is 0
+  auto mask = torch::tensor({1, 1, 1, 1, 0, 0}, torch::kLong).view({1, 6});
+  auto visual = torch::randn({1, 4, c.visual_dim});
+  auto oa = model->forward(a, mask, visual), ob = model->forward(b, mask, visual);
+  EXPECT_TRUE(torch::allclose(oa.language.slice(1, 0, 4), ob.language.slice(1, 0, 4), 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(oa.pooled, ob.pooled, 1e-5, 1e-6));
+  EXPECT_GT(c.parameters(), 0);
+  int64_t counted = 0;
+  for (auto& p : model->parameters()) counted += p.numel();
+  EXPECT_EQ(counted, c.parameters());
+}
+
+// A small corpus: grid houses, template instructions, random features, train and held-out shards.
+class PretrainCorpus : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("navforge-pretrain-corpus-" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    auto f = [](const std::string& n) { return (*dir_ / n).string(); };
+    auto ok = [](const std::string& cmd) {
+      auto r = test::run(cmd);
+      ASSERT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+    };
+    ok(test::tool("make-grid-world") + " --houses 4 --min-side 4 --max-side 6 --skyboxes 8 --seed 2 -o " + f("world"));
+    {
+      FeatureStoreInfo info;
+      info.dim = 16;
+      FeatureStoreWriter w(f("features"), info);
+      std::vector<float> x(36 * 16);
+      for (auto& scan : list_scans(f("world"))) {
+        HouseGraph g = HouseGraph::load(f("world"), scan);
+        for (int v = 0; v < g.size(); ++v) {
+          if (!g.included(v)) continue;
+          Rng rng(hash_string(g.id(v)));
+          for (auto& e : x) e = float(rng.uniform() - 0.5);
+          w.add(scan, g.id(v), x.data());
+        }
+      }
+      w.finish({});
+    }
+    const std::string vocab = std::string(NAVFORGE_SOURCE_DIR) + "/examples/data/bert-base-uncased-vocab.txt";
+    for (auto [name, n, seed] : {std::tuple{"train", 300, 1}, std::tuple{"val", 60, 2}}) {
+      const std::string s = std::to_string(seed);
+      ok(test::tool("sample-paths") + " --connectivity " + f("world") + " -n " + std::to_string(n) + " --seed " + s +
+         " --path-id-base " + std::to_string(seed * 100000) + " -o " + f(std::string(name) + "_paths.json"));
+      ok(test::tool("make-grid-instructions") + " --world " + f("world") + " --paths " + f(std::string(name) + "_paths.json") +
+         " -k 3 --seed " + s + " -o " + f(std::string(name) + "_instr.json"));
+      ok(test::tool("make-triplets") + " --instructions " + f(std::string(name) + "_instr.json") + " --connectivity " +
+         f("world") + " --features " + f("features") + " -o " + f(std::string(name) + "_triplets"));
+      ok(test::tool("pretrain-shards") + " --triplets " + f(std::string(name) + "_triplets") + " --bert-vocab " + vocab +
+         " --seed " + s + " -o " + f(std::string(name)));
+    }
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string file(const std::string& n) { return (*dir_ / n).string(); }
+
+  PretrainOptions options(const std::string& out, int64_t steps) const {
+    PretrainOptions o;
+    o.data = file("train");
+    o.val_data = file("val");
+    o.features = file("features");
+    o.output_dir = file(out);
+    o.model = PrevalentConfig::tiny();
+    o.batch = 32;
+    o.steps = steps;
+    o.lr = 1e-3;
+    o.eval_every = steps;
+    o.log_every = 10;
+    o.threads = 2;
+    o.seed = 1;
+    return o;
+  }
+  static fs::path* dir_;
+};
+fs::path* PretrainCorpus::dir_ = nullptr;
+
+TEST_F(PretrainCorpus, TrainingLiftsAccuraciesAndTheActionLossTeachesActions) {
+  PretrainOptions o = options("both", 150);
+  // Before training: the untrained model on the held-out houses.
+  torch::manual_seed(o.seed);
+  PrevalentConfig cfg = o.model;
+  cfg.vocab = 30522;
+  cfg.visual_dim = 16 + 128;
+  Prevalent untrained(cfg);
+  ReaderOptions ro;
+  ro.threads = 2;
+  const PretrainReader val(file("val"), file("features"), ro);
+  const PretrainMetrics before = evaluate(untrained, val, 64, 0, torch::kCPU);
+  // The majority action of the held-out set: the floor a useful action head must clear.
+  std::map<int64_t, int64_t> counts;
+  for (int64_t i = 0; i < val.size(); ++i) ++counts[val.triplet(i).teacher_action];
+  int64_t most = 0;
+  for (auto& [a, n] : counts) most = std::max(most, n);
+  const double majority = double(most) / double(val.size());
+
+  const PretrainMetrics both = pretrain(o);
+  PretrainOptions mlm_only = options("mlm", 150);
+  mlm_only.loss = PretrainLoss::kMlm;
+  const PretrainMetrics mlm = pretrain(mlm_only);
+  std::printf("untrained MLM %.4f action %.4f; both MLM %.4f action %.4f; mlm-only MLM %.4f action %.4f; "
+              "majority action %.4f\n", before.mlm_accuracy, before.action_accuracy, both.mlm_accuracy,
+              both.action_accuracy, mlm.mlm_accuracy, mlm.action_accuracy, majority);
+  EXPECT_LT(before.mlm_accuracy, 0.01);
+  EXPECT_GT(both.mlm_accuracy, 0.15);  // chance is 1/30,522
+  EXPECT_GT(mlm.mlm_accuracy, 0.15);
+  EXPECT_GE(both.action_accuracy, majority - 0.02);
+  EXPECT_GT(both.action_accuracy, mlm.action_accuracy + 0.1);
+}
+
+TEST_F(PretrainCorpus, SameSeedSameBytesAndResumeIsTheStraightRun) {
+  PretrainOptions a = options("a", 20), b = options("b", 20);
+  a.eval_every = b.eval_every = 10;
+  pretrain(a);
+  pretrain(b);
+  EXPECT_EQ(read_file(file("a/last.safetensors")), read_file(file("b/last.safetensors")));
+  // Stopped at step 10 of a 20-step schedule (as a killed or time-limited job stops), then resumed.
+  PretrainOptions c = options("c", 20);
+  c.eval_every = 10;
+  c.stop_after = 10;
+  pretrain(c);
+  PrevalentCheckpoint at10;
+  load_prevalent(file("c/last.safetensors"), &at10);
+  EXPECT_EQ(at10.step, 10);
+  c.stop_after = 0;
+  c.resume = file("c/last.safetensors");
+  pretrain(c);
+  EXPECT_EQ(read_file(file("c/last.safetensors")), read_file(file("a/last.safetensors")));
+  // The logs agree but for the seconds column.
+  auto without_seconds = [](const std::string& path) {
+    std::string out;
+    for (const std::string& line : read_lines(path)) out += line.substr(0, line.rfind('\t')) + "\n";
+    return out;
+  };
+  EXPECT_EQ(without_seconds(file("c/train_log.tsv")), without_seconds(file("a/train_log.tsv")));
+}
+
+TEST_F(PretrainCorpus, EncodeWritesTheLanguageStream) {
+  PretrainOptions o = options("enc", 5);
+  pretrain(o);
+  const std::string vocab = std::string(NAVFORGE_SOURCE_DIR) + "/examples/data/bert-base-uncased-vocab.txt";
+  auto r = test::run(test::tool("encode") + " --checkpoint " + file("enc/last.safetensors") + " --instructions " +
+                     file("val_instr.json") + " --bert-vocab " + vocab + " --f32 --max-length 40 -o " + file("enc.safetensors"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ShardReader out(file("enc.safetensors"));
+  const TensorView& f = out.tensor("features");
+  ASSERT_EQ(f.shape, (std::vector<int64_t>{180, 40, 64}));  // 60 paths x 3 instructions
+  // The first instruction again, through the model directly.
+  PrevalentCheckpoint info;
+  Prevalent model = load_prevalent(file("enc/last.safetensors"), &info);
+  model->eval();
+  const WordPiece wp = WordPiece::read(vocab);
+  const std::string text = read_r2r(file("val_instr.json"))[0].instructions[0];
+  std::vector<int32_t> ids = encode_instruction(wp, text, true, 40);
+  std::vector<int64_t> ids64(ids.begin(), ids.end()), mask(40);
+  for (int j = 0; j < 40; ++j) mask[size_t(j)] = ids[size_t(j)] != 0;
+  torch::NoGradGuard ng;
+  auto want = model->language_features(torch::tensor(ids64).view({1, 40}), torch::tensor(mask).view({1, 40}));
+  auto got = torch::from_blob(const_cast<uint8_t*>(f.data), {180, 40, 64}, torch::kFloat)[0];
+  EXPECT_TRUE(torch::allclose(got, want[0], 1e-5, 1e-5));
+  EXPECT_EQ(shard_key(out.tensor("instr_ids"), 0), std::to_string(read_r2r(file("val_instr.json"))[0].path_id) + "_0");
+}
