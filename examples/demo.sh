@@ -69,14 +69,20 @@ echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored
 "$bin/eval-speaker" --predictions "$out/synth_unseen_beam.json" --references "$out/instructions_unseen.json" \
   > "$out/speaker_eval_beam.txt"
 
-echo "== 8. make-triplets: template + synthesized instructions (merged per path_id) -> image-text-action triplets"
-"$bin/make-triplets" --instructions "$out/instructions_train.json" "$out/synth_unseen_argmax.json" \
-  "$out/synth_unseen_beam.json" --connectivity "$out/world" --features "$out/features" --threads "$threads" \
-  -o "$out/triplets"
+echo "== 8. make-triplets: the train houses' template + synthesized instructions (merged per path_id), and the held-out houses'"
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+  --features "$out/features" --paths "$out/speaker_train_paths.json" --mode argmax --threads "$threads" \
+  -o "$out/synth_train_argmax.json"
+"$bin/make-triplets" --instructions "$out/instructions_train.json" "$out/synth_train_argmax.json" \
+  --connectivity "$out/world" --features "$out/features" --threads "$threads" -o "$out/triplets"
+"$bin/make-triplets" --instructions "$out/instructions_unseen.json" \
+  --connectivity "$out/world" --features "$out/features" --threads "$threads" -o "$out/triplets_unseen"
 
-echo "== 9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; one PREVALENT batch read back"
-"$bin/pretrain-shards" --triplets "$out/triplets" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
-  --per-shard 4096 --seed 1 --threads "$threads" -o "$out/pretrain"
+echo "== 9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; every batch read back once"
+for t in triplets triplets_unseen; do
+  "$bin/pretrain-shards" --triplets "$out/$t" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
+    --per-shard 4096 --seed 1 --threads "$threads" -o "$out/pretrain${t#triplets}"
+done
 "$bin/pretrain-batches" --data "$out/pretrain" --features "$out/features" --batch 96 --batches 0 \
   --threads "$threads" 2>&1 | tee "$out/pretrain_batches.txt"
 
@@ -88,6 +94,17 @@ for f in prevalent enc duet hamt; do
 done
 "$bin/export-candviews" --connectivity "$out/world" -o "$out/exports/scanvp_candview_relangles.json"
 
+echo "== 11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
+echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
+for loss in both mlm; do
+  "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
+    --loss $loss --steps 300 --batch 32 --lr 1e-3 --eval-every 150 --log-every 50 --seed 1 --threads "$threads" \
+    -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
+done
+"$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
+  --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" --threads "$threads" \
+  -o "$out/exports/instruction_features_unseen.safetensors"
+
 t1=$(date +%s.%N)
 echo
 echo "== demo summary"
@@ -98,9 +115,16 @@ echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's
 echo "views of a viewpoint: $out/features_grid000_r02_c02_views.png"
 echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
 echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
-echo "triplets:             $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(m['total_records'], 'from', m['extra']['instructions'], 'instructions')" "$out/triplets/manifest.json")"
+echo "triplets:             $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(m['total_records'], 'from', m['extra']['instructions'], 'instructions')" "$out/triplets/manifest.json") (train houses)"
 echo "pre-training shards:  $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(len(m['shards']), 'shards,', m['total_records'], 'records')" "$out/pretrain/manifest.json"); reader: $(sed -n 's/.*: \([0-9.]* batches\/s\).*/\1/p' "$out/pretrain_batches.txt") of 96"
 echo "exports:              $(ls "$out/exports" | tr '\n' ' ')"
+majority=$(/usr/bin/python3 -c "
+import sys; sys.path.insert(0, sys.argv[1])
+import numpy as np, navforge_data as nd
+a = nd.PretrainReader(sys.argv[2]).column('teacher_action'); print('%.4f' % (np.bincount(a).max() / len(a)))" "$src/python" "$out/pretrain_unseen")
+echo "pre-training (tiny, 300 steps) on the held-out houses: $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_both.txt")"
+echo "  without the action loss:                           $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_mlm.txt")"
+echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "outputs:              $out/"
-echo "not built yet:        pre-training, houses from meshes (README: Status)"
+echo "not built yet:        houses from meshes (README: Status)"
