@@ -37,4 +37,8 @@ set_tests_properties(python_pipeline PROPERTIES TIMEOUT 600
 add_test(NAME demo_runs
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
 # Alone (RUN_SERIAL): it is the one test whose time is a promise (make demo under 10 minutes).
-set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_SETUP demo_output)
+# The demo again into the same folder: every output but the logs must have the same bytes.
+add_test(NAME demo_reproducible
+  COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
+set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output)
