@@ -75,8 +75,20 @@ class PretrainReader(ColumnShards):
             order.append(self.starts[s] + np.argsort(row_keys, kind="stable"))
         return np.concatenate(order).astype(np.int64) if order else np.zeros(0, np.int64)
 
-    def _gather(self, samples, name):
-        return np.stack([np.asarray(self.shards[s][name][r]) for s, r in map(self.locate, samples)])
+    def _locate_all(self, samples):
+        """(shard, row) of every global index, at once."""
+        s = np.searchsorted(self.starts, samples, side="right") - 1
+        return s, samples - self.starts[s]
+
+    def _gather(self, where, name):
+        """Column `name` at the located rows: one fancy-indexed read per shard touched."""
+        s, r = where
+        first = self.shards[0][name]
+        out = np.empty((len(s),) + first.shape[1:], first.dtype)
+        for k in np.unique(s):
+            m = s == k
+            out[m] = self.shards[k][name][r[m]]
+        return out
 
     def mask(self, ids, lengths, samples, epoch):
         """(input_ids, mlm_labels) int64 [B, L] for the given unmasked ids [B, L]."""
@@ -101,20 +113,21 @@ class PretrainReader(ColumnShards):
     def assemble(self, samples, epoch):
         """The batch of the given global record indices, masked for `epoch` (a dict of arrays)."""
         samples = np.asarray(samples, dtype=np.int64)
-        ids = self._gather(samples, "input_ids")
-        lengths = self._gather(samples, "num_tokens").astype(np.int64)
+        where = self._locate_all(samples)
+        ids = self._gather(where, "input_ids")
+        lengths = self._gather(where, "num_tokens").astype(np.int64)
         input_ids, labels = self.mask(ids, lengths, samples, epoch)
         batch = {
             "sample": samples,
             "input_ids": input_ids,
             "mlm_labels": labels,
             "attention_mask": (np.arange(self.max_length)[None, :] < lengths[:, None]).astype(np.int64),
-            "teacher_action": self._gather(samples, "teacher_action").astype(np.int64),
-            "teacher_view": self._gather(samples, "teacher_view").astype(np.int64),
+            "teacher_action": self._gather(where, "teacher_action").astype(np.int64),
+            "teacher_view": self._gather(where, "teacher_view").astype(np.int64),
         }
         if self.store is not None:
-            feats = self._gather(samples, "feature_index")
-            heads = self._gather(samples, "heading")
+            feats = self._gather(where, "feature_index")
+            heads = self._gather(where, "heading")
             visual = np.empty((len(samples), 36, self.store.dim + 128), dtype=np.float32)
             for b in range(len(samples)):
                 visual[b, :, :self.store.dim] = self.store.get(int(feats[b]))
