@@ -148,18 +148,6 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
       std::max<int64_t>(1, o.memory_bytes / std::max<int64_t>(1, record_bytes * o.per_shard));
   const int64_t num_shards = std::max<int64_t>(1, (N + o.per_shard - 1) / o.per_shard);
 
-  // The triplet shards' views, read sequentially once per chunk.
-  std::vector<std::unique_ptr<ShardReader>> readers;
-  std::vector<std::unique_ptr<TripletColumnsView>> views;
-  std::vector<int64_t> starts;
-  int64_t at = 0;
-  for (const ShardEntry& e : triplets.manifest().shards) {
-    readers.push_back(std::make_unique<ShardReader>((fs::path(triplets_dir) / e.file).string()));
-    views.push_back(std::make_unique<TripletColumnsView>(*readers.back(), e.records, K));
-    starts.push_back(at);
-    at += e.records;
-  }
-
   write_folder_atomic(out_dir, [&](const std::string& tmp) {
     fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors");
     std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
@@ -176,14 +164,14 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
       }
       ++stats.passes;
       // One pass over the triplets: each lands in its row if that row is in this chunk.
-      parallel_for(views.size(), o.threads, [&](size_t s) {
-        const int64_t rows = triplets.manifest().shards[s].records;
+      parallel_for(triplets.shard_count(), o.threads, [&](size_t s) {
+        const int64_t rows = triplets.shard_records(s), start = triplets.shard_start(s);
         for (int64_t r = 0; r < rows; ++r) {
-          const int64_t p = destination[size_t(starts[s] + r)];
+          const int64_t p = destination[size_t(start + r)];
           if (p < begin || p >= end) continue;
           const size_t k = size_t((p - begin) / o.per_shard);
           const int64_t row = (p - begin) % o.per_shard;
-          views[s]->copy_to(r, cols[k], row);
+          triplets.copy_to(s, r, cols[k], row);
           const size_t ins = size_t(cols[k].instruction[size_t(row)]);
           const int32_t* ids = &tokens[ins * size_t(L)];
           TokenColumns& t = tok[k];

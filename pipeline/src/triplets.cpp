@@ -227,6 +227,10 @@ TripletSet::TripletSet(const std::string& dir, bool verify_hashes) : dir_(dir), 
   }
 }
 
+void TripletSet::copy_to(size_t shard, int64_t row, TripletColumns& dst, int64_t to) const {
+  shards_.at(shard)->view->copy_to(row, dst, to);
+}
+
 Triplet TripletSet::get(int64_t i) const {
   if (i < 0 || i >= total_) throw std::out_of_range("triplet index");
   const size_t s = size_t(std::upper_bound(starts_.begin(), starts_.end(), i) - starts_.begin()) - 1;

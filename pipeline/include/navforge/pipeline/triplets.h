@@ -23,6 +23,8 @@
 
 namespace navforge {
 
+class TripletColumns;  // pipeline/src/columns.h: rows being assembled into shards
+
 constexpr int kTripletSchemaVersion = 1;
 constexpr const char* kTripletSchema = "navforge.triplets";
 
@@ -112,6 +114,12 @@ class TripletSet {
   int64_t size() const { return total_; }
   int max_candidates() const { return max_candidates_; }
   Triplet get(int64_t i) const;
+  // Shard by shard, for passes that read every row in order (pretrain-shards' shuffle).
+  size_t shard_count() const { return shards_.size(); }
+  int64_t shard_start(size_t shard) const { return starts_[shard]; }
+  int64_t shard_records(size_t shard) const { return manifest_.shards[shard].records; }
+  // Copies row `row` of a shard into row `to` of dst.
+  void copy_to(size_t shard, int64_t row, TripletColumns& dst, int64_t to) const;
   const InstructionTable& instructions() const { return *instructions_; }
   const Manifest& manifest() const { return manifest_; }
   const std::string& dir() const { return dir_; }
