@@ -17,13 +17,15 @@ add_executable(navforge_tests
   test_speaker.cpp
   test_pipeline.cpp
   test_pretrain.cpp
+  test_world.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker
-  make-triplets pretrain-shards pretrain-batches export-pretrain pretrain encode)
+  make-triplets pretrain-shards pretrain-batches export-pretrain pretrain encode
+  make-houses mesh-graph render-skyboxes make-house-instructions)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The pipeline stages end to end from outside, with the Python reader package (numpy, torch,

@@ -1,0 +1,57 @@
+#pragma once
+// Triangle meshes of houses, as every mesh-based stage sees them: one flat list of triangles
+// in world coordinates (z up, metres), each with a material (a base colour, optionally a
+// texture). Loaded through assimp from anything it reads (glb/gltf, obj, ply: HM3D, Gibson,
+// the synthetic houses), with the scene graph's transforms applied; written as OBJ + MTL.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace navforge {
+
+struct Material {
+  std::string name;
+  std::array<float, 3> rgb{1, 1, 1};  // base colour, linear 0..1, multiplies the texture
+  int texture = -1;                   // index into TriangleMesh::textures, -1 for none
+};
+
+struct TriangleMesh {
+  std::vector<std::array<float, 3>> vertices;
+  std::vector<std::array<float, 2>> uvs;  // one per vertex; (0, 0) where the source had none
+  std::vector<std::array<uint32_t, 3>> triangles;
+  std::vector<int> material_of;  // per triangle
+  std::vector<Material> materials;
+  std::vector<cv::Mat> textures;      // CV_8UC3 BGR
+  std::vector<std::string> texture_files;  // where each texture came from / goes to (for OBJ)
+
+  // Axis-aligned bounds of the vertices: {min x, min y, min z}, {max x, max y, max z}.
+  std::array<std::array<float, 3>, 2> bounds() const;
+  // The unit normal of a triangle by its winding (counter-clockwise seen from the front).
+  std::array<float, 3> normal(size_t triangle) const;
+  // Appends a quad (a, b, c, d counter-clockwise seen from the front) as two triangles, with
+  // uvs given per corner.
+  void add_quad(const std::array<std::array<float, 3>, 4>& corners, int material,
+                const std::array<std::array<float, 2>, 4>& uv = {});
+};
+
+// Which source axis is up. glTF (HM3D, the habitat glb) is y-up and is turned to z-up
+// ((x, y, z) → (x, −z, y)); OBJ and PLY files from Matterport and our generator are z-up.
+enum class UpAxis { kZ, kY };
+bool up_axis_from_name(const std::string& name, UpAxis* out);
+
+// InputError naming the file when assimp cannot read it or it has no triangles.
+TriangleMesh load_mesh(const std::string& file, UpAxis up = UpAxis::kZ);
+
+// The mesh of a scan under a folder: <dir>/<scan>/<scan>.{glb,obj,ply}, <dir>/<scan>.{glb,obj,ply},
+// or the one mesh file in <dir>/<scan>/ (HM3D's <id>-<scan>/<scan>.glb folders name theirs so).
+// InputError naming the folder when there is none, or several candidates.
+std::string find_scan_mesh(const std::string& dir, const std::string& scan);
+
+// <obj_path> and <obj_path minus .obj>.mtl; textures are written beside them as PNG under
+// texture_files' names (relative to the OBJ's folder). Each file atomically.
+void write_obj(const std::string& obj_path, const TriangleMesh& mesh);
+
+}  // namespace navforge

@@ -1,0 +1,73 @@
+#include "navforge/mesh/render.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace navforge {
+
+namespace {
+// Bilinear with wrap-around; (x, y) in texel units with texel centres at integers + ½.
+std::array<float, 3> sample_texture(const cv::Mat& tex, float s, float t) {
+  const int w = tex.cols, h = tex.rows;
+  const float x = s * float(w) - 0.5f, y = (1 - t) * float(h) - 0.5f;  // v = 0 is the image's bottom row
+  const float fx = std::floor(x), fy = std::floor(y);
+  const float ax = x - fx, ay = y - fy;
+  auto wrap = [](long i, int n) { return int(((i % n) + n) % n); };
+  const int x0 = wrap(long(fx), w), x1 = wrap(long(fx) + 1, w), y0 = wrap(long(fy), h), y1 = wrap(long(fy) + 1, h);
+  std::array<float, 3> out{};
+  const cv::Vec3b &p00 = tex.at<cv::Vec3b>(y0, x0), &p01 = tex.at<cv::Vec3b>(y0, x1);
+  const cv::Vec3b &p10 = tex.at<cv::Vec3b>(y1, x0), &p11 = tex.at<cv::Vec3b>(y1, x1);
+  for (int k = 0; k < 3; ++k)
+    out[size_t(k)] = (1 - ay) * ((1 - ax) * float(p00[k]) + ax * float(p01[k])) +
+                     ay * ((1 - ax) * float(p10[k]) + ax * float(p11[k]));
+  return out;
+}
+}  // namespace
+
+std::array<float, 3> base_colour(const TriangleMesh& mesh, const RayHit& hit) {
+  const Material& m = mesh.materials[size_t(mesh.material_of[size_t(hit.triangle)])];
+  std::array<float, 3> bgr = {m.rgb[2] * 255, m.rgb[1] * 255, m.rgb[0] * 255};
+  if (m.texture >= 0) {
+    const auto& tri = mesh.triangles[size_t(hit.triangle)];
+    const auto &a = mesh.uvs[tri[0]], &b = mesh.uvs[tri[1]], &c = mesh.uvs[tri[2]];
+    const float w0 = 1 - hit.u - hit.v;
+    const float s = w0 * a[0] + hit.u * b[0] + hit.v * c[0], t = w0 * a[1] + hit.u * b[1] + hit.v * c[1];
+    const std::array<float, 3> texel = sample_texture(mesh.textures[size_t(m.texture)], s, t);
+    for (int k = 0; k < 3; ++k) bgr[size_t(k)] *= texel[size_t(k)] / 255;
+  }
+  return bgr;
+}
+
+std::array<uint8_t, 3> shade(const TriangleMesh& mesh, const RayHit& hit, const ShadeOptions& o) {
+  if (!hit.hit()) return o.background_bgr;
+  const std::array<float, 3> base = base_colour(mesh, hit);
+  const Vec3f n = mesh.normal(size_t(hit.triangle));
+  const float lit = o.ambient + (1 - o.ambient) * std::abs(n[0] * o.light[0] + n[1] * o.light[1] + n[2] * o.light[2]);
+  std::array<uint8_t, 3> out{};
+  for (int k = 0; k < 3; ++k) out[size_t(k)] = uint8_t(std::clamp(std::lround(base[size_t(k)] * lit), 0L, 255L));
+  return out;
+}
+
+Skybox render_skybox(const RayScene& scene, const std::array<double, 16>& pose, int n, const ShadeOptions& o) {
+  Skybox sky;
+  const Vec3f origin = {float(pose[3]), float(pose[7]), float(pose[11])};
+  for (int f = 0; f < 6; ++f) {
+    sky.faces[size_t(f)] = cv::Mat(n, n, CV_8UC3);
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const std::array<double, 3> u = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+        double w[3], len = 0;
+        for (int i = 0; i < 3; ++i) {
+          w[i] = -(pose[size_t(4 * i)] * u[0] + pose[size_t(4 * i + 1)] * u[1] + pose[size_t(4 * i + 2)] * u[2]);
+          len += w[i] * w[i];
+        }
+        len = std::sqrt(len);
+        const Vec3f dir = {float(w[0] / len), float(w[1] / len), float(w[2] / len)};
+        const std::array<uint8_t, 3> c = shade(scene.mesh(), scene.intersect(origin, dir), o);
+        sky.faces[size_t(f)].at<cv::Vec3b>(y, x) = {c[0], c[1], c[2]};
+      }
+  }
+  return sky;
+}
+
+}  // namespace navforge

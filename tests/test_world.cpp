@@ -1,0 +1,517 @@
+// The synthetic world and graphs/renders from meshes, checked against what is known
+// independently: the houses' true free space (their JSON walls, openings and objects, with
+// 2D geometry), a brute-force ray caster over the OBJ file parsed here (not by assimp, not by
+// Embree), and the walls' colours expected in each direction.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <queue>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "navforge/featurize/skybox.h"
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/mesh/navgraph.h"
+#include "navforge/mesh/render.h"
+#include "navforge/sampler/house_graph.h"
+#include "navforge/world/house.h"
+#include "navforge/world/instructions.h"
+#include "test_util.h"
+
+using namespace navforge;
+using navforge::test::run;
+using navforge::test::TempDir;
+
+namespace {
+struct Built {
+  House house;
+  TriangleMesh mesh;
+  Connectivity graph;
+  GraphReport report;
+};
+
+// Houses written to disk and read back through assimp, as the tools do.
+const std::vector<Built>& built_houses() {
+  static const std::vector<Built> houses = [] {
+    static TempDir dir;
+    std::vector<Built> out;
+    for (int i = 0; i < 8; ++i) {
+      const std::string scan = "test" + std::to_string(i);
+      write_house(dir.path().string(), generate_house(scan, 7));
+      Built b;
+      b.house = read_house(house_file(dir.path().string(), scan));
+      b.mesh = load_mesh(find_scan_mesh(dir.path().string(), scan));
+      const RayScene scene(b.mesh);
+      GraphOptions o;
+      o.seed = 3;
+      o.threads = 2;
+      b.graph = build_graph(scene, scan, o, &b.report);
+      out.push_back(std::move(b));
+    }
+    return out;
+  }();
+  return houses;
+}
+
+std::array<double, 2> xy(const Viewpoint& v) { return {v.pose[3], v.pose[7]}; }
+
+// Does the segment p–q pass through the solid part of the wall (a slab of the wall's thickness)?
+bool crosses_wall(const House& h, const HouseWall& w, std::array<double, 2> p, std::array<double, 2> q) {
+  const bool along_x = w.from[1] == w.to[1];
+  const int a = along_x ? 1 : 0, b = along_x ? 0 : 1;  // a: across the wall, b: along it
+  const double line = w.from[a], half = h.wall_thickness / 2;
+  const double start = w.from[b] - half, end = w.to[b] + half;
+  // The part of the segment inside the slab |coord_a − line| <= half, sampled finely.
+  for (int i = 0; i <= 2000; ++i) {
+    const double f = i / 2000.0;
+    const double ca = p[size_t(a)] + f * (q[size_t(a)] - p[size_t(a)]), cb = p[size_t(b)] + f * (q[size_t(b)] - p[size_t(b)]);
+    if (std::abs(ca - line) > half || cb < start || cb > end) continue;
+    bool in_opening = false;
+    for (auto& o : w.openings) in_opening = in_opening || (cb - w.from[b] > o[0] && cb - w.from[b] < o[1]);
+    if (!in_opening) return true;
+  }
+  return false;
+}
+
+bool crosses_box(const HouseObject& o, std::array<double, 2> p, std::array<double, 2> q) {
+  for (int i = 0; i <= 2000; ++i) {
+    const double f = i / 2000.0, x = p[0] + f * (q[0] - p[0]), y = p[1] + f * (q[1] - p[1]);
+    if (x > o.min[0] && x < o.max[0] && y > o.min[1] && y < o.max[1]) return true;
+  }
+  return false;
+}
+
+// Rooms holding a point, with a tolerance: a viewpoint in a doorway belongs to both rooms.
+std::vector<int> rooms_of(const House& h, std::array<double, 2> p, double tol = 0.1) {
+  std::vector<int> out;
+  for (size_t r = 0; r < h.rooms.size(); ++r) {
+    const auto& b = h.rooms[r].box;
+    if (p[0] >= b[0] - tol && p[0] <= b[1] + tol && p[1] >= b[2] - tol && p[1] <= b[3] + tol) out.push_back(int(r));
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SyntheticHouse, RoomsDoorsAndObjectsAreConsistent) {
+  for (auto& b : built_houses()) {
+    const House& h = b.house;
+    ASSERT_GE(h.rooms.size(), 3u);
+    EXPECT_EQ(h.rooms[0].type, "hallway");
+    std::set<std::string> colours;
+    for (auto& r : h.rooms) colours.insert(r.colour);
+    EXPECT_EQ(colours.size(), h.rooms.size()) << "wall colours name rooms: they must differ within a house";
+    // Every room opens onto the hallway.
+    std::set<int> on_hall;
+    for (auto& d : h.doors)
+      if (d.room_a == 0) on_hall.insert(d.room_b);
+    EXPECT_EQ(on_hall.size(), h.rooms.size() - 1);
+    for (auto& o : h.objects) {
+      const auto& box = h.rooms[size_t(o.room)].box;
+      EXPECT_GE(o.min[0], box[0]);
+      EXPECT_LE(o.max[0], box[1]);
+      EXPECT_GE(o.min[1], box[2]);
+      EXPECT_LE(o.max[1], box[3]);
+    }
+    EXPECT_EQ(house_to_json(h).dump(), house_to_json(generate_house(h.scan, 7)).dump()) << "JSON round trip";
+  }
+}
+
+TEST(MeshGraph, NoEdgeCrossesAWallOrFurniture) {
+  size_t edges = 0;
+  for (auto& b : built_houses()) {
+    const auto& vps = b.graph.viewpoints;
+    for (size_t i = 0; i < vps.size(); ++i) {
+      const auto p = xy(vps[i]);
+      EXPECT_FALSE(rooms_of(b.house, p).empty()) << b.house.scan << " viewpoint " << i << " is outside the house";
+      for (auto& o : b.house.objects) {
+        const double dx = std::max({o.min[0] - p[0], 0.0, p[0] - o.max[0]}), dy = std::max({o.min[1] - p[1], 0.0, p[1] - o.max[1]});
+        EXPECT_GE(std::hypot(dx, dy), GraphOptions{}.clearance - 0.02)  // 32 rays, not a disc
+            << b.house.scan << " viewpoint " << i << " stands in or on the " << o.category;
+      }
+      for (size_t j = i + 1; j < vps.size(); ++j) {
+        if (!vps[i].unobstructed[j]) continue;
+        ++edges;
+        const auto q = xy(vps[j]);
+        for (auto& w : b.house.walls) EXPECT_FALSE(crosses_wall(b.house, w, p, q)) << b.house.scan << " edge " << i << "-" << j;
+        for (auto& o : b.house.objects) EXPECT_FALSE(crosses_box(o, p, q)) << b.house.scan << " edge through the " << o.category;
+      }
+    }
+  }
+  EXPECT_GT(edges, 200u);
+}
+
+TEST(MeshGraph, DoorwayConnectedRoomsAreConnected) {
+  for (auto& b : built_houses()) {
+    const House& h = b.house;
+    const auto& vps = b.graph.viewpoints;
+    std::vector<std::vector<int>> in_rooms(vps.size());
+    for (size_t i = 0; i < vps.size(); ++i) in_rooms[i] = rooms_of(h, xy(vps[i]));
+    for (size_t r = 0; r < h.rooms.size(); ++r) {
+      size_t n = 0;
+      for (auto& rs : in_rooms) n += std::count(rs.begin(), rs.end(), int(r));
+      EXPECT_GT(n, 0u) << h.scan << " room " << r << " (" << h.rooms[r].name() << ") has no viewpoint";
+    }
+    // Through the doorway itself: a path from room a to room b that stays in a and b.
+    for (auto& d : h.doors) {
+      auto in = [&](size_t i, int r) { return std::count(in_rooms[i].begin(), in_rooms[i].end(), r) > 0; };
+      std::vector<char> seen(vps.size(), 0);
+      std::queue<size_t> todo;
+      for (size_t i = 0; i < vps.size(); ++i)
+        if (in(i, d.room_a)) seen[i] = 1, todo.push(i);
+      bool reached = false;
+      while (!todo.empty() && !reached) {
+        const size_t i = todo.front();
+        todo.pop();
+        reached = in(i, d.room_b);
+        for (size_t j = 0; j < vps.size(); ++j)
+          if (vps[i].unobstructed[j] && !seen[j] && (in(j, d.room_a) || in(j, d.room_b))) seen[j] = 1, todo.push(j);
+      }
+      EXPECT_TRUE(reached) << h.scan << ": no way through the doorway between " << h.rooms[size_t(d.room_a)].name()
+                           << " and " << h.rooms[size_t(d.room_b)].name();
+    }
+    EXPECT_EQ(b.report.components, 1u) << h.scan;  // furniture tops are dropped, not kept as islands
+  }
+}
+
+TEST(MeshGraph, SpacingWithinBounds) {
+  const GraphOptions o;
+  double nn_sum = 0;
+  size_t nn_count = 0;
+  for (auto& b : built_houses()) {
+    const auto& vps = b.graph.viewpoints;
+    size_t close_pairs = 0;
+    for (size_t i = 0; i < vps.size(); ++i) {
+      double nearest = 1e9;
+      for (size_t j = 0; j < vps.size(); ++j) {
+        if (i == j) continue;
+        const double d = std::hypot(vps[i].pose[3] - vps[j].pose[3], vps[i].pose[7] - vps[j].pose[7]);
+        nearest = std::min(nearest, d);
+        EXPECT_GE(d, o.min_spacing / 2 - 1e-4) << b.house.scan;
+        if (j > i && d < o.min_spacing - 1e-4) ++close_pairs;
+        if (vps[i].unobstructed[j]) EXPECT_LE(d, o.max_edge + 1e-4);
+      }
+      nn_sum += nearest;
+      ++nn_count;
+      EXPECT_NEAR(vps[i].pose[11], o.camera_height, 1e-4);
+    }
+    // Only bridges stand closer than min_spacing, each to at most a few viewpoints.
+    EXPECT_LE(close_pairs, 6 * b.report.bridges) << b.house.scan;
+    // Coverage: every point of the true free space (independently: inside a room, clear of walls
+    // and furniture by clearance + 0.2 m) has a viewpoint within min_spacing + a grid diagonal.
+    const House& h = b.house;
+    for (auto& room : h.rooms) {
+      const double m = h.wall_thickness / 2 + o.clearance + 0.2;
+      for (double x = room.box[0] + m; x <= room.box[1] - m; x += 0.5)
+        for (double y = room.box[2] + m; y <= room.box[3] - m; y += 0.5) {
+          bool clear = true;
+          for (auto& ob : h.objects)
+            clear = clear && !(x > ob.min[0] - m && x < ob.max[0] + m && y > ob.min[1] - m && y < ob.max[1] + m);
+          if (!clear) continue;
+          double best = 1e9;
+          for (auto& v : vps) best = std::min(best, std::hypot(v.pose[3] - x, v.pose[7] - y));
+          EXPECT_LE(best, o.min_spacing + o.grid * std::sqrt(0.5) + 1e-3) << h.scan << " (" << x << ", " << y << ")";
+        }
+    }
+  }
+  const double mean_nn = nn_sum / double(nn_count);
+  EXPECT_GT(mean_nn, 1.4);  // Matterport's scans: about 2 m between neighbouring panoramas
+  EXPECT_LT(mean_nn, 2.5);
+}
+
+TEST(MeshGraph, DeterministicWhateverTheThreads) {
+  TempDir dir;
+  write_house(dir.path().string(), generate_house("det", 11));
+  const TriangleMesh mesh = load_mesh(find_scan_mesh(dir.path().string(), "det"));
+  const RayScene scene(mesh);
+  GraphOptions o;
+  o.seed = 5;
+  o.threads = 1;
+  const std::string one = connectivity_to_json(build_graph(scene, "det", o));
+  o.threads = 2;
+  EXPECT_EQ(one, connectivity_to_json(build_graph(scene, "det", o)));
+  o.seed = 6;
+  EXPECT_NE(one, connectivity_to_json(build_graph(scene, "det", o)));
+}
+
+namespace {
+// An independent reading of our OBJ + MTL + textures and a brute-force ray caster over it.
+struct ObjScene {
+  std::vector<std::array<double, 3>> v;
+  std::vector<std::array<double, 2>> vt;
+  struct Tri {
+    int a, b, c, ta, tb, tc;
+    int material;
+  };
+  std::vector<Tri> tris;
+  std::vector<std::array<double, 3>> kd;  // rgb
+  std::vector<cv::Mat> map;
+
+  explicit ObjScene(const std::string& obj) {
+    const std::string dir = std::filesystem::path(obj).parent_path().string();
+    std::map<std::string, int> mats;
+    std::ifstream f(obj);
+    std::string line;
+    int current = -1;
+    while (std::getline(f, line)) {
+      std::istringstream s(line);
+      std::string k;
+      s >> k;
+      if (k == "mtllib") {
+        std::string name;
+        s >> name;
+        std::ifstream m(dir + "/" + name);
+        std::string l2;
+        while (std::getline(m, l2)) {
+          std::istringstream s2(l2);
+          std::string k2;
+          s2 >> k2;
+          if (k2 == "newmtl") {
+            std::string n;
+            s2 >> n;
+            mats[n] = int(kd.size());
+            kd.push_back({1, 1, 1});
+            map.emplace_back();
+          } else if (k2 == "Kd") {
+            s2 >> kd.back()[0] >> kd.back()[1] >> kd.back()[2];
+          } else if (k2 == "map_Kd") {
+            std::string t;
+            s2 >> t;
+            map.back() = cv::imread(dir + "/" + t, cv::IMREAD_COLOR);
+          }
+        }
+      } else if (k == "v") {
+        std::array<double, 3> p;
+        s >> p[0] >> p[1] >> p[2];
+        v.push_back(p);
+      } else if (k == "vt") {
+        std::array<double, 2> p;
+        s >> p[0] >> p[1];
+        vt.push_back(p);
+      } else if (k == "usemtl") {
+        std::string n;
+        s >> n;
+        current = mats.at(n);
+      } else if (k == "f") {
+        int idx[3][2];
+        for (auto& c : idx) {
+          std::string tok;
+          s >> tok;
+          std::sscanf(tok.c_str(), "%d/%d", &c[0], &c[1]);
+        }
+        tris.push_back({idx[0][0] - 1, idx[1][0] - 1, idx[2][0] - 1, idx[0][1] - 1, idx[1][1] - 1, idx[2][1] - 1, current});
+      }
+    }
+  }
+
+  // Möller–Trumbore against every triangle, then the documented shading rule.
+  cv::Vec3b trace(const std::array<double, 3>& o, const std::array<double, 3>& d) const {
+    double best = 1e30, bu = 0, bv = 0;
+    int hit = -1;
+    for (size_t i = 0; i < tris.size(); ++i) {
+      const auto &a = v[size_t(tris[i].a)], &b = v[size_t(tris[i].b)], &c = v[size_t(tris[i].c)];
+      const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const double p[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
+      const double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+      if (std::abs(det) < 1e-12) continue;
+      const double s[3] = {o[0] - a[0], o[1] - a[1], o[2] - a[2]};
+      const double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
+      if (u < 0 || u > 1) continue;
+      const double q[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0]};
+      const double w = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
+      if (w < 0 || u + w > 1) continue;
+      const double t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
+      if (t > 0 && t < best) best = t, hit = int(i), bu = u, bv = w;
+    }
+    if (hit < 0) return {0, 0, 0};
+    const Tri& tr = tris[size_t(hit)];
+    const auto &a = v[size_t(tr.a)], &b = v[size_t(tr.b)], &c = v[size_t(tr.c)];
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const ShadeOptions so;
+    const double lit = so.ambient + (1 - so.ambient) * std::abs((n[0] * so.light[0] + n[1] * so.light[1] + n[2] * so.light[2]) / len);
+    std::array<double, 3> rgb = kd[size_t(tr.material)];
+    std::array<double, 3> tex = {255, 255, 255};  // bgr
+    if (const cv::Mat& m = map[size_t(tr.material)]; !m.empty()) {
+      const auto &ta = vt[size_t(tr.ta)], &tb = vt[size_t(tr.tb)], &tc = vt[size_t(tr.tc)];
+      const double su = (1 - bu - bv) * ta[0] + bu * tb[0] + bv * tc[0], sv = (1 - bu - bv) * ta[1] + bu * tb[1] + bv * tc[1];
+      const double x = su * m.cols - 0.5, y = (1 - sv) * m.rows - 0.5;
+      const double fx = std::floor(x), fy = std::floor(y);
+      auto at = [&](double yy, double xx) {
+        const int r = int(((long(yy) % m.rows) + m.rows) % m.rows), cc = int(((long(xx) % m.cols) + m.cols) % m.cols);
+        return m.at<cv::Vec3b>(r, cc);
+      };
+      for (int k = 0; k < 3; ++k)
+        tex[size_t(k)] = (1 - (y - fy)) * ((1 - (x - fx)) * at(fy, fx)[k] + (x - fx) * at(fy, fx + 1)[k]) +
+                         (y - fy) * ((1 - (x - fx)) * at(fy + 1, fx)[k] + (x - fx) * at(fy + 1, fx + 1)[k]);
+    }
+    return {uint8_t(std::lround(std::clamp(rgb[2] * tex[0] * lit, 0.0, 255.0))),
+            uint8_t(std::lround(std::clamp(rgb[1] * tex[1] * lit, 0.0, 255.0))),
+            uint8_t(std::lround(std::clamp(rgb[0] * tex[2] * lit, 0.0, 255.0)))};
+  }
+};
+}  // namespace
+
+TEST(MeshRender, SkyboxMatchesABruteForceRayCaster) {
+  TempDir dir;
+  write_house(dir.path().string(), generate_house("render", 21));
+  const std::string obj = find_scan_mesh(dir.path().string(), "render");
+  const TriangleMesh mesh = load_mesh(obj);
+  const RayScene scene(mesh);
+  const Connectivity c = build_graph(scene, "render", GraphOptions{});
+  const ObjScene reference(obj);
+  ASSERT_EQ(reference.tris.size(), mesh.triangles.size());
+  const int n = 24;
+  size_t texels = 0, close = 0;
+  for (size_t k = 0; k < c.viewpoints.size(); k += std::max<size_t>(1, c.viewpoints.size() / 4)) {
+    const auto& pose = c.viewpoints[k].pose;
+    const Skybox sky = render_skybox(scene, pose, n);
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const auto u = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+          std::array<double, 3> w;
+          for (int i = 0; i < 3; ++i) w[size_t(i)] = -(pose[size_t(4 * i)] * u[0] + pose[size_t(4 * i + 1)] * u[1] + pose[size_t(4 * i + 2)] * u[2]);
+          const double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+          for (auto& e : w) e /= len;
+          const cv::Vec3b want = reference.trace({pose[3], pose[7], pose[11]}, w);
+          const cv::Vec3b got = sky.faces[size_t(f)].at<cv::Vec3b>(y, x);
+          ++texels;
+          close += std::abs(want[0] - got[0]) <= 2 && std::abs(want[1] - got[1]) <= 2 && std::abs(want[2] - got[2]) <= 2;
+        }
+  }
+  EXPECT_GT(texels, 10000u);
+  // Rays grazing an edge may pick the neighbouring surface; nothing else may differ.
+  EXPECT_GE(double(close) / double(texels), 0.995) << close << " of " << texels;
+}
+
+namespace {
+// What a horizontal ray at camera height sees first, from the house's description alone: the
+// wall slab or tall object it reaches, as the expected shaded BGR colour; nullopt when the ray
+// leaves the room through a doorway or passes near an edge (0.1 m + 4% of the distance), an opening or an object (ambiguous).
+std::optional<cv::Vec3b> expected_colour(const House& h, double x, double y, double heading, double z) {
+  const double dx = std::sin(heading), dy = std::cos(heading);
+  const ShadeOptions so;
+  auto shaded = [&](const std::array<float, 3>& rgb, double nx, double ny) {
+    const double lit = so.ambient + (1 - so.ambient) * std::abs(nx * so.light[0] + ny * so.light[1]);
+    return cv::Vec3b(uint8_t(std::lround(rgb[2] * 255 * lit)), uint8_t(std::lround(rgb[1] * 255 * lit)),
+                     uint8_t(std::lround(rgb[0] * 255 * lit)));
+  };
+  int last_room = h.room_at(x, y);
+  for (double t = 0.05; t < 30; t += 0.005) {
+    const double m = 0.1 + 0.04 * t;  // the ambiguous band around edges grows with distance (texels, filtering)
+    const double px = x + t * dx, py = y + t * dy;
+    for (auto& o : h.objects) {
+      if (z > o.max[2] + 0.1) continue;
+      if (z > o.max[2] - 0.1 && px > o.min[0] - m && px < o.max[0] + m && py > o.min[1] - m && py < o.max[1] + m)
+        return std::nullopt;  // grazing the top
+      if (px > o.min[0] && px < o.max[0] && py > o.min[1] && py < o.max[1]) {
+        // Which face: the one the ray crossed last step.
+        const double qx = px - 0.005 * dx, qy = py - 0.005 * dy;
+        const bool x_face = qx <= o.min[0] || qx >= o.max[0];
+        const double ex = x_face ? std::min(std::abs(py - o.min[1]), std::abs(py - o.max[1]))
+                                 : std::min(std::abs(px - o.min[0]), std::abs(px - o.max[0]));
+        if (ex < m) return std::nullopt;
+        return shaded(o.rgb, x_face, !x_face);
+      }
+    }
+    for (auto& w : h.walls) {
+      const bool along_x = w.from[1] == w.to[1];
+      const double across = along_x ? py - w.from[1] : px - w.from[0];
+      const double along = along_x ? px - w.from[0] : py - w.from[1];
+      const double len = along_x ? w.to[0] - w.from[0] : w.to[1] - w.from[1];
+      if (std::abs(across) > h.wall_thickness / 2 || along < -h.wall_thickness / 2 || along > len + h.wall_thickness / 2) continue;
+      bool open = false;
+      for (auto& o : w.openings) {
+        if (along > o[0] - m && along < o[1] + m && !(along > o[0] + m && along < o[1] - m)) return std::nullopt;
+        open = open || (along > o[0] && along < o[1] && z < h.door_height);
+      }
+      if (open) return std::nullopt;  // through a doorway: only the room's own walls are checked
+      if (along < m || along > len - m) return std::nullopt;  // a corner
+      for (auto& r : h.rooms)  // where another wall meets this one
+        for (double e : along_x ? std::array<double, 2>{r.box[0], r.box[1]} : std::array<double, 2>{r.box[2], r.box[3]})
+          if (std::abs((along_x ? px : py) - e) < m) return std::nullopt;
+      if (last_room < 0) return std::nullopt;
+      return shaded(h.rooms[size_t(last_room)].wall_rgb, along_x ? 0 : 1, along_x ? 1 : 0);
+    }
+    if (const int r = h.room_at(px, py); r >= 0) last_room = r;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+TEST(MeshRender, ViewsShowTheExpectedWallColoursInTheExpectedDirections) {
+  size_t checked = 0;
+  for (auto& b : built_houses()) {
+    const RayScene scene(b.mesh);
+    const ViewRenderer views(ViewGeometry{160, 120, 60});
+    for (size_t k = 0; k < b.graph.viewpoints.size(); k += 3) {
+      const Viewpoint& v = b.graph.viewpoints[k];
+      const std::vector<cv::Mat> imgs = views.render_views(render_skybox(scene, v.pose, 128), v.pose);
+      for (int ix = 12; ix < 24; ++ix) {  // the horizon level: heading (ix % 12) · 30°, elevation 0
+        const auto want = expected_colour(b.house, v.pose[3], v.pose[7], (ix % 12) * M_PI / 6, v.pose[11]);
+        if (!want) continue;
+        const cv::Vec3b got = imgs[size_t(ix)].at<cv::Vec3b>(60, 80);
+        ++checked;
+        for (int c = 0; c < 3; ++c)
+          ASSERT_NEAR(int(got[c]), int((*want)[c]), 6)
+              << b.house.scan << " viewpoint " << k << " view " << ix << " channel " << c << " (room "
+              << b.house.room_at(v.pose[3], v.pose[7]) << ") got " << got << " want " << *want;
+      }
+    }
+  }
+  EXPECT_GT(checked, 300u);
+}
+
+TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
+  TempDir dir;
+  const std::string houses = dir.file("houses"), graphs = dir.file("graphs");
+  ASSERT_EQ(run(test::tool("make-houses") + " --houses 3 --seed 4 -o " + houses).exit_code, 0);
+  auto r = run(test::tool("mesh-graph") + " --meshes " + houses + " --seed 1 -o " + graphs);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(test::tool("sample-paths") + " --connectivity " + graphs + " -n 60 --seed 2 -o " + dir.file("paths.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(test::tool("make-house-instructions") + " --houses " + houses + " --connectivity " + graphs + " --paths " +
+          dir.file("paths.json") + " -k 2 --seed 3 -o " + dir.file("instr.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<R2RPath> paths = read_r2r(dir.file("instr.json"));
+  ASSERT_EQ(paths.size(), 60u);
+  std::map<std::string, House> hs;
+  for (auto& p : paths) {
+    if (!hs.count(p.scan)) hs[p.scan] = read_house(house_file(houses, p.scan));
+    const House& h = hs[p.scan];
+    const Connectivity c = read_connectivity(connectivity_file(graphs, p.scan), p.scan);
+    // The rooms along the path, independently: each viewpoint's room from its position.
+    std::vector<std::string> names;
+    for (auto& id : p.path)
+      for (auto& v : c.viewpoints)
+        if (v.image_id == id) {
+          const int room = h.room_at(v.pose[3], v.pose[7]);
+          if (room >= 0 && (names.empty() || names.back() != h.rooms[size_t(room)].name())) names.push_back(h.rooms[size_t(room)].name());
+        }
+    ASSERT_FALSE(names.empty());
+    for (auto& text : p.instructions) {
+      size_t at = 0;
+      for (auto& n : names) {
+        const size_t found = text.find(n, at);
+        EXPECT_NE(found, std::string::npos) << "'" << n << "' not in order in: " << text;
+        if (found != std::string::npos) at = found;
+      }
+      EXPECT_EQ(text.back(), '.');
+    }
+  }
+  // Bad input names the file.
+  write_file_atomic(dir.file("broken.obj"), "this is not a mesh\n");
+  r = run(test::tool("mesh-graph") + " --mesh " + dir.file("broken.obj") + " --scan x -o " + dir.file("g2"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("broken.obj"), std::string::npos) << r.output;
+  write_file_atomic(dir.file("bad_house.json"), R"({"schema": "navforge.house", "version": 1, "scan": "x", "ceiling": 2.7,
+    "wall_thickness": 0.1, "door_height": 2.1, "rooms": [{"type": "hall"}], "walls": [], "doors": [], "objects": []})");
+  EXPECT_THROW(read_house(dir.file("bad_house.json")), InputError);
+}

@@ -1,0 +1,145 @@
+#include "navforge/world/instructions.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace navforge {
+
+namespace {
+// Distance from point p to the axis-aligned footprint of an object.
+double distance_to_box(const HouseObject& o, double x, double y) {
+  const double dx = std::max({o.min[0] - x, 0.0, x - o.max[0]}), dy = std::max({o.min[1] - y, 0.0, y - o.max[1]});
+  return std::hypot(dx, dy);
+}
+// Distance from an object's footprint to the segment a–b (sampled every 10 cm: plenty for phrasing).
+double distance_to_segment(const HouseObject& o, const Vec3& a, const Vec3& b) {
+  const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+  const int n = std::max(1, int(len / 0.1));
+  double best = 1e9;
+  for (int i = 0; i <= n; ++i) {
+    const double f = double(i) / n;
+    best = std::min(best, distance_to_box(o, a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])));
+  }
+  return best;
+}
+std::string the(const std::string& what) { return "the " + what; }
+std::string object_name(const HouseObject& o) { return o.colour + " " + o.category; }
+std::string capitalise(std::string s) {
+  if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
+  return s;
+}
+enum class Turn { kStraight, kLeft, kRight, kAround };
+Turn turn_of(double rel_heading) {
+  const double deg = rel_heading * 180 / kPi;
+  if (std::abs(deg) < 25) return Turn::kStraight;
+  if (std::abs(deg) > 135) return Turn::kAround;
+  return deg > 0 ? Turn::kRight : Turn::kLeft;
+}
+}  // namespace
+
+int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint) {
+  const Vec3& p = g.position(viewpoint);
+  return house.room_at(p[0], p[1]);
+}
+
+std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                              const std::vector<StepAction>& steps, Rng& rng) {
+  auto pick = [&](std::initializer_list<const char*> options) {
+    return std::string(*(options.begin() + rng.below(options.size())));
+  };
+  // Runs of consecutive steps in one room: (room, first step, last step).
+  struct Run {
+    int room;
+    size_t first, last;
+  };
+  std::vector<Run> runs;
+  for (size_t i = 0; i < walk.size(); ++i) {
+    const int r = viewpoint_room(house, g, walk[i]);
+    if (r < 0) continue;
+    if (runs.empty() || runs.back().room != r) runs.push_back({r, i, i});
+    else runs.back().last = i;
+  }
+  std::vector<std::string> clauses;
+  auto room_name = [&](int r) { return the(house.rooms[size_t(r)].name()); };
+  auto passed_object = [&](const Run& run) -> const HouseObject* {
+    const HouseObject* best = nullptr;
+    double best_d = 1.0;
+    for (auto& o : house.objects) {
+      if (o.room != run.room) continue;
+      for (size_t i = run.first; i < run.last && i + 1 < walk.size(); ++i) {
+        const double d = distance_to_segment(o, g.position(walk[i]), g.position(walk[i + 1]));
+        if (d < best_d) best_d = d, best = &o;
+      }
+    }
+    return best;
+  };
+  auto turn_words = [&](Turn t) -> std::string {
+    switch (t) {
+      case Turn::kLeft: return pick({"turn left", "make a left", "go left"});
+      case Turn::kRight: return pick({"turn right", "make a right", "go right"});
+      case Turn::kAround: return pick({"turn around", "turn back"});
+      default: return pick({"go straight", "walk forward", "continue straight"});
+    }
+  };
+
+  const Turn first_turn = turn_of(steps.front().rel_heading);
+  if (runs.size() <= 1) {
+    const std::string where = runs.empty() ? "the house" : room_name(runs[0].room);
+    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn) + " and ";
+    s += pick({"walk across ", "go through ", "cross "}) + where;
+    clauses.push_back(s);
+  } else {
+    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn) + " and ";
+    s += pick({"leave ", "exit ", "walk out of "}) + room_name(runs[0].room);
+    clauses.push_back(s);
+    for (size_t k = 1; k < runs.size(); ++k) {
+      const Run& run = runs[k];
+      // The turn taken on entering: at the step that leaves the previous room.
+      const Turn t = turn_of(steps[runs[k - 1].last].rel_heading);
+      const bool hall = house.rooms[size_t(run.room)].type == "hallway";
+      std::string c;
+      if (t == Turn::kStraight) c = pick({"go straight into ", "continue into ", "walk into "}) + room_name(run.room);
+      else if (hall && k + 1 < runs.size()) c = turn_words(t) + pick({" into ", " down "}) + room_name(run.room);
+      else c = turn_words(t) + pick({" into ", " and enter "}) + room_name(run.room);
+      clauses.push_back(c);
+      if (k + 1 < runs.size()) {
+        if (const HouseObject* o = passed_object(run); o && rng.uniform() < 0.6)
+          clauses.push_back(pick({"walk past ", "pass "}) + the(object_name(*o)));
+      }
+    }
+  }
+  // Where to stop: next to a piece of furniture when one is close, else in the room.
+  const Vec3& end = g.position(walk.back());
+  const HouseObject* near = nullptr;
+  double near_d = 1.3;
+  for (auto& o : house.objects) {
+    const double d = distance_to_box(o, end[0], end[1]);
+    if (d < near_d) near_d = d, near = &o;
+  }
+  const int last_room = runs.empty() ? -1 : runs.back().room;
+  std::string stop;
+  if (near && (last_room < 0 || rng.uniform() < 0.6))
+    stop = pick({"stop next to ", "wait by ", "stop in front of "}) + the(object_name(*near));
+  else if (last_room >= 0 && runs.size() > 1)
+    stop = pick({"stop there", "stop just inside", "wait there"});
+  else if (last_room >= 0)
+    stop = pick({"stop in ", "wait in ", "stop once you are in "}) + room_name(last_room);
+  else
+    stop = "stop";
+  clauses.push_back(stop);
+
+  // Two sentences when the path is long, one otherwise; clauses joined by commas, "and" before the stop.
+  std::string text;
+  const size_t split = clauses.size() > 3 ? clauses.size() / 2 : clauses.size();
+  for (size_t i = 0; i < clauses.size(); ++i) {
+    if (i == 0 || i == split) {
+      if (i) text += ". ";
+      text += capitalise(clauses[i]);
+    } else {
+      text += (i + 1 == clauses.size() ? " and " : ", ") + clauses[i];
+    }
+  }
+  return text + ".";
+}
+
+}  // namespace navforge
