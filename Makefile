@@ -32,6 +32,7 @@ bench: build
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
 	/usr/bin/python3 benchmarks/bench_pretrain.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-pretrain-model
+	$(BUILD)/bin/bench-mesh
 
 clean:
 	rm -rf $(BUILD) demo-out bench-out

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# make demo: the pipeline as far as it is built, on a world the project generates itself.
+# make demo: the whole pipeline on a world the project generates itself.
 #   examples/demo.sh BIN_DIR OUT_DIR
-# Today: grid-shaped synthetic houses with painted skyboxes -> navigation graphs (Matterport
-# connectivity format) -> sample-paths (R2R format) with its statistics -> featurize (36 views
-# per viewpoint through a randomly initialised ResNet-18 exported to ONNX) -> a feature store ->
-# template instructions -> train-speaker -> synth-instructions on held-out houses -> BLEU.
-# Later stages join as they land.
+# 15 synthetic houses (named rooms, doorways, furniture; OBJ meshes) -> navigation graphs built
+# from the meshes (Matterport connectivity format) -> skyboxes ray cast from the meshes ->
+# sample-paths (R2R format) -> featurize (36 views per viewpoint through a randomly initialised
+# ResNet-18 exported to ONNX) -> a feature store -> template instructions (rooms, turns,
+# furniture) -> train-speaker -> synth-instructions on held-out houses -> BLEU -> make-triplets ->
+# pretrain-shards -> exports -> pre-training the tiny PREVALENT encoder -> encode.
 set -euo pipefail
 bin=${1:-build/bin}
 out=${2:-demo-out}
@@ -16,52 +17,58 @@ t0=$(date +%s.%N)
 src=$(cd "$(dirname "$0")/.." && pwd)
 threads=$(nproc)
 
-echo "== 1. synthetic world: 12 grid houses (connectivity JSON + skyboxes) -> $out/world"
-"$bin/make-grid-world" --houses 12 --min-side 5 --max-side 9 --exclude-fraction 0.05 --seed 1 \
-  --skyboxes 64 --threads "$threads" -o "$out/world"
+echo "== 1. synthetic world: 15 houses (OBJ meshes + rooms/objects JSON) -> graphs from the meshes -> skyboxes"
+"$bin/make-houses" --houses 15 --seed 1 --threads "$threads" -o "$out/world/houses"
+"$bin/mesh-graph" --meshes "$out/world/houses" --seed 1 --threads "$threads" -o "$out/world/graphs" \
+  2> "$out/world/graphs_report.txt"
+cat "$out/world/graphs_report.txt"
+"$bin/render-skyboxes" --connectivity "$out/world/graphs" --meshes "$out/world/houses" --face-size 128 \
+  --threads "$threads" -o "$out/world/images"
+world="$out/world/graphs"
 
-echo "== 2. sample-paths: every R2R-like pair (4-6 edges, >= 5 m) of the first 9 houses"
-head -n 9 "$out/world/scans.txt" > "$out/train_scans.txt"
-tail -n 3 "$out/world/scans.txt" > "$out/unseen_scans.txt"
-"$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/train_scans.txt" --all --seed 1 \
+echo "== 2. sample-paths: every R2R-like pair (4-6 edges, >= 5 m) of the first 12 houses"
+head -n 12 "$world/scans.txt" > "$out/train_scans.txt"
+tail -n 3 "$world/scans.txt" > "$out/unseen_scans.txt"
+"$bin/sample-paths" --connectivity "$world" --scans-file "$out/train_scans.txt" --all --seed 1 \
   -o "$out/paths_train.json" --stats
 
 echo "== 3. sample-paths: 500 paths on the 3 held-out houses, in 2 shards"
 for s in 0 1; do
-  "$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/unseen_scans.txt" -n 500 --seed 1 \
+  "$bin/sample-paths" --connectivity "$world" --scans-file "$out/unseen_scans.txt" -n 500 --seed 1 \
     --path-id-base 2000000 --shard $s --num-shards 2 -o "$out/paths_unseen.$s.json"
 done
 
 echo "== 4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (ONNX) -> feature store"
 mkdir -p "$out/models"
 /usr/bin/python3 "$src/tests/reference/export_resnet.py" --arch resnet18 --seed 0 --onnx "$out/models/resnet18.onnx"
-"$bin/featurize" --connectivity "$out/world" --images "$out/world/images" --model "$out/models/resnet18.onnx" \
+"$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.onnx" \
   --preset torchvision --width 128 --height 96 --input-size 64x48 --per-shard 128 --threads "$threads" \
   -o "$out/features"
-"$bin/featurize" --connectivity "$out/world" --images "$out/world/images" --dump-views grid000:grid000_r02_c02 \
-  --width 320 --height 240 -o "$out/features_grid000_r02_c02_views.png"
+first_vp=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['image_id'])" "$world/house000_connectivity.json")
+"$bin/featurize" --connectivity "$world" --images "$out/world/images" --dump-views "house000:$first_vp" \
+  --width 320 --height 240 -o "$out/views_house000.png"
 "$bin/feature-store" info "$out/features"
 
-echo "== 5. template instructions (turns, distances, wall colours) for 600 train and 150 held-out paths"
-"$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/train_scans.txt" -n 600 --seed 2 \
+echo "== 5. template instructions (rooms, turns, furniture) for 900 train and 150 held-out paths"
+"$bin/sample-paths" --connectivity "$world" --scans-file "$out/train_scans.txt" -n 900 --seed 2 \
   -o "$out/speaker_train_paths.json"
-"$bin/sample-paths" --connectivity "$out/world" --scans-file "$out/unseen_scans.txt" -n 150 --seed 3 \
+"$bin/sample-paths" --connectivity "$world" --scans-file "$out/unseen_scans.txt" -n 150 --seed 3 \
   --path-id-base 3000000 -o "$out/speaker_unseen_paths.json"
-"$bin/make-grid-instructions" --world "$out/world" --paths "$out/speaker_train_paths.json" -k 3 --seed 1 \
-  -o "$out/instructions_train.json"
-"$bin/make-grid-instructions" --world "$out/world" --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 \
-  -o "$out/instructions_unseen.json"
+"$bin/make-house-instructions" --houses "$out/world/houses" --connectivity "$world" \
+  --paths "$out/speaker_train_paths.json" -k 3 --seed 1 -o "$out/instructions_train.json"
+"$bin/make-house-instructions" --houses "$out/world/houses" --connectivity "$world" \
+  --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 -o "$out/instructions_unseen.json"
 
 echo "== 6. train-speaker on the train houses (features from the store), validated on the held-out houses"
-"$bin/train-speaker" --connectivity "$out/world" --features "$out/features" --train "$out/instructions_train.json" \
+"$bin/train-speaker" --connectivity "$world" --features "$out/features" --train "$out/instructions_train.json" \
   --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
   --dropout 0.3 --lr 3e-3 --val-every 150 --log-every 100 --threads "$threads" --seed 1 -o "$out/speaker"
 
 echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored against the templates"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_unseen_argmax.json"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode beam --beam 3 --threads "$threads" \
   -o "$out/synth_unseen_beam.json"
 "$bin/eval-speaker" --predictions "$out/synth_unseen_argmax.json" --references "$out/instructions_unseen.json" \
@@ -70,13 +77,13 @@ echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored
   > "$out/speaker_eval_beam.txt"
 
 echo "== 8. make-triplets: the train houses' template + synthesized instructions (merged per path_id), and the held-out houses'"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$out/world" \
+"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_train_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_train_argmax.json"
 "$bin/make-triplets" --instructions "$out/instructions_train.json" "$out/synth_train_argmax.json" \
-  --connectivity "$out/world" --features "$out/features" --threads "$threads" -o "$out/triplets"
+  --connectivity "$world" --features "$out/features" --threads "$threads" -o "$out/triplets"
 "$bin/make-triplets" --instructions "$out/instructions_unseen.json" \
-  --connectivity "$out/world" --features "$out/features" --threads "$threads" -o "$out/triplets_unseen"
+  --connectivity "$world" --features "$out/features" --threads "$threads" -o "$out/triplets_unseen"
 
 echo "== 9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; every batch read back once"
 for t in triplets triplets_unseen; do
@@ -92,7 +99,7 @@ for f in prevalent enc duet hamt; do
   "$bin/export-pretrain" --triplets "$out/triplets" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
     --format $f -o "$out/exports/pretrain.$f.$( [[ $f == duet || $f == hamt ]] && echo jsonl || echo json )"
 done
-"$bin/export-candviews" --connectivity "$out/world" -o "$out/exports/scanvp_candview_relangles.json"
+"$bin/export-candviews" --connectivity "$world" -o "$out/exports/scanvp_candview_relangles.json"
 
 echo "== 11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
 echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
@@ -108,11 +115,17 @@ done
 t1=$(date +%s.%N)
 echo
 echo "== demo summary"
-echo "houses:               $(wc -l < "$out/world/scans.txt") (9 train, 3 held out)"
+echo "houses:               $(wc -l < "$world/scans.txt") (12 train, 3 held out): $(/usr/bin/python3 -c "
+import json, sys
+rooms = objects = 0
+for s in open(sys.argv[1]).read().split():
+    h = json.load(open(f'{sys.argv[2]}/{s}/{s}_house.json')); rooms += len(h['rooms']); objects += len(h['objects'])
+print(rooms, 'rooms,', objects, 'objects')" "$world/scans.txt" "$out/world/houses")"
+echo "graphs from meshes:   $(awk -F'\t' 'NR > 1 { v += $5; e += $9; t += $11 } END { printf "%d viewpoints, %d edges, %.2f s per house", v, e, t / (NR - 1) }' "$out/world/graphs_report.txt")"
 echo "train paths:          $(grep -c '"path_id"' "$out/paths_train.json")"
 echo "held-out paths:       $(cat "$out"/paths_unseen.*.json | grep -c '"path_id"')"
 echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's/^[^:]*: //')"
-echo "views of a viewpoint: $out/features_grid000_r02_c02_views.png"
+echo "views of a viewpoint: $out/views_house000.png"
 echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
 echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
 echo "triplets:             $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(m['total_records'], 'from', m['extra']['instructions'], 'instructions')" "$out/triplets/manifest.json") (train houses)"
@@ -127,4 +140,3 @@ echo "  without the action loss:                           $(sed -n 's/^final: l
 echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "outputs:              $out/"
-echo "not built yet:        houses from meshes (README: Status)"

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(assimp REQUIRED)  # the glb round trip of test_world.cpp
 include(GoogleTest)
 
 add_executable(navforge_tests
@@ -19,7 +20,7 @@ add_executable(navforge_tests
   test_pretrain.cpp
   test_world.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

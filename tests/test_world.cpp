@@ -10,6 +10,11 @@
 #include <queue>
 #include <sstream>
 
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/featurize/skybox.h"
@@ -514,4 +519,48 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
   write_file_atomic(dir.file("bad_house.json"), R"({"schema": "navforge.house", "version": 1, "scan": "x", "ceiling": 2.7,
     "wall_thickness": 0.1, "door_height": 2.1, "rooms": [{"type": "hall"}], "walls": [], "doors": [], "objects": []})");
   EXPECT_THROW(read_house(dir.file("bad_house.json")), InputError);
+}
+
+TEST(MeshGraph, AGlbWithYUpGivesTheSameGraphAndRendersAsTheObj) {
+  // HM3D ships y-up glb files: export our OBJ as one (turned to y up) through assimp's glTF 2
+  // exporter, read it back with --up y, and expect the same graph and the same skyboxes.
+  TempDir dir;
+  write_house(dir.path().string(), generate_house("glb", 5));
+  const std::string obj = find_scan_mesh(dir.path().string(), "glb");
+  const std::string glb = dir.file("glb/glb_y_up.glb");
+  {
+    Assimp::Importer importer;
+    const aiScene* s = importer.ReadFile(obj, aiProcess_Triangulate);
+    ASSERT_NE(s, nullptr);
+    aiScene* scene = const_cast<aiScene*>(s);
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i)
+      for (unsigned v = 0; v < scene->mMeshes[i]->mNumVertices; ++v) {
+        aiVector3D& p = scene->mMeshes[i]->mVertices[v];
+        p = aiVector3D(p.x, p.z, -p.y);  // z up -> y up
+      }
+    Assimp::Exporter exporter;
+    ASSERT_EQ(exporter.Export(scene, "glb2", glb), AI_SUCCESS) << exporter.GetErrorString();
+  }
+  const TriangleMesh from_obj = load_mesh(obj), from_glb = load_mesh(glb, UpAxis::kY);
+  EXPECT_EQ(from_glb.triangles.size(), from_obj.triangles.size());
+  const RayScene a(from_obj), b(from_glb);
+  GraphOptions o;
+  o.seed = 2;
+  const Connectivity ca = build_graph(a, "glb", o), cb = build_graph(b, "glb", o);
+  EXPECT_EQ(connectivity_to_json(ca), connectivity_to_json(cb));
+  size_t same = 0, total = 0;
+  for (size_t k = 0; k < ca.viewpoints.size(); k += 5) {
+    const Skybox sa = render_skybox(a, ca.viewpoints[k].pose, 32), sb = render_skybox(b, ca.viewpoints[k].pose, 32);
+    for (int f = 0; f < 6; ++f) {
+      cv::Mat diff;
+      cv::absdiff(sa.faces[size_t(f)], sb.faces[size_t(f)], diff);
+      for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+          const cv::Vec3b d = diff.at<cv::Vec3b>(y, x);
+          same += d[0] <= 2 && d[1] <= 2 && d[2] <= 2;
+          ++total;
+        }
+    }
+  }
+  EXPECT_GE(double(same) / double(total), 0.99) << same << " of " << total << " texels agree";
 }
