@@ -19,4 +19,4 @@ add_executable(feature-store tools/feature_store.cpp)
 target_link_libraries(feature-store PRIVATE navforge_featurize)
 
 add_executable(featurize tools/featurize.cpp)
-target_link_libraries(featurize PRIVATE navforge_featurize)
+target_link_libraries(featurize PRIVATE navforge_featurize navforge_dist)

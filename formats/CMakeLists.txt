@@ -16,6 +16,7 @@ add_library(navforge_formats
   src/cli.cpp
   src/base64.cpp
   src/half.cpp
+  src/partial_dataset.cpp
 )
 target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -9,5 +9,5 @@ target_link_libraries(navforge_pipeline PUBLIC navforge_featurize navforge_sampl
 foreach(tool make-triplets pretrain-shards pretrain-batches export-pretrain)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} tools/${source}.cpp)
-  target_link_libraries(${tool} PRIVATE navforge_pipeline)
+  target_link_libraries(${tool} PRIVATE navforge_pipeline navforge_dist)
 endforeach()

@@ -7,7 +7,7 @@ target_include_directories(navforge_sampler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(navforge_sampler PUBLIC navforge_formats)
 
 add_executable(sample-paths tools/sample_paths.cpp)
-target_link_libraries(sample-paths PRIVATE navforge_sampler)
+target_link_libraries(sample-paths PRIVATE navforge_sampler navforge_dist)
 
 add_executable(export-candviews tools/export_candviews.cpp)
 target_link_libraries(export-candviews PRIVATE navforge_sampler)

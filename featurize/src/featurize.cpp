@@ -192,7 +192,12 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
                  double(keys.size() * 36) / std::max(dt, 1e-9));
   }
 
-  // Whoever sees every shard present writes the manifest (the same bytes whoever it is).
+  // Whoever sees every shard present writes the manifest (the same bytes whoever it is); under
+  // MPI, rank 0 once every rank is done.
+  if (!o.finish) {
+    rep.seconds = now_seconds() - t_start;
+    return rep;
+  }
   std::vector<ShardEntry> entries;
   nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
   for (int c = 0; c < rep.shards; ++c) {

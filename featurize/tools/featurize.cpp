@@ -4,6 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "navforge/dist/dist.h"
 #include "navforge/featurize/featurize.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
@@ -95,9 +96,27 @@ int main(int argc, char** argv) {
   app.add_option("--dump-views", dump, "SCAN:VIEWPOINT: write its 36 views as one contact-sheet PNG to -o instead");
   app.add_option("--sheet-cell", sheet_cell, "width of one view on the contact sheet")->capture_default_str();
 
-  return tool_main(app, argc, argv, [&] {
+  Provenance p;
+  auto run = [&](const Ranks& ranks, bool finish) {
+    apply_ranks(ranks, &o.shard, &o.num_shards);
+    o.finish = finish;
+    FeaturizeReport r = run_featurize(o, p);
+    const double views = double(r.computed) * 36;
+    std::fprintf(stderr,
+                 "featurize: %lld viewpoints in %d shards: %d written now, %d kept from before; %lld featurized, "
+                 "%lld skipped; %.1f s (%.1f views/s; render %.1f s, CNN %.1f s)%s\n",
+                 (long long)r.viewpoints, r.shards, r.shards_written, r.shards_reused, (long long)r.computed,
+                 (long long)r.skipped, r.seconds, views / std::max(r.seconds, 1e-9), r.render_seconds, r.cnn_seconds,
+                 r.complete ? "; store complete" : finish ? "; waiting for the other shards' processes" : "");
+  };
+  bool dumped = false;
+  return stage_main(app, argc, argv, [&](const Ranks& ranks) {
     if (!skybox_layout_from_name(layout, &o.layout)) throw InputError("", "--skybox-layout", "'" + layout + "' is unknown");
-    if (!dump.empty()) return dump_views(o, dump, o.output, sheet_cell);
+    if (!dump.empty()) {
+      if (ranks.root()) dump_views(o, dump, o.output, sheet_cell);
+      dumped = true;
+      return;
+    }
     if (o.backbone.model.empty()) throw InputError("", "--model", "a network is required");
     if (!apply_backbone_preset(preset, &o.backbone)) throw InputError("", "--preset", "'" + preset + "' is unknown");
     if (rgb && bgr) throw InputError("", "--rgb", "give --rgb or --bgr, not both");
@@ -116,7 +135,6 @@ int main(int argc, char** argv) {
     o.scans = select_scans(o.connectivity_dir, scans_csv, scans_file, exclude_csv, exclude_file);
     o.model_name = preset + ":" + std::filesystem::path(o.backbone.model).filename().string();
 
-    Provenance p;
     p.tool = "featurize";
     p.arguments["connectivity"] = o.connectivity_dir;
     p.arguments["images"] = o.images_dir;
@@ -129,13 +147,8 @@ int main(int argc, char** argv) {
     p.arguments["dtype"] = dtype;
     p.arguments["per_shard"] = o.per_shard;
     p.arguments["skip_missing"] = o.skip_missing;
-    FeaturizeReport r = run_featurize(o, p);
-    const double views = double(r.computed) * 36;
-    std::fprintf(stderr,
-                 "featurize: %lld viewpoints in %d shards: %d written now, %d kept from before; %lld featurized, "
-                 "%lld skipped; %.1f s (%.1f views/s; render %.1f s, CNN %.1f s)%s\n",
-                 (long long)r.viewpoints, r.shards, r.shards_written, r.shards_reused, (long long)r.computed,
-                 (long long)r.skipped, r.seconds, views / std::max(r.seconds, 1e-9), r.render_seconds, r.cnn_seconds,
-                 r.complete ? "; store complete" : "; waiting for the other shards' processes");
+    run(ranks, ranks.size == 1);  // alone: the whole store; a rank: its shards, the manifest after all
+  }, [&](const Ranks& ranks) {
+    if (ranks.size > 1 && !dumped) run(ranks, true);  // rank 0, every rank done: the manifest
   });
 }

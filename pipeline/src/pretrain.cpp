@@ -6,11 +6,14 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <numeric>
 
 
 #include "columns.h"
 #include "navforge/formats/atomic_file.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/version.h"
 #include "navforge/formats/error.h"
@@ -148,67 +151,95 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
       std::max<int64_t>(1, o.memory_bytes / std::max<int64_t>(1, record_bytes * o.per_shard));
   const int64_t num_shards = std::max<int64_t>(1, (N + o.per_shard - 1) / o.per_shard);
 
-  write_folder_atomic(out_dir, [&](const std::string& tmp) {
-    fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors");
-    std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
-    for (int64_t first_shard = 0; first_shard < num_shards; first_shard += shards_per_chunk) {
-      const int64_t last_shard = std::min(num_shards, first_shard + shards_per_chunk);
-      const int64_t begin = first_shard * o.per_shard, end = std::min(N, last_shard * o.per_shard);
-      // One buffer per output shard of the chunk.
-      std::vector<TripletColumns> cols;
-      std::vector<TokenColumns> tok;
-      for (int64_t s = first_shard; s < last_shard; ++s) {
-        const int64_t n = std::min(o.per_shard, N - s * o.per_shard);
-        cols.emplace_back(n, K);
-        tok.emplace_back(n, L, wide);
-      }
-      ++stats.passes;
-      // One pass over the triplets: each lands in its row if that row is in this chunk.
-      parallel_for(triplets.shard_count(), o.threads, [&](size_t s) {
-        const int64_t rows = triplets.shard_records(s), start = triplets.shard_start(s);
-        for (int64_t r = 0; r < rows; ++r) {
-          const int64_t p = destination[size_t(start + r)];
-          if (p < begin || p >= end) continue;
-          const size_t k = size_t((p - begin) / o.per_shard);
-          const int64_t row = (p - begin) % o.per_shard;
-          triplets.copy_to(s, r, cols[k], row);
-          const size_t ins = size_t(cols[k].instruction[size_t(row)]);
-          const int32_t* ids = &tokens[ins * size_t(L)];
-          TokenColumns& t = tok[k];
-          if (wide) std::copy(ids, ids + L, &t.ids32[size_t(row) * size_t(L)]);
-          else
-            for (int j = 0; j < L; ++j) t.ids16[size_t(row) * size_t(L) + size_t(j)] = uint16_t(ids[j]);
-          t.num_tokens[size_t(row)] = lengths[ins];
-        }
-      });
-      // The chunk's shards, written in parallel.
-      parallel_for(cols.size(), o.threads, [&](size_t k) {
-        const int64_t s = first_shard + int64_t(k), n = cols[k].rows();
-        const TokenColumns& t = tok[k];
-        ShardWriter w;
-        cols[k].add_to(w);
-        if (wide) w.add_borrowed("input_ids", DType::I32, {n, L}, t.ids32.data(), t.ids32.size() * 4);
-        else w.add_borrowed("input_ids", DType::U16, {n, L}, t.ids16.data(), t.ids16.size() * 2);
-        w.add_borrowed("num_tokens", DType::I16, {n}, t.num_tokens.data(), t.num_tokens.size() * 2);
-        w.set_metadata("schema", kPretrainSchema);
-        w.set_metadata("schema_version", std::to_string(kPretrainSchemaVersion));
-        const std::string name = pretrain_shard_name(size_t(s));
-        w.write((fs::path(tmp) / name).string());
-        shards[size_t(s)] = describe_shard(tmp, name, n);
-      });
+  // The output, possibly shared with other processes of the same run (PartialDataset).
+  Manifest m;
+  m.schema = kPretrainSchema;
+  m.schema_version = kPretrainSchemaVersion;
+  m.provenance = std::move(provenance);
+  if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+  m.provenance.seed = o.seed;
+  m.provenance.inputs.push_back(describe_input(manifest_path(triplets_dir)));
+  m.provenance.inputs.push_back(describe_input(bert_vocab));
+  const std::string run = run_digest(m.provenance);
+  PartialDataset out(out_dir, run, o.shard, o.num_shards);
+  std::vector<int64_t> todo;  // this process's shards still to make
+  for (int64_t s = 0; s < num_shards; ++s)
+    if (out.mine(s)) {
+      if (out.have(pretrain_shard_name(size_t(s)))) ++stats.shards_reused;
+      else todo.push_back(s);
     }
-    stats.shards = num_shards;
-    stats.shuffle_seconds = now_seconds() - t0;
+  if (!todo.empty()) out.prepare();
+  std::map<int64_t, ShardEntry> entries;
+  std::mutex entries_mutex;
+  std::vector<int> slot_of(static_cast<size_t>(num_shards), -1);  // shard -> its buffer in this chunk
+  for (size_t first = 0; first < todo.size(); first += size_t(shards_per_chunk)) {
+    const size_t last = std::min(todo.size(), first + size_t(shards_per_chunk));
+    // One buffer per output shard of the chunk.
+    std::vector<TripletColumns> cols;
+    std::vector<TokenColumns> tok;
+    for (size_t k = first; k < last; ++k) {
+      const int64_t n = std::min(o.per_shard, N - todo[k] * o.per_shard);
+      slot_of[size_t(todo[k])] = int(k - first);
+      cols.emplace_back(n, K);
+      tok.emplace_back(n, L, wide);
+    }
+    ++stats.passes;
+    // One pass over the triplets: each lands in its row if that row is in this chunk.
+    parallel_for(triplets.shard_count(), o.threads, [&](size_t s) {
+      const int64_t rows = triplets.shard_records(s), start = triplets.shard_start(s);
+      for (int64_t r = 0; r < rows; ++r) {
+        const int64_t p = destination[size_t(start + r)];
+        const int slot = slot_of[size_t(p / o.per_shard)];
+        if (slot < 0) continue;
+        const size_t k = size_t(slot);
+        const int64_t row = p % o.per_shard;
+        triplets.copy_to(s, r, cols[k], row);
+        const size_t ins = size_t(cols[k].instruction[size_t(row)]);
+        const int32_t* ids = &tokens[ins * size_t(L)];
+        TokenColumns& t = tok[k];
+        if (wide) std::copy(ids, ids + L, &t.ids32[size_t(row) * size_t(L)]);
+        else
+          for (int j = 0; j < L; ++j) t.ids16[size_t(row) * size_t(L) + size_t(j)] = uint16_t(ids[j]);
+        t.num_tokens[size_t(row)] = lengths[ins];
+      }
+    });
+    // The chunk's shards, written in parallel.
+    parallel_for(cols.size(), o.threads, [&](size_t k) {
+      const int64_t s = todo[first + k], n = cols[k].rows();
+      const TokenColumns& t = tok[k];
+      ShardWriter w;
+      cols[k].add_to(w);
+      if (wide) w.add_borrowed("input_ids", DType::I32, {n, L}, t.ids32.data(), t.ids32.size() * 4);
+      else w.add_borrowed("input_ids", DType::U16, {n, L}, t.ids16.data(), t.ids16.size() * 2);
+      w.add_borrowed("num_tokens", DType::I16, {n}, t.num_tokens.data(), t.num_tokens.size() * 2);
+      w.set_metadata("schema", kPretrainSchema);
+      w.set_metadata("schema_version", std::to_string(kPretrainSchemaVersion));
+      w.set_metadata("run", run);
+      const std::string name = pretrain_shard_name(size_t(s));
+      w.write((fs::path(out.tmp()) / name).string());
+      const ShardEntry e = describe_shard(out.tmp(), name, n);
+      std::lock_guard<std::mutex> lock(entries_mutex);
+      entries[s] = e;
+    });
+    for (size_t k = first; k < last; ++k) slot_of[size_t(todo[k])] = -1;
+  }
+  stats.shards = num_shards;
+  stats.shards_written = int64_t(todo.size());
+  stats.shuffle_seconds = now_seconds() - t0;
 
-    Manifest m;
-    m.schema = kPretrainSchema;
-    m.schema_version = kPretrainSchemaVersion;
-    m.shards = std::move(shards);
-    m.provenance = std::move(provenance);
-    if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
-    m.provenance.seed = o.seed;
-    m.provenance.inputs.push_back(describe_input(manifest_path(triplets_dir)));
-    m.provenance.inputs.push_back(describe_input(bert_vocab));
+  // Whoever finds every shard present (rank 0 under MPI) writes the table and the manifest.
+  if (!o.finish) return stats;
+  std::vector<std::string> names;
+  for (int64_t s = 0; s < num_shards; ++s) names.push_back(pretrain_shard_name(size_t(s)));
+  stats.complete = out.finish(names, [&](const std::string& tmp) {
+    fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors",
+                  fs::copy_options::overwrite_existing);
+    m.shards.resize(size_t(num_shards));
+    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
+      const int64_t n = std::min(o.per_shard, N - int64_t(s) * o.per_shard);
+      auto it = entries.find(int64_t(s));
+      m.shards[s] = it != entries.end() ? it->second : describe_shard(tmp, names[s], n);
+    });
     const ShardEntry table_entry = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_length"] = L;
     m.extra["max_candidates"] = K;

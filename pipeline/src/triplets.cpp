@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -16,6 +17,7 @@
 #include "navforge/formats/cli.h"
 #include "navforge/formats/version.h"
 #include "navforge/formats/connectivity.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/sampler/geometry.h"
 
@@ -357,8 +359,9 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
       if (g.included(v)) K = std::max(K, int(g.neighbours(v).size()));
   stats.max_candidates = K;
 
-  // Every path's steps, in parallel; problems are collected per path and reported in order.
-  std::vector<std::vector<StepRecord>> steps(paths.size());
+  // Every path's walk, in parallel; problems are collected per path and reported in order. The
+  // walks fix every instruction's triplet rows, so each process knows which paths its shards need.
+  std::vector<std::vector<int>> walks(paths.size());
   std::vector<std::string> problem(paths.size());
   parallel_for(paths.size(), o.threads, [&](size_t i) {
     const R2RPath& p = paths[i].path;
@@ -380,9 +383,85 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
       }
       walk = all_pairs[s].path(walk.front(), walk.back());
     }
+    for (size_t t = 0; t + 1 < walk.size(); ++t) {
+      const auto nb = g.neighbours(walk[t]);
+      if (std::none_of(nb.begin(), nb.end(), [&](const auto& e) { return e.to == walk[t + 1]; })) {
+        problem[i] = "consecutive viewpoints of the path are not neighbours";
+        return;
+      }
+    }
+    walks[i] = std::move(walk);
+  });
+  for (size_t i = 0; i < paths.size(); ++i)
+    if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
+  offenders.throw_if_any();
+
+  // The instruction table: one row per instruction, its triplets consecutive.
+  InstructionRows rows;
+  rows.scans = scans;
+  rows.keys = store.keys();
+  std::vector<int32_t> path_of;  // instruction row -> merged path
+  int64_t next = 0;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const R2RPath& p = paths[i].path;
+    for (size_t j = 0; j < p.instructions.size(); ++j) {
+      rows.path_id.push_back(p.path_id);
+      rows.number.push_back(int32_t(j));
+      rows.scan_index.push_back(int32_t(scan_index.at(p.scan)));
+      rows.heading.push_back(p.heading);
+      rows.distance.push_back(p.distance);
+      rows.first_triplet.push_back(next);
+      rows.num_steps.push_back(int32_t(walks[i].size()));
+      rows.text += p.instructions[j];
+      rows.text_offsets.push_back(int64_t(rows.text.size()));
+      path_of.push_back(int32_t(i));
+      next += int64_t(walks[i].size());
+    }
+  }
+  stats.paths = int64_t(paths.size());
+  stats.instructions = int64_t(path_of.size());
+  stats.triplets = next;
+
+  // The output, possibly shared with other processes of the same run (PartialDataset).
+  Manifest m;
+  m.schema = kTripletSchema;
+  m.schema_version = kTripletSchemaVersion;
+  m.provenance = std::move(provenance);
+  if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
+  for (auto& f : instruction_files) m.provenance.inputs.push_back(describe_input(f));
+  m.provenance.inputs.push_back(describe_input(manifest_path(feature_store)));
+  for (auto& s : scans) m.provenance.inputs.push_back(describe_input(connectivity_file(connectivity_dir, s)));
+  const std::string run = run_digest(m.provenance);
+  PartialDataset out(out_dir, run, o.shard, o.num_shards);
+  const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
+  std::vector<size_t> todo;  // this process's shards still to make
+  for (int64_t s = 0; s < num_shards; ++s)
+    if (out.mine(s)) {
+      if (out.have(triplet_shard_name(size_t(s)))) ++stats.shards_reused;
+      else todo.push_back(size_t(s));
+    }
+  auto instructions_of = [&](size_t s, const std::function<void(size_t ins)>& f) {
+    const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+    size_t ins = size_t(std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) -
+                        rows.first_triplet.begin()) - 1;
+    for (; n > 0 && ins < path_of.size() && rows.first_triplet[ins] < begin + n; ++ins) f(ins);
+  };
+
+  // The steps of the paths those shards hold, in parallel.
+  std::vector<char> needed(paths.size(), 0);
+  for (size_t s : todo) instructions_of(s, [&](size_t ins) { needed[size_t(path_of[ins])] = 1; });
+  std::vector<size_t> needed_paths;
+  for (size_t i = 0; i < paths.size(); ++i)
+    if (needed[i]) needed_paths.push_back(i);
+  std::vector<std::vector<StepRecord>> steps(paths.size());
+  parallel_for(needed_paths.size(), o.threads, [&](size_t k) {
+    const size_t i = needed_paths[k];
+    const R2RPath& p = paths[i].path;
+    const size_t s = scan_index.at(p.scan);
+    const HouseGraph& g = graphs[s];
     const std::vector<StepAction> actions = trajectory_actions(
-        g, walk, p.heading, [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; });
-    if (actions.empty()) {
+        g, walks[i], p.heading, [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; });
+    if (actions.size() != walks[i].size()) {
       problem[i] = "consecutive viewpoints of the path are not neighbours";
       return;
     }
@@ -423,69 +502,47 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
     if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
   offenders.throw_if_any();
 
-  // The instruction table: one row per instruction, its triplets consecutive.
-  InstructionRows rows;
-  rows.scans = scans;
-  rows.keys = store.keys();
-  std::vector<int32_t> path_of;  // instruction row -> merged path
-  int64_t next = 0;
-  for (size_t i = 0; i < paths.size(); ++i) {
-    const R2RPath& p = paths[i].path;
-    for (size_t j = 0; j < p.instructions.size(); ++j) {
-      rows.path_id.push_back(p.path_id);
-      rows.number.push_back(int32_t(j));
-      rows.scan_index.push_back(int32_t(scan_index.at(p.scan)));
-      rows.heading.push_back(p.heading);
-      rows.distance.push_back(p.distance);
-      rows.first_triplet.push_back(next);
-      rows.num_steps.push_back(int32_t(steps[i].size()));
-      rows.text += p.instructions[j];
-      rows.text_offsets.push_back(int64_t(rows.text.size()));
-      path_of.push_back(int32_t(i));
-      next += int64_t(steps[i].size());
-    }
-  }
-  stats.paths = int64_t(paths.size());
-  stats.instructions = int64_t(path_of.size());
-  stats.triplets = next;
-
-  // Into a temporary folder, renamed into place when whole.
-  write_folder_atomic(out_dir, [&](const std::string& tmp) {
-    write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
-    // Shards are filled, written and hashed in parallel, one per thread at a time.
-    const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
-    std::vector<ShardEntry> shards(static_cast<size_t>(num_shards));
-    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
-      const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
-      TripletColumns cols(n, K);
-      // The instructions overlapping [begin, begin + n), each filling its rows.
-      size_t ins = size_t(std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) -
-                          rows.first_triplet.begin()) - 1;
-      for (; n > 0 && ins < path_of.size() && rows.first_triplet[ins] < begin + n; ++ins) {
-        const auto& st = steps[size_t(path_of[ins])];
-        for (size_t t = 0; t < st.size(); ++t) {
-          const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
-          if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
-        }
+  // This process's shards, filled, written and hashed in parallel, one per thread at a time.
+  if (!todo.empty()) out.prepare();
+  std::map<size_t, ShardEntry> entries;
+  std::mutex entries_mutex;
+  parallel_for(todo.size(), o.threads, [&](size_t k) {
+    const size_t s = todo[k];
+    const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+    TripletColumns cols(n, K);
+    instructions_of(s, [&](size_t ins) {
+      const auto& st = steps[size_t(path_of[ins])];
+      for (size_t t = 0; t < st.size(); ++t) {
+        const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
+        if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
       }
-      ShardWriter w;
-      cols.add_to(w);
-      w.set_metadata("schema", kTripletSchema);
-      w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
-      w.set_metadata("max_candidates", std::to_string(K));
-      const std::string name = triplet_shard_name(s);
-      w.write((fs::path(tmp) / name).string());
-      shards[s] = describe_shard(tmp, name, n);
     });
-    Manifest m;
-    m.schema = kTripletSchema;
-    m.schema_version = kTripletSchemaVersion;
-    m.shards = std::move(shards);
-    m.provenance = std::move(provenance);
-    if (m.provenance.version.empty()) m.provenance.version = NAVFORGE_VERSION;
-    for (auto& f : instruction_files) m.provenance.inputs.push_back(describe_input(f));
-    m.provenance.inputs.push_back(describe_input(manifest_path(feature_store)));
-    for (auto& s : scans) m.provenance.inputs.push_back(describe_input(connectivity_file(connectivity_dir, s)));
+    ShardWriter w;
+    cols.add_to(w);
+    w.set_metadata("schema", kTripletSchema);
+    w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
+    w.set_metadata("max_candidates", std::to_string(K));
+    w.set_metadata("run", run);
+    const std::string name = triplet_shard_name(s);
+    w.write((fs::path(out.tmp()) / name).string());
+    const ShardEntry e = describe_shard(out.tmp(), name, n);
+    std::lock_guard<std::mutex> lock(entries_mutex);
+    entries[s] = e;
+  });
+  stats.shards_written = int64_t(todo.size());
+
+  // Whoever finds every shard present (rank 0 under MPI) writes the table and the manifest.
+  if (!o.finish) return stats;
+  std::vector<std::string> names;
+  for (int64_t s = 0; s < num_shards; ++s) names.push_back(triplet_shard_name(size_t(s)));
+  stats.complete = out.finish(names, [&](const std::string& tmp) {
+    write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
+    m.shards.resize(size_t(num_shards));
+    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
+      const int64_t n = std::min(o.per_shard, stats.triplets - int64_t(s) * o.per_shard);
+      auto it = entries.find(s);
+      m.shards[s] = it != entries.end() ? it->second : describe_shard(tmp, names[s], n);
+    });
     const ShardEntry table = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_candidates"] = K;
     m.extra["trajectory"] = o.recorded_path ? "recorded" : "shortest";

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/dist/dist.h"
 #include "navforge/formats/cli.h"
 #include "navforge/pipeline/triplets.h"
 
@@ -25,7 +26,13 @@ int main(int argc, char** argv) {
   app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
   app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
-  return tool_main(app, argc, argv, [&] {
+  app.add_option("--shard", o.shard, "this process's share: the shards s with s % num-shards == shard")
+      ->capture_default_str();
+  app.add_option("--num-shards", o.num_shards, "processes sharing the work (under mpirun: the ranks)")
+      ->capture_default_str();
+  TripletStats s;
+  double t0 = 0;
+  auto run = [&](const Ranks& ranks, bool finish) {
     Provenance p;
     p.tool = "make-triplets";
     p.arguments["instructions"] = instructions;
@@ -34,14 +41,32 @@ int main(int argc, char** argv) {
     p.arguments["trajectory"] = o.recorded_path ? "recorded" : "shortest";
     p.arguments["unique"] = o.unique;
     p.arguments["per_shard"] = o.per_shard;
-    const double t0 = now_seconds();
-    const TripletStats s = make_triplets(instructions, conn, features, out, o, p);
+    apply_ranks(ranks, &o.shard, &o.num_shards);
+    o.finish = finish;
+    t0 = now_seconds();
+    s = make_triplets(instructions, conn, features, out, o, p);
+  };
+  auto report = [&] {
     const double dt = now_seconds() - t0;
+    std::fprintf(stderr, "make-triplets: shard %d of %d: %lld shards written, %lld kept from an earlier run%s\n", o.shard,
+                 o.num_shards, (long long)s.shards_written, (long long)s.shards_reused,
+                 s.complete ? "; set complete" : "; waiting for the other shards");
     std::fprintf(stderr,
                  "make-triplets: %lld paths, %lld instructions (%lld duplicates dropped) -> %lld triplets "
                  "(%.2f per instruction, up to %d candidates) in %.2f s (%.0f triplets/s) -> %s\n",
                  (long long)s.paths, (long long)s.instructions, (long long)s.duplicates_dropped, (long long)s.triplets,
                  s.instructions ? double(s.triplets) / double(s.instructions) : 0.0, s.max_candidates, dt,
                  dt > 0 ? double(s.triplets) / dt : 0.0, out.c_str());
-  });
+  };
+  return stage_main(
+      app, argc, argv,
+      [&](const Ranks& r) {  // every rank: its shards (and, alone, the whole set)
+        run(r, r.size == 1);
+        report();
+      },
+      [&](const Ranks& r) {  // rank 0, once every rank succeeded: the table and the manifest
+        if (r.size == 1) return;
+        run(r, true);
+        std::fprintf(stderr, "make-triplets: rank 0 joined the %d ranks' shards -> %s\n", r.size, out.c_str());
+      });
 }

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/dist/dist.h"
 #include "navforge/formats/cli.h"
 #include "navforge/pipeline/pretrain.h"
 
@@ -25,7 +26,13 @@ int main(int argc, char** argv) {
   app.add_option("--memory-mb", memory_mb, "records held in memory at once by the shuffle (MB); more passes below")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
-  return tool_main(app, argc, argv, [&] {
+  app.add_option("--shard", o.shard, "this process's share: the shards s with s % num-shards == shard")
+      ->capture_default_str();
+  app.add_option("--num-shards", o.num_shards, "processes sharing the work (under mpirun: the ranks)")
+      ->capture_default_str();
+  PretrainShardStats s;
+  double t0 = 0;
+  auto run = [&](const Ranks& ranks, bool finish) {
     o.split_sentences = !no_split;
     o.memory_bytes = int64_t(memory_mb * 1048576.0);
     Provenance p;
@@ -35,14 +42,32 @@ int main(int argc, char** argv) {
     p.arguments["max_length"] = o.max_length;
     p.arguments["split_sentences"] = o.split_sentences;
     p.arguments["per_shard"] = o.per_shard;
-    const double t0 = now_seconds();
-    const PretrainShardStats s = make_pretrain_shards(triplets, vocab, out, o, p);
+    apply_ranks(ranks, &o.shard, &o.num_shards);
+    o.finish = finish;
+    t0 = now_seconds();
+    s = make_pretrain_shards(triplets, vocab, out, o, p);
+  };
+  auto report = [&] {
     const double dt = now_seconds() - t0;
+    std::fprintf(stderr, "pretrain-shards: shard %d of %d: %lld shards written, %lld kept from an earlier run%s\n", o.shard,
+                 o.num_shards, (long long)s.shards_written, (long long)s.shards_reused,
+                 s.complete ? "; set complete" : "; waiting for the other shards");
     std::fprintf(stderr,
                  "pretrain-shards: %lld records of %lld instructions (%lld truncated to %d tokens) -> %lld shards "
                  "in %d pass(es); tokenize %.2f s, shuffle+write %.2f s, total %.2f s (%.0f records/s) -> %s\n",
                  (long long)s.records, (long long)s.instructions, (long long)s.truncated, o.max_length,
                  (long long)s.shards, s.passes, s.tokenize_seconds, s.shuffle_seconds, dt,
                  dt > 0 ? double(s.records) / dt : 0.0, out.c_str());
-  });
+  };
+  return stage_main(
+      app, argc, argv,
+      [&](const Ranks& r) {  // every rank: its shards (and, alone, the whole set)
+        run(r, r.size == 1);
+        report();
+      },
+      [&](const Ranks& r) {  // rank 0, once every rank succeeded: the table and the manifest
+        if (r.size == 1) return;
+        run(r, true);
+        std::fprintf(stderr, "pretrain-shards: rank 0 joined the %d ranks' shards -> %s\n", r.size, out.c_str());
+      });
 }

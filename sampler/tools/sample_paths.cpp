@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "navforge/formats/atomic_file.h"
+#include "navforge/dist/dist.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -50,7 +51,16 @@ int main(int argc, char** argv) {
   app.add_flag("--stats", stats, "print histograms of edges and distances");
   app.add_option("--stats-reference", stats_ref, "R2R file to show beside them (implies --stats)");
 
-  return tool_main(app, argc, argv, [&] {
+  std::vector<HouseGraph> graphs;
+  auto print_stats = [&](const std::vector<R2RPath>& paths) {
+    if (!stats && stats_ref.empty()) return;
+    std::vector<R2RPath> ref;
+    if (!stats_ref.empty()) ref = read_r2r(stats_ref);
+    std::string name = stats_ref.empty() ? "" : stats_ref.substr(stats_ref.find_last_of('/') + 1);
+    std::fputs(path_statistics(paths, stats_ref.empty() ? nullptr : &ref, name).c_str(), stdout);
+  };
+  return stage_main(app, argc, argv, [&](const Ranks& ranks) {
+    apply_ranks(ranks, &o.shard, &o.num_shards);
     if (heading != "random") {
       char* end = nullptr;
       double h = std::strtod(heading.c_str(), &end);
@@ -62,23 +72,25 @@ int main(int argc, char** argv) {
     const std::vector<std::string> kept = select_scans(conn_dir, scans_csv, scans_file, exclude_csv, exclude_file);
 
     double t0 = now_seconds();
-    auto graphs = load_graphs(conn_dir, kept, o.threads);
+    graphs = load_graphs(conn_dir, kept, o.threads);
     for (auto& f : exclude_pairs) add_excluded_pairs(f, graphs, &o.excluded_pairs);
     if (!match.empty()) o.target_histogram = reference_histogram(read_r2r(match));
     double t1 = now_seconds();
     SampleResult r = sample_paths(graphs, o);
     double t2 = now_seconds();
-    r.write_json(output, graphs, o.threads);
+    // Under mpirun each rank writes its slice as a part; rank 0 joins them (below).
+    const std::string file = ranks.size > 1 ? rank_part(output, ranks) : output;
+    r.write_json(file, graphs, o.threads);
     std::fprintf(stderr,
                  "sample-paths: %zu scans, %lld qualifying pairs, %lld selected, %zu written to %s "
                  "(load %.2f s, sample %.2f s, write %.2f s)\n",
-                 graphs.size(), (long long)r.qualifying_pairs, (long long)r.selected, r.paths.size(), output.c_str(),
+                 graphs.size(), (long long)r.qualifying_pairs, (long long)r.selected, r.paths.size(), file.c_str(),
                  t1 - t0, t2 - t1, now_seconds() - t2);
-    if (stats || !stats_ref.empty()) {
-      std::vector<R2RPath> ref;
-      if (!stats_ref.empty()) ref = read_r2r(stats_ref);
-      std::string name = stats_ref.empty() ? "" : stats_ref.substr(stats_ref.find_last_of('/') + 1);
-      std::fputs(path_statistics(r.to_r2r(graphs), stats_ref.empty() ? nullptr : &ref, name).c_str(), stdout);
-    }
+    if (ranks.size == 1) print_stats(r.to_r2r(graphs));
+  }, [&](const Ranks& ranks) {
+    if (ranks.size == 1) return;
+    join_rank_parts(output, ranks);
+    std::fprintf(stderr, "sample-paths: rank 0 joined the %d ranks' parts -> %s\n", ranks.size, output.c_str());
+    print_stats(read_r2r(output));
   });
 }

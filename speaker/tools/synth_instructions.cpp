@@ -1,7 +1,10 @@
 // synth-instructions --speaker: paths (R2R format) -> the same records with instructions written by a speaker.
 #include <thread>
 
+#include "navforge/dist/dist.h"
 #include "navforge/formats/cli.h"
+#include "navforge/formats/manifest.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/error.h"
 #include "navforge/speaker/training.h"
 
@@ -34,9 +37,26 @@ int main(int argc, char** argv) {
   app.add_option("--shard", shard, "this shard's index")->capture_default_str();
   app.add_option("--num-shards", num_shards, "number of shards (each writes whole batches)")->capture_default_str();
   app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
-  return tool_main(app, argc, argv, [&] {
+  return stage_main(app, argc, argv, [&](const Ranks& ranks) {
+    apply_ranks(ranks, &shard, &num_shards);
     if (!decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");
     if (num_shards < 1 || shard < 0 || shard >= num_shards) throw InputError("", "--shard", "need 0 <= shard < num-shards");
+    // Under mpirun each rank writes its batches as a part, kept by a rerun of the same run.
+    Provenance run_of;
+    run_of.tool = "synth-instructions";
+    run_of.arguments = {{"connectivity", conn}, {"mode", mode}, {"per_path", d.per_path}, {"beam", d.beam},
+                        {"length_penalty", d.length_penalty}, {"temperature", d.temperature}, {"top_k", d.top_k},
+                        {"top_p", d.top_p}, {"max_length", d.max_length}, {"batch", d.batch}};
+    run_of.seed = d.seed;
+    if (ranks.size > 1) {
+      run_of.inputs = {describe_input(ckpt), describe_input(in)};
+      if (!store.empty()) run_of.inputs.push_back(describe_input(manifest_path(store)));
+      if (have_rank_part(out, ranks, run_digest(run_of))) {
+        std::fprintf(stderr, "synth-instructions: rank %d: %s is there from an earlier try; kept\n", ranks.rank,
+                     rank_part(out, ranks).c_str());
+        return;
+      }
+    }
     set_torch_threads(threads);
     d.threads = threads;
     const torch::Device dev = parse_device(device);
@@ -79,8 +99,14 @@ int main(int argc, char** argv) {
       }
       mine[i].extra["instruction_logprobs"] = lps;
     }
-    write_r2r(out, mine);
+    if (ranks.size > 1) write_rank_part(out, ranks, run_digest(run_of), mine);
+    else write_r2r(out, mine);
     std::fprintf(stderr, "synth-instructions: %zu instructions for %zu paths (%s) in %.2f s, %.1f instructions/s -> %s\n",
-                 count, mine.size(), mode.c_str(), dt, double(count) / std::max(dt, 1e-9), out.c_str());
+                 count, mine.size(), mode.c_str(), dt, double(count) / std::max(dt, 1e-9),
+                 (ranks.size > 1 ? rank_part(out, ranks) : out).c_str());
+  }, [&](const Ranks& ranks) {
+    if (ranks.size == 1) return;
+    join_rank_parts(out, ranks);
+    std::fprintf(stderr, "synth-instructions: rank 0 joined the %d ranks' parts -> %s\n", ranks.size, out.c_str());
   });
 }

@@ -32,6 +32,7 @@ struct FeaturizeOptions {
   int per_shard = 64;
   bool skip_missing = false;  // leave out (and list) viewpoints whose images are missing or corrupt
   int shard = 0, num_shards = 1;
+  bool finish = true;  // write the manifest when every shard is present (false: an MPI rank, before the others are done)
   int threads = 1;
   std::string output;
 };

@@ -1,0 +1,73 @@
+#include "navforge/formats/partial_dataset.h"
+
+#include <filesystem>
+
+#include "navforge/formats/error.h"
+#include "navforge/formats/sha256.h"
+#include "navforge/formats/shard.h"
+
+namespace navforge {
+
+namespace fs = std::filesystem;
+
+std::string run_digest(const Provenance& p) {
+  nlohmann::ordered_json determining = p.arguments;
+  determining["tool"] = p.tool;
+  determining["seed"] = p.seed;
+  for (auto& in : p.inputs) determining["input:" + in.path] = in.sha256;
+  return sha256_hex(determining.dump());
+}
+
+PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int num_shards)
+    : dir_(std::move(dir)), run_(std::move(run)), shard_(shard), num_shards_(num_shards) {
+  if (num_shards_ < 1 || shard_ < 0 || shard_ >= num_shards_)
+    throw InputError("", "--shard", "need 0 <= shard < num-shards");
+  if (fs::exists(dir_)) throw InputError(dir_, "", "output folder exists already");
+  if (!fs::is_directory(tmp())) return;
+  // Another run's shards would be mixed into ours: refuse.
+  for (auto& e : fs::directory_iterator(tmp())) {
+    if (e.path().extension() != ".safetensors" || e.path().filename() == "instructions.safetensors") continue;
+    std::string theirs;
+    try {
+      theirs = ShardReader(e.path().string()).metadata("run");
+    } catch (const InputError&) {
+      continue;  // unreadable: made again when it is ours
+    }
+    if (theirs != run_)
+      throw InputError(tmp(), e.path().filename().string(),
+                       "holds a shard of a run with other options or inputs; remove " + tmp() + " or choose another -o");
+  }
+}
+
+void PartialDataset::prepare() const {
+  std::error_code ec;
+  fs::create_directories(tmp(), ec);
+  if (ec) throw InputError(tmp(), "", "cannot create the output folder: " + ec.message());
+}
+
+bool PartialDataset::have(const std::string& name) const {
+  const std::string path = (fs::path(tmp()) / name).string();
+  if (!fs::exists(path)) return false;
+  try {
+    return ShardReader(path).metadata("run") == run_;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+bool PartialDataset::finish(const std::vector<std::string>& shard_names,
+                            const std::function<void(const std::string& tmp)>& fill) {
+  for (auto& n : shard_names)
+    if (!have(n)) return false;
+  prepare();
+  fill(tmp());
+  std::error_code ec;
+  fs::rename(tmp(), dir_, ec);
+  if (ec) {
+    if (fs::exists(dir_)) return true;  // another process of the same run finished first
+    throw InputError(dir_, "", "cannot rename " + tmp() + " into place: " + ec.message());
+  }
+  return true;
+}
+
+}  // namespace navforge
