@@ -33,6 +33,7 @@ bench: build
 	/usr/bin/python3 benchmarks/bench_pretrain.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-pretrain-model
 	$(BUILD)/bin/bench-mesh
+	/usr/bin/python3 benchmarks/bench_scaling.py --bin $(BUILD)/bin
 
 clean:
 	rm -rf $(BUILD) demo-out bench-out

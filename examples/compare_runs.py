@@ -8,14 +8,17 @@ import hashlib
 import os
 import sys
 
-# Logs: times and throughput, by design not reproducible.
+# Logs: times and throughput, by design not reproducible; the report shows the stage timings.
 LOGS = ("train_log.tsv",)
 LOG_SUFFIXES = (".txt",)
+LOG_FOLDERS = ("report",)
 
 
 def digests(root):
     out = {}
     for d, _, files in os.walk(root):
+        if os.path.relpath(d, root).split(os.sep)[0] in LOG_FOLDERS:
+            continue
         for f in files:
             if f in LOGS or f.endswith(LOG_SUFFIXES):
                 continue

@@ -16,8 +16,21 @@ t0=$(date +%s.%N)
 
 src=$(cd "$(dirname "$0")/.." && pwd)
 threads=$(nproc)
+# Each section's wall time goes to timings.txt (a log: not compared between runs), for the report.
+timings="$out/timings.txt"
+: > "$timings"
+section() {  # section TITLE: ends the previous section's timing, starts this one
+  local now
+  now=$(date +%s.%N)
+  if [[ -n ${section_name:-} ]]; then
+    awk -v n="$section_name" -v a="$section_t" -v b="$now" 'BEGIN { printf "%s\t%.2f\n", n, b - a }' >> "$timings"
+  fi
+  section_name=$1
+  section_t=$now
+  [[ -z $1 ]] || echo "== $1"
+}
 
-echo "== 1. synthetic world: 15 houses (OBJ meshes + rooms/objects JSON) -> graphs from the meshes -> skyboxes"
+section "1. synthetic world: 15 houses (OBJ meshes + rooms/objects JSON) -> graphs from the meshes -> skyboxes"
 "$bin/make-houses" --houses 15 --seed 1 --threads "$threads" -o "$out/world/houses"
 "$bin/mesh-graph" --meshes "$out/world/houses" --seed 1 --threads "$threads" -o "$out/world/graphs" \
   2> "$out/world/graphs_report.txt"
@@ -26,19 +39,19 @@ cat "$out/world/graphs_report.txt"
   --threads "$threads" -o "$out/world/images"
 world="$out/world/graphs"
 
-echo "== 2. sample-paths: every R2R-like pair (4-6 edges, >= 5 m) of the first 12 houses"
+section "2. sample-paths: every R2R-like pair (4-6 edges, >= 5 m) of the first 12 houses"
 head -n 12 "$world/scans.txt" > "$out/train_scans.txt"
 tail -n 3 "$world/scans.txt" > "$out/unseen_scans.txt"
 "$bin/sample-paths" --connectivity "$world" --scans-file "$out/train_scans.txt" --all --seed 1 \
   -o "$out/paths_train.json" --stats
 
-echo "== 3. sample-paths: 500 paths on the 3 held-out houses, in 2 shards"
+section "3. sample-paths: 500 paths on the 3 held-out houses, in 2 shards"
 for s in 0 1; do
   "$bin/sample-paths" --connectivity "$world" --scans-file "$out/unseen_scans.txt" -n 500 --seed 1 \
     --path-id-base 2000000 --shard $s --num-shards 2 -o "$out/paths_unseen.$s.json"
 done
 
-echo "== 4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (ONNX) -> feature store"
+section "4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (ONNX) -> feature store"
 mkdir -p "$out/models"
 /usr/bin/python3 "$src/tests/reference/export_resnet.py" --arch resnet18 --seed 0 --onnx "$out/models/resnet18.onnx"
 "$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.onnx" \
@@ -49,7 +62,7 @@ first_vp=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1
   --width 320 --height 240 -o "$out/views_house000.png"
 "$bin/feature-store" info "$out/features"
 
-echo "== 5. template instructions (rooms, turns, furniture) for 900 train and 150 held-out paths"
+section "5. template instructions (rooms, turns, furniture) for 900 train and 150 held-out paths"
 "$bin/sample-paths" --connectivity "$world" --scans-file "$out/train_scans.txt" -n 900 --seed 2 \
   -o "$out/speaker_train_paths.json"
 "$bin/sample-paths" --connectivity "$world" --scans-file "$out/unseen_scans.txt" -n 150 --seed 3 \
@@ -59,12 +72,12 @@ echo "== 5. template instructions (rooms, turns, furniture) for 900 train and 15
 "$bin/make-house-instructions" --houses "$out/world/houses" --connectivity "$world" \
   --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 -o "$out/instructions_unseen.json"
 
-echo "== 6. train-speaker on the train houses (features from the store), validated on the held-out houses"
+section "6. train-speaker on the train houses (features from the store), validated on the held-out houses"
 "$bin/train-speaker" --connectivity "$world" --features "$out/features" --train "$out/instructions_train.json" \
   --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
   --dropout 0.3 --lr 3e-3 --val-every 150 --log-every 100 --threads "$threads" --seed 1 -o "$out/speaker"
 
-echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored against the templates"
+section "7. synth-instructions on the held-out paths (argmax and beam 3), scored against the templates"
 "$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_unseen_argmax.json"
@@ -76,7 +89,7 @@ echo "== 7. synth-instructions on the held-out paths (argmax and beam 3), scored
 "$bin/eval-speaker" --predictions "$out/synth_unseen_beam.json" --references "$out/instructions_unseen.json" \
   > "$out/speaker_eval_beam.txt"
 
-echo "== 8. make-triplets: the train houses' template + synthesized instructions (merged per path_id), and the held-out houses'"
+section "8. make-triplets: the train houses' template + synthesized instructions (merged per path_id), and the held-out houses'"
 "$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_train_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_train_argmax.json"
@@ -85,7 +98,7 @@ echo "== 8. make-triplets: the train houses' template + synthesized instructions
 "$bin/make-triplets" --instructions "$out/instructions_unseen.json" \
   --connectivity "$world" --features "$out/features" --threads "$threads" -o "$out/triplets_unseen"
 
-echo "== 9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; every batch read back once"
+section "9. pretrain-shards: BERT WordPiece, global shuffle, fixed-width shards; every batch read back once"
 for t in triplets triplets_unseen; do
   "$bin/pretrain-shards" --triplets "$out/$t" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
     --per-shard 4096 --seed 1 --threads "$threads" -o "$out/pretrain${t#triplets}"
@@ -93,7 +106,7 @@ done
 "$bin/pretrain-batches" --data "$out/pretrain" --features "$out/features" --batch 96 --batches 0 \
   --threads "$threads" 2>&1 | tee "$out/pretrain_batches.txt"
 
-echo "== 10. the files HAMT, DUET, ScaleVLN and PREVALENT read"
+section "10. the files HAMT, DUET, ScaleVLN and PREVALENT read"
 mkdir -p "$out/exports"
 for f in prevalent enc duet hamt; do
   "$bin/export-pretrain" --triplets "$out/triplets" --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" \
@@ -101,7 +114,7 @@ for f in prevalent enc duet hamt; do
 done
 "$bin/export-candviews" --connectivity "$world" -o "$out/exports/scanvp_candview_relangles.json"
 
-echo "== 11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
+section "11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
 echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
 for loss in both mlm; do
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
@@ -111,6 +124,10 @@ done
 "$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
   --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" --threads "$threads" \
   -o "$out/exports/instruction_features_unseen.safetensors"
+
+section "12. navforge report: an HTML page of the corpus (plots beside R2R train's when ../shared is there)"
+"$bin/navforge" report "$out" -o "$out/report"
+section ""
 
 t1=$(date +%s.%N)
 echo
@@ -139,4 +156,5 @@ echo "pre-training (tiny, 300 steps) on the held-out houses: $(sed -n 's/^final:
 echo "  without the action loss:                           $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_mlm.txt")"
 echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
+echo "report:               $out/report/index.html"
 echo "outputs:              $out/"

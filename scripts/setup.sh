@@ -21,6 +21,8 @@ packages=(
   python3-h5py hdf5-tools
   # the independent BLEU of the speaker metric tests
   python3-nltk
+  # the report test opens the HTML page in a headless browser
+  chromium
 )
 
 missing=()

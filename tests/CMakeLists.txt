@@ -45,3 +45,22 @@ set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_S
 add_test(NAME demo_reproducible
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
 set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output)
+
+# Scale-out: every stage under mpirun -np 2 equals one process; a failed rank is named; reruns
+# keep finished shards (tests/scaleout/mpi_equivalence.sh). Only where the build has MPI.
+if(NAVFORGE_MPI_BUILT)
+  add_test(NAME mpi_equivalence
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/mpi_equivalence.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+            ${CMAKE_BINARY_DIR}/mpi-equivalence-out)
+  set_tests_properties(mpi_equivalence PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+# The pipeline Makefiles: make reruns only what changed; killed mid-stage and rerun, the same bytes.
+add_test(NAME pipeline_make
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/pipeline_make.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          ${CMAKE_BINARY_DIR}/pipeline-make-out)
+set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# navforge report on the demo's output, in headless Chromium.
+add_test(NAME report_chromium
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/report_chromium.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          ${CMAKE_BINARY_DIR}/demo-test-out)
+set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output)

@@ -1,0 +1,55 @@
+# The synthetic world as make rules over pipeline/mk/stages.mk: houses -> graphs from their
+# meshes -> skyboxes -> features, template instructions -> speaker -> synthesized instructions
+# -> triplets -> pre-training shards -> a tiny PREVALENT encoder.
+#   make -f examples/synthetic.mk OUT=synthetic-out corpus       # up to the pre-training shards
+#   make -f examples/synthetic.mk OUT=synthetic-out pretrained   # and the encoder
+#   make -f examples/synthetic.mk ... MPIRUN="mpirun -np 2"      # the scale-out stages by rank
+# (`make demo` runs the fuller examples/demo.sh: held-out houses, BLEU, every export.)
+OUT ?= synthetic-out
+HOUSES ?= 8
+FACE ?= 64
+SRC := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))..
+NAVFORGE_BIN ?= $(SRC)/build/bin
+
+CONNECTIVITY = $(OUT)/world/graphs
+IMAGES = $(OUT)/world/images
+IMAGES_READY = $(IMAGES)/.complete
+MODEL = $(OUT)/models/resnet18.onnx
+PRESET = torchvision
+FEATURIZE_ARGS = --width 128 --height 96 --input-size 64x48 --per-shard 32
+PATH_ARGS = -n 400
+SPEAKER_TRAIN = $(OUT)/templates.json
+SPEAKER_VAL = $(OUT)/templates_val.json
+SPEAKER_ARGS = --min-count 1 --iterations 60 --batch 32 --hidden 64 --word-embedding 32 --val-every 30
+HUMAN = $(OUT)/templates.json
+BERT_VOCAB = $(SRC)/examples/data/bert-base-uncased-vocab.txt
+PRETRAIN_ARGS = --config tiny --steps 50 --batch 16 --eval-every 50
+
+include $(SRC)/pipeline/mk/stages.mk
+
+$(OUT)/world/houses/scans.txt:
+	$(NAVFORGE_BIN)/make-houses --houses $(HOUSES) --seed $(SEED) --threads $(THREADS) -o $(@D)
+
+$(CONNECTIVITY)/scans.txt: $(OUT)/world/houses/scans.txt
+	$(NAVFORGE_BIN)/mesh-graph --meshes $(OUT)/world/houses --seed $(SEED) --threads $(THREADS) -o $(@D)
+
+$(IMAGES_READY): $(CONNECTIVITY)/scans.txt
+	$(NAVFORGE_BIN)/render-skyboxes --connectivity $(CONNECTIVITY) --meshes $(OUT)/world/houses --face-size $(FACE) \
+	  --threads $(THREADS) -o $(IMAGES)
+	touch $@
+
+$(MODEL):
+	@mkdir -p $(@D)
+	/usr/bin/python3 $(SRC)/tests/reference/export_resnet.py --arch resnet18 --seed 0 --onnx $@
+
+# Template instructions: for the speaker's own paths, and for a validation set of other paths.
+$(OUT)/template_paths.json: $(CONNECTIVITY)/scans.txt
+	$(NAVFORGE_BIN)/sample-paths --connectivity $(CONNECTIVITY) -n 600 --seed 11 --path-id-base 3000000 -o $@
+$(OUT)/template_val_paths.json: $(CONNECTIVITY)/scans.txt
+	$(NAVFORGE_BIN)/sample-paths --connectivity $(CONNECTIVITY) -n 100 --seed 12 --path-id-base 4000000 -o $@
+$(OUT)/templates.json: $(OUT)/template_paths.json
+	$(NAVFORGE_BIN)/make-house-instructions --houses $(OUT)/world/houses --connectivity $(CONNECTIVITY) --paths $< \
+	  -k 3 --seed $(SEED) -o $@
+$(OUT)/templates_val.json: $(OUT)/template_val_paths.json
+	$(NAVFORGE_BIN)/make-house-instructions --houses $(OUT)/world/houses --connectivity $(CONNECTIVITY) --paths $< \
+	  -k 3 --seed $(SEED) -o $@

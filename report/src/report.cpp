@@ -1,0 +1,308 @@
+#include "navforge/report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/base64.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/manifest.h"
+#include "navforge/formats/r2r.h"
+#include "navforge/pipeline/triplets.h"
+
+namespace navforge {
+
+namespace fs = std::filesystem;
+
+cv::Mat bar_chart(const std::string& title, const std::vector<std::string>& labels,
+                  const std::vector<std::vector<double>>& series, const std::vector<std::string>& names,
+                  const std::string& y_label, int width, int height) {
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar colours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}};
+  const int left = 70, right = 20, top = 40, bottom = 60;
+  const int pw = width - left - right, ph = height - top - bottom;
+  double vmax = 0;
+  for (auto& s : series)
+    for (double v : s) vmax = std::max(vmax, v);
+  if (vmax <= 0) vmax = 1;
+  // A round axis maximum: 1, 2 or 5 times a power of ten.
+  const double mag = std::pow(10, std::floor(std::log10(vmax)));
+  double axis = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * mag >= vmax) { axis = m * mag; break; }
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, title, {left, 25}, font, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  for (int t = 0; t <= 5; ++t) {
+    const int y = top + ph - int(std::lround(ph * t / 5.0));
+    cv::line(img, {left, y}, {left + pw, y}, {225, 225, 225}, 1);
+    char tick[32];
+    std::snprintf(tick, sizeof tick, axis * t / 5 >= 100 ? "%.0f" : "%.3g", axis * t / 5);
+    cv::putText(img, tick, {5, y + 4}, font, 0.4, {60, 60, 60}, 1, cv::LINE_AA);
+  }
+  cv::putText(img, y_label, {5, top - 8}, font, 0.4, {60, 60, 60}, 1, cv::LINE_AA);
+  const size_t groups = labels.size(), k = std::max<size_t>(1, series.size());
+  const double gw = double(pw) / double(std::max<size_t>(1, groups));
+  const size_t label_every = std::max<size_t>(1, groups / 16);
+  for (size_t g = 0; g < groups; ++g) {
+    for (size_t s = 0; s < series.size(); ++s) {
+      const double v = g < series[s].size() ? series[s][g] : 0;
+      const int x0 = left + int(gw * double(g) + gw * 0.1 + gw * 0.8 * double(s) / double(k));
+      const int x1 = left + int(gw * double(g) + gw * 0.1 + gw * 0.8 * double(s + 1) / double(k)) - 1;
+      const int h = int(std::lround(ph * v / axis));
+      if (h > 0) cv::rectangle(img, {x0, top + ph - h}, {std::max(x0, x1), top + ph}, colours[s % 4], cv::FILLED);
+    }
+    if (g % label_every == 0)
+      cv::putText(img, labels[g], {left + int(gw * double(g) + gw * 0.15), top + ph + 18}, font, 0.38, {0, 0, 0}, 1,
+                  cv::LINE_AA);
+  }
+  cv::line(img, {left, top + ph}, {left + pw, top + ph}, {0, 0, 0}, 1);
+  cv::line(img, {left, top}, {left, top + ph}, {0, 0, 0}, 1);
+  for (size_t s = 0; s < names.size(); ++s) {
+    const int y = height - 18, x = left + int(s) * 220;
+    cv::rectangle(img, {x, y - 10}, {x + 14, y + 2}, colours[s % 4], cv::FILLED);
+    cv::putText(img, names[s], {x + 20, y}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  return img;
+}
+
+namespace {
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
+std::vector<double> fractions(const std::vector<double>& counts) {
+  double total = 0;
+  for (double c : counts) total += c;
+  std::vector<double> out(counts.size(), 0);
+  for (size_t i = 0; i < counts.size(); ++i) out[i] = total > 0 ? counts[i] / total : 0;
+  return out;
+}
+
+struct PathStats {
+  std::vector<double> edges = std::vector<double>(12, 0), metres = std::vector<double>(25, 0);
+  size_t n = 0;
+  void add(const R2RPath& p) {
+    ++n;
+    edges[std::min<size_t>(11, p.path.empty() ? 0 : p.path.size() - 1)] += 1;
+    metres[std::min<size_t>(24, size_t(std::max(0.0, p.distance)))] += 1;
+  }
+};
+
+std::vector<std::string> words_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::string w;
+  for (char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c))) w += char(std::tolower(static_cast<unsigned char>(c)));
+    else if (!w.empty()) out.push_back(w), w.clear();
+  }
+  if (!w.empty()) out.push_back(w);
+  return out;
+}
+}  // namespace
+
+ReportSummary write_report(const ReportOptions& o) {
+  if (!fs::is_directory(o.dir)) throw InputError(o.dir, "", "no such corpus folder");
+  ReportSummary sum;
+  // The R2R files at the top of the folder: paths (no instructions) and instructions.
+  PathStats paths;
+  std::vector<double> lengths(21, 0);  // words, bins of 5 (the last: 100 and more)
+  std::map<std::string, size_t> vocab;
+  std::vector<std::pair<std::string, std::string>> files;  // name, what
+  std::vector<fs::path> entries;
+  for (auto& e : fs::directory_iterator(o.dir))
+    if (e.is_regular_file() && e.path().extension() == ".json") entries.push_back(e.path());
+  std::sort(entries.begin(), entries.end());
+  for (auto& f : entries) {
+    std::vector<R2RPath> recs;
+    try {
+      recs = read_r2r(f.string());
+    } catch (const InputError&) {
+      continue;  // not an R2R file
+    }
+    size_t with_text = 0;
+    for (auto& p : recs) with_text += !p.instructions.empty();
+    if (with_text == 0) {
+      ++sum.path_files;
+      for (auto& p : recs) paths.add(p);
+      files.emplace_back(f.filename().string(), std::to_string(recs.size()) + " paths");
+    } else {
+      ++sum.instruction_files;
+      size_t n = 0;
+      for (auto& p : recs)
+        for (auto& t : p.instructions) {
+          const auto w = words_of(t);
+          lengths[std::min<size_t>(20, w.size() / 5)] += 1;
+          for (auto& x : w) ++vocab[x];
+          ++n;
+        }
+      sum.instructions += n;
+      files.emplace_back(f.filename().string(), std::to_string(n) + " instructions on " + std::to_string(recs.size()) + " paths");
+    }
+  }
+  sum.paths = paths.n;
+  PathStats ref;
+  if (!o.reference.empty())
+    for (auto& p : read_r2r(o.reference)) ref.add(p);
+
+  // Datasets: every sub-folder with a manifest.
+  struct Dataset {
+    std::string name;
+    Manifest m;
+  };
+  std::vector<Dataset> datasets;
+  std::vector<fs::path> subdirs;
+  for (auto& e : fs::directory_iterator(o.dir))
+    if (e.is_directory() && fs::exists(e.path() / "manifest.json")) subdirs.push_back(e.path());
+  std::sort(subdirs.begin(), subdirs.end());
+  for (auto& d : subdirs) datasets.push_back({d.filename().string(), read_manifest(d.string())});
+  sum.datasets = datasets.size();
+  // Teacher actions of the first triplet set.
+  std::vector<double> actions;
+  std::string actions_of;
+  for (auto& d : datasets)
+    if (d.m.schema == kTripletSchema) {
+      const TripletSet t((fs::path(o.dir) / d.name).string());
+      actions.assign(size_t(t.max_candidates()) + 1, 0);
+      for (int64_t i = 0; i < t.size(); ++i) actions[size_t(std::clamp<int>(t.get(i).teacher_action, 0, t.max_candidates()))] += 1;
+      actions_of = d.name;
+      break;
+    }
+  if (sum.path_files + sum.instruction_files + sum.datasets == 0)
+    throw InputError(o.dir, "", "holds no R2R files and no datasets (manifest.json) to report on");
+
+  // Plots.
+  fs::create_directories(fs::path(o.output) / "plots");
+  std::string body;
+  auto plot = [&](const std::string& name, const cv::Mat& img, const std::string& caption) {
+    std::vector<uint8_t> png;
+    cv::imencode(".png", img, png);
+    write_file_atomic((fs::path(o.output) / "plots" / (name + ".png")).string(),
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    body += "<figure><img class=\"plot\" alt=\"" + html_escape(caption) + "\" src=\"data:image/png;base64," +
+            base64_encode(png.data(), png.size()) + "\"><figcaption>" + html_escape(caption) + "</figcaption></figure>\n";
+    ++sum.plots;
+  };
+  std::vector<std::string> names = {"this corpus (" + std::to_string(paths.n) + " paths)"};
+  if (ref.n) names.push_back(fs::path(o.reference).filename().string() + " (" + std::to_string(ref.n) + ")");
+  auto with_ref = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    std::vector<std::vector<double>> s = {fractions(a)};
+    if (ref.n) s.push_back(fractions(b));
+    return s;
+  };
+  if (paths.n) {
+    std::vector<std::string> e, m;
+    for (int i = 0; i < 12; ++i) e.push_back(i == 11 ? "11+" : std::to_string(i));
+    for (int i = 0; i < 25; ++i) m.push_back(i == 24 ? "24+" : std::to_string(i));
+    body += "<h2>Paths</h2>\n";
+    plot("path_edges", bar_chart("Edges per path", e, with_ref(paths.edges, ref.edges), names, "fraction"),
+         "Edges per path, beside the reference");
+    plot("path_distance", bar_chart("Geodesic distance (m, 1 m bins)", m, with_ref(paths.metres, ref.metres), names, "fraction"),
+         "Path length in metres, beside the reference");
+  }
+  if (sum.instructions) {
+    std::vector<std::string> l;
+    for (int i = 0; i < 21; ++i) l.push_back(i == 20 ? "100+" : std::to_string(i * 5));
+    body += "<h2>Instructions</h2>\n<p>" + std::to_string(sum.instructions) + " instructions, vocabulary of " +
+            std::to_string(vocab.size()) + " words. Most frequent: ";
+    std::vector<std::pair<size_t, std::string>> top;
+    for (auto& [w, c] : vocab) top.emplace_back(c, w);
+    std::sort(top.begin(), top.end(), [](auto& a, auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+    for (size_t i = 0; i < std::min<size_t>(25, top.size()); ++i)
+      body += (i ? ", " : "") + html_escape(top[i].second) + " (" + std::to_string(top[i].first) + ")";
+    body += ".</p>\n";
+    plot("instruction_words", bar_chart("Words per instruction (bins of 5)", l, {lengths}, {"instructions"}, "count"),
+         "Instruction length in words");
+  }
+  if (!actions.empty()) {
+    std::vector<std::string> a = {"STOP"};
+    for (size_t i = 1; i < actions.size(); ++i) a.push_back(std::to_string(i));
+    body += "<h2>Actions</h2>\n";
+    plot("teacher_actions", bar_chart("Teacher action (candidate index, by |relative heading|) in " + actions_of, a,
+                                      {fractions(actions)}, {"triplets"}, "fraction"),
+         "Teacher actions of the triplets");
+  }
+  // Stage timings (a log the pipelines write: "stage<TAB>seconds" lines).
+  const fs::path timings = fs::path(o.dir) / "timings.txt";
+  if (fs::exists(timings)) {
+    std::vector<std::string> stage;
+    std::vector<double> secs;
+    for (auto& line : read_lines(timings.string())) {
+      const size_t tab = line.find('\t');
+      if (tab == std::string::npos) continue;
+      stage.push_back(line.substr(0, tab));
+      secs.push_back(std::atof(line.c_str() + tab + 1));
+    }
+    if (!stage.empty()) {
+      body += "<h2>Stage timings</h2>\n";
+      std::vector<std::string> short_names;
+      for (size_t i = 0; i < stage.size(); ++i) short_names.push_back(std::to_string(i + 1));
+      plot("stage_seconds", bar_chart("Seconds per stage (numbered as in the table)", short_names, {secs}, {"seconds"}, "s"),
+           "Stage timings");
+      body += "<table><tr><th>#</th><th>stage</th><th>seconds</th></tr>\n";
+      for (size_t i = 0; i < stage.size(); ++i) {
+        char s[32];
+        std::snprintf(s, sizeof s, "%.1f", secs[i]);
+        body += "<tr><td>" + std::to_string(i + 1) + "</td><td>" + html_escape(stage[i]) + "</td><td>" + s + "</td></tr>\n";
+      }
+      body += "</table>\n";
+    }
+  }
+  // Files and provenance.
+  body += "<h2>Files</h2>\n<table><tr><th>file</th><th>holds</th></tr>\n";
+  for (auto& [f, what] : files) body += "<tr><td>" + html_escape(f) + "</td><td>" + html_escape(what) + "</td></tr>\n";
+  body += "</table>\n<h2>Datasets and provenance</h2>\n";
+  for (auto& d : datasets) {
+    int64_t records = 0;
+    for (auto& s : d.m.shards) records += s.records;
+    body += "<h3>" + html_escape(d.name) + "</h3>\n<p>schema " + html_escape(d.m.schema) + " v" +
+            std::to_string(d.m.schema_version) + ", " + std::to_string(d.m.shards.size()) + " shards, " +
+            std::to_string(records) + " records; made by " + html_escape(d.m.provenance.tool) + " " +
+            html_escape(d.m.provenance.version) + ", seed " + std::to_string(d.m.provenance.seed) + "</p>\n";
+    body += "<pre>" + html_escape(d.m.provenance.arguments.dump(1)) + "</pre>\n<table><tr><th>input</th><th>sha256</th></tr>\n";
+    for (auto& in : d.m.provenance.inputs)
+      body += "<tr><td>" + html_escape(in.path) + "</td><td><code>" + html_escape(in.sha256.substr(0, 16)) + "…</code></td></tr>\n";
+    body += "</table>\n";
+  }
+  std::string page = R"(<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>navforge report</title>
+<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}figure{margin:1em 0}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:2px 8px;font-size:90%;text-align:left}
+pre{background:#f6f6f6;padding:.5em;font-size:80%;overflow:auto}</style>
+<script>
+// For a person and for the headless test: every plot must load and the page must raise no error.
+var navforgeErrors = [];
+window.addEventListener('error', function (e) { navforgeErrors.push(String(e.message || e.type)); }, true);
+window.addEventListener('load', function () {
+  var imgs = document.querySelectorAll('img.plot'), loaded = 0;
+  for (var i = 0; i < imgs.length; ++i) if (imgs[i].complete && imgs[i].naturalWidth > 0) ++loaded;
+  var s = document.getElementById('status');
+  s.textContent = 'plots ' + loaded + '/' + imgs.length + ', errors ' + navforgeErrors.length;
+  s.setAttribute('data-ok', loaded === imgs.length && navforgeErrors.length === 0 ? 'yes' : 'no');
+});
+</script></head><body>
+<h1>navforge report</h1>
+<p>Corpus folder: <code>)" + html_escape(o.dir) + R"(</code></p>
+<p id="status" data-ok="pending">loading</p>
+)" + body + "</body></html>\n";
+  write_file_atomic((fs::path(o.output) / "index.html").string(), page);
+  return sum;
+}
+
+}  // namespace navforge
