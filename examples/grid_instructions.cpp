@@ -113,11 +113,7 @@ int main(int argc, char** argv) {
       auto it = graphs.find(p.scan);
       if (it == graphs.end()) it = graphs.emplace(p.scan, HouseGraph::load(world, p.scan)).first;
       const HouseGraph& g = it->second;
-      std::vector<int> walk;
-      for (auto& vp : p.path) {
-        walk.push_back(g.index(vp));
-        if (walk.back() < 0) throw InputError(paths_file, record, "viewpoint '" + vp + "' is not in " + p.scan);
-      }
+      const std::vector<int> walk = g.walk(p.path, paths_file, record);
       const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading);
       if (steps.empty()) throw InputError(paths_file, record, "consecutive viewpoints are not neighbours");
       Rng rng(hash_combine(seed, uint64_t(p.path_id)));

@@ -87,11 +87,6 @@ Skybox paint_skybox(const Room& room, const Viewpoint& v, int n) {
   return sky;
 }
 
-void write_jpeg(const std::string& path, const cv::Mat& img) {
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, 95})) throw std::runtime_error("JPEG encoding failed");
-  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -170,13 +165,8 @@ int main(int argc, char** argv) {
         const std::string dir = skybox_dir(out + "/images", name);
         std::filesystem::create_directories(dir);
         parallel_for(c.viewpoints.size(), threads, [&](size_t i) {
-          const Skybox sky = paint_skybox(room, c.viewpoints[i], face_size);
-          const std::string base = dir + "/" + c.viewpoints[i].image_id;
-          if (layout == "strip") {
-            write_jpeg(base + "_skybox_small.jpg", skybox_strip(sky));
-          } else {
-            for (int f = 0; f < 6; ++f) write_jpeg(base + "_skybox" + std::to_string(f) + "_sami.jpg", sky.faces[f]);
-          }
+          write_skybox(dir, c.viewpoints[i].image_id, paint_skybox(room, c.viewpoints[i], face_size),
+                       layout == "strip" ? SkyboxLayout::kStrip : SkyboxLayout::kFaces);
         });
       }
       scans += std::string(name) + "\n";

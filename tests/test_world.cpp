@@ -199,7 +199,9 @@ TEST(MeshGraph, SpacingWithinBounds) {
         nearest = std::min(nearest, d);
         EXPECT_GE(d, o.min_spacing / 2 - 1e-4) << b.house.scan;
         if (j > i && d < o.min_spacing - 1e-4) ++close_pairs;
-        if (vps[i].unobstructed[j]) EXPECT_LE(d, o.max_edge + 1e-4);
+        if (vps[i].unobstructed[j]) {
+          EXPECT_LE(d, o.max_edge + 1e-4);
+        }
       }
       nn_sum += nearest;
       ++nn_count;
@@ -418,7 +420,7 @@ std::optional<cv::Vec3b> expected_colour(const House& h, double x, double y, dou
         return std::nullopt;  // grazing the top
       if (px > o.min[0] && px < o.max[0] && py > o.min[1] && py < o.max[1]) {
         // Which face: the one the ray crossed last step.
-        const double qx = px - 0.005 * dx, qy = py - 0.005 * dy;
+        const double qx = px - 0.005 * dx;  // x of the previous step: outside the box in x means an x face
         const bool x_face = qx <= o.min[0] || qx >= o.max[0];
         const double ex = x_face ? std::min(std::abs(py - o.min[1]), std::abs(py - o.max[1]))
                                  : std::min(std::abs(px - o.min[0]), std::abs(px - o.max[0]));

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 
@@ -85,6 +86,20 @@ Skybox load_skybox(const std::string& dir, const std::string& pano, SkyboxLayout
   }
   if (sky.faces[0].rows < 2) throw InputError(files[0], "", "skybox faces are too small");
   return sky;
+}
+
+void write_skybox(const std::string& dir, const std::string& pano, const Skybox& sky, SkyboxLayout layout,
+                  int quality) {
+  auto write_jpeg = [&](const std::string& path, const cv::Mat& img) {
+    std::vector<uint8_t> bytes;
+    if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) throw std::runtime_error("JPEG encoding failed");
+    write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  };
+  const std::string base = dir + "/" + pano;
+  if (layout == SkyboxLayout::kFaces)
+    for (int f = 0; f < 6; ++f) write_jpeg(base + "_skybox" + std::to_string(f) + "_sami.jpg", sky.faces[size_t(f)]);
+  else
+    write_jpeg(base + "_skybox_small.jpg", skybox_strip(sky));
 }
 
 cv::Mat skybox_strip(const Skybox& sky) {

@@ -16,13 +16,6 @@
 
 using namespace navforge;
 
-namespace {
-void write_jpeg(const std::string& path, const cv::Mat& img, int quality) {
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) throw std::runtime_error("JPEG encoding failed");
-  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Render Matterport-layout skyboxes of every viewpoint from house meshes.", "render-skyboxes"};
@@ -44,7 +37,9 @@ int main(int argc, char** argv) {
   return tool_main(app, argc, argv, [&] {
     UpAxis up;
     if (!up_axis_from_name(up_name, &up)) throw InputError("", "--up", "'" + up_name + "' is not z or y");
-    if (layout != "strip" && layout != "faces") throw InputError("", "--layout", "'" + layout + "' is unknown");
+    SkyboxLayout kind;
+    if ((layout != "strip" && layout != "faces") || !skybox_layout_from_name(layout, &kind))
+      throw InputError("", "--layout", "'" + layout + "' is unknown");
     if (face_size < 2) throw InputError("", "--face-size", "a face is at least 2 texels");
     if (meshes.empty() == mesh_file.empty()) throw InputError("", "options", "give exactly one of --meshes and --mesh");
     const std::vector<std::string> list = select_scans(connectivity, scans, scans_file);
@@ -59,11 +54,7 @@ int main(int argc, char** argv) {
       const std::string dir = skybox_dir(out, s);
       std::filesystem::create_directories(dir);
       parallel_for(c.viewpoints.size(), threads, [&](size_t i) {
-        const Skybox sky = render_skybox(scene, c.viewpoints[i].pose, face_size);
-        const std::string base = dir + "/" + c.viewpoints[i].image_id;
-        if (layout == "strip") write_jpeg(base + "_skybox_small.jpg", skybox_strip(sky), quality);
-        else
-          for (int f = 0; f < 6; ++f) write_jpeg(base + "_skybox" + std::to_string(f) + "_sami.jpg", sky.faces[size_t(f)], quality);
+        write_skybox(dir, c.viewpoints[i].image_id, render_skybox(scene, c.viewpoints[i].pose, face_size), kind, quality);
       });
       panoramas += c.viewpoints.size();
     }

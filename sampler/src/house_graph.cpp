@@ -47,6 +47,16 @@ int HouseGraph::index(const std::string& viewpoint) const {
   return it == index_.end() ? -1 : it->second;
 }
 
+std::vector<int> HouseGraph::walk(const std::vector<std::string>& path, const std::string& file,
+                                  const std::string& record) const {
+  std::vector<int> out;
+  for (auto& vp : path) {
+    out.push_back(index(vp));
+    if (out.back() < 0) throw InputError(file, record, "viewpoint '" + vp + "' is not in scan " + scan());
+  }
+  return out;
+}
+
 int HouseGraph::num_included() const {
   int k = 0;
   for (int i = 0; i < size(); ++i) k += included(i);

@@ -37,6 +37,9 @@ std::vector<std::string> skybox_files(const std::string& dir, const std::string&
 Skybox load_skybox(const std::string& dir, const std::string& pano, SkyboxLayout layout);
 // The strip layout of a skybox (what MatterSim's downsize_skybox.py writes).
 cv::Mat skybox_strip(const Skybox& sky);
+// Writes a skybox as JPEG in a layout (kFaces or kStrip; kAuto means kStrip), each file atomically.
+void write_skybox(const std::string& dir, const std::string& pano, const Skybox& sky, SkyboxLayout layout,
+                  int quality = 95);
 
 // Where a cube-frame direction lands: Matterport face number and (s, t) in [0, 1], t = 0 at the
 // face image's top row (OpenGL's cube-map rule, REFERENCE.md).

@@ -29,6 +29,8 @@ class HouseGraph {
   const std::string& scan() const { return conn_.scan; }
   int size() const { return int(conn_.viewpoints.size()); }
   int index(const std::string& viewpoint) const;  // -1 when unknown
+  // The indices of a path's viewpoints; InputError(file, record) naming the first unknown one.
+  std::vector<int> walk(const std::vector<std::string>& path, const std::string& file, const std::string& record) const;
   const std::string& id(int i) const { return conn_.viewpoints[size_t(i)].image_id; }
   bool included(int i) const { return conn_.viewpoints[size_t(i)].included; }
   const Vec3& position(int i) const { return positions_[size_t(i)]; }
