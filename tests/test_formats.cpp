@@ -6,6 +6,7 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"
 #include "test_util.h"
@@ -224,4 +225,49 @@ TEST(Manifest, RoundTripsAndVerifiesShards) {
   text.replace(pos, 18, "\"total_records\": 4");
   test::write_text(manifest_path(dir.path().string()), text);
   EXPECT_THROW(read_manifest(dir.path().string()), InputError);
+}
+
+TEST(AtomicFile, StaleTemporariesOfKilledWritersAreRemoved) {
+  navforge::test::TempDir dir;
+  navforge::write_file_atomic(dir.file("keep.safetensors"), "a");
+  navforge::write_file_atomic(dir.file("keep.tmp-notapid"), "b");  // not AtomicFile's pattern
+  navforge::write_file_atomic(dir.file("shard-00001.safetensors.tmp-12345"), "c");
+  EXPECT_EQ(navforge::remove_stale_temporaries(dir.path().string()), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("keep.safetensors")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("keep.tmp-notapid")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("shard-00001.safetensors.tmp-12345")));
+}
+
+TEST(PartialDataset, KeepsItsRunsShardsRefusesOthersAndAppearsWhole) {
+  navforge::test::TempDir dir;
+  const std::string out = dir.file("set");
+  auto shard = [&](const std::string& name, const std::string& run) {
+    ShardWriter w;
+    const int32_t x[2] = {1, 2};
+    w.add_borrowed("x", DType::I32, {2}, x, sizeof x);
+    w.set_metadata("run", run);
+    w.write(out + ".partial/" + name);
+  };
+  {
+    PartialDataset p(out, "run-a", 0, 2);
+    EXPECT_TRUE(p.mine(0));
+    EXPECT_FALSE(p.mine(1));
+    EXPECT_FALSE(std::filesystem::exists(p.tmp())) << "nothing is created before prepare()";
+    p.prepare();
+    shard("s0.safetensors", "run-a");
+    EXPECT_TRUE(p.have("s0.safetensors"));
+    EXPECT_FALSE(p.have("s1.safetensors"));
+    EXPECT_FALSE(p.finish({"s0.safetensors", "s1.safetensors"}, [](const std::string&) { FAIL(); }));
+  }
+  shard("s1.safetensors", "run-b");  // another run's shard
+  EXPECT_THROW(PartialDataset(out, "run-a"), InputError);
+  shard("s1.safetensors", "run-a");
+  PartialDataset p(out, "run-a");
+  write_file_atomic(p.tmp() + "/s2.safetensors.tmp-999", "half");  // a killed writer's leftover
+  EXPECT_TRUE(p.finish({"s0.safetensors", "s1.safetensors"},
+                       [](const std::string& tmp) { write_file_atomic(tmp + "/manifest.json", "{}"); }));
+  EXPECT_TRUE(std::filesystem::exists(out + "/manifest.json"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/s2.safetensors.tmp-999"));
+  EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
+  EXPECT_THROW(PartialDataset(out, "run-a"), InputError);  // finished: the folder exists
 }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "navforge/featurize/feature_store.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -216,6 +217,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     for (auto& s : listed) skipped.push_back(s);
     entries.push_back(describe_shard(o.output, name, records));
   }
+  remove_stale_temporaries(o.output);  // shard writes that a killed process left half-done
   // The run digest goes beside the store's description, so a rerun recognises a finished store.
   write_feature_manifest(o.output, info, entries, provenance, {{"skipped", skipped}, {"run", run}});
   rep.complete = true;

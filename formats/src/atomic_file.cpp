@@ -11,6 +11,21 @@
 
 namespace navforge {
 
+size_t remove_stale_temporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  size_t n = 0;
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.rfind(".tmp-");
+    if (at == std::string::npos || at + 5 >= name.size()) continue;
+    if (name.find_first_not_of("0123456789", at + 5) != std::string::npos) continue;
+    fs::remove_all(e.path(), ec);
+    ++n;
+  }
+  return n;
+}
+
 void write_folder_atomic(const std::string& dir, const std::function<void(const std::string& tmp)>& fill) {
   namespace fs = std::filesystem;
   if (fs::exists(dir)) throw InputError(dir, "", "output folder exists already");

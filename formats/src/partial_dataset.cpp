@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"
@@ -60,6 +61,7 @@ bool PartialDataset::finish(const std::vector<std::string>& shard_names,
   for (auto& n : shard_names)
     if (!have(n)) return false;
   prepare();
+  remove_stale_temporaries(tmp());  // shard writes that a killed process left half-done
   fill(tmp());
   std::error_code ec;
   fs::rename(tmp(), dir_, ec);

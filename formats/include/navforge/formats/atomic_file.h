@@ -28,6 +28,11 @@ class AtomicFile {
   std::FILE* file_ = nullptr;
 };
 
+// Removes what AtomicFile leaves in `dir` when its process is killed mid-write ("<name>.tmp-<pid>"
+// files); returns how many. Call it only when no process is writing into `dir` any more (a
+// dataset's last step, once every shard is there).
+size_t remove_stale_temporaries(const std::string& dir);
+
 // A whole folder, atomically: fill(tmp) writes into "<dir>.tmp-<pid>", which is renamed to dir
 // when fill returns and removed if it throws. dir must not exist (InputError).
 void write_folder_atomic(const std::string& dir, const std::function<void(const std::string& tmp)>& fill);
