@@ -147,6 +147,14 @@ int stage_main(CLI::App& app, int argc, char** argv, const std::function<void(co
   });
 }
 
+int sharded_stage_main(CLI::App& app, int argc, char** argv, const std::function<void(const Ranks&, bool finish)>& run) {
+  return stage_main(
+      app, argc, argv, [&](const Ranks& r) { run(r, r.size == 1); },
+      [&](const Ranks& r) {
+        if (r.size > 1) run(r, true);
+      });
+}
+
 std::string rank_part(const std::string& out, const Ranks& r) {
   return out + ".part-" + std::to_string(r.rank) + "-of-" + std::to_string(r.size) + ".json";
 }

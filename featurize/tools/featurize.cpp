@@ -109,12 +109,10 @@ int main(int argc, char** argv) {
                  (long long)r.skipped, r.seconds, views / std::max(r.seconds, 1e-9), r.render_seconds, r.cnn_seconds,
                  r.complete ? "; store complete" : finish ? "; waiting for the other shards' processes" : "");
   };
-  bool dumped = false;
-  return stage_main(app, argc, argv, [&](const Ranks& ranks) {
+  return sharded_stage_main(app, argc, argv, [&](const Ranks& ranks, bool finish) {
     if (!skybox_layout_from_name(layout, &o.layout)) throw InputError("", "--skybox-layout", "'" + layout + "' is unknown");
     if (!dump.empty()) {
-      if (ranks.root()) dump_views(o, dump, o.output, sheet_cell);
-      dumped = true;
+      if (ranks.root() && finish) dump_views(o, dump, o.output, sheet_cell);
       return;
     }
     if (o.backbone.model.empty()) throw InputError("", "--model", "a network is required");
@@ -147,8 +145,6 @@ int main(int argc, char** argv) {
     p.arguments["dtype"] = dtype;
     p.arguments["per_shard"] = o.per_shard;
     p.arguments["skip_missing"] = o.skip_missing;
-    run(ranks, ranks.size == 1);  // alone: the whole store; a rank: its shards, the manifest after all
-  }, [&](const Ranks& ranks) {
-    if (ranks.size > 1 && !dumped) run(ranks, true);  // rank 0, every rank done: the manifest
+    run(ranks, finish);
   });
 }

@@ -58,15 +58,8 @@ int main(int argc, char** argv) {
                  s.instructions ? double(s.triplets) / double(s.instructions) : 0.0, s.max_candidates, dt,
                  dt > 0 ? double(s.triplets) / dt : 0.0, out.c_str());
   };
-  return stage_main(
-      app, argc, argv,
-      [&](const Ranks& r) {  // every rank: its shards (and, alone, the whole set)
-        run(r, r.size == 1);
-        report();
-      },
-      [&](const Ranks& r) {  // rank 0, once every rank succeeded: the table and the manifest
-        if (r.size == 1) return;
-        run(r, true);
-        std::fprintf(stderr, "make-triplets: rank 0 joined the %d ranks' shards -> %s\n", r.size, out.c_str());
-      });
+  return sharded_stage_main(app, argc, argv, [&](const Ranks& r, bool finish) {
+    run(r, finish);
+    report();
+  });
 }

@@ -59,15 +59,8 @@ int main(int argc, char** argv) {
                  (long long)s.shards, s.passes, s.tokenize_seconds, s.shuffle_seconds, dt,
                  dt > 0 ? double(s.records) / dt : 0.0, out.c_str());
   };
-  return stage_main(
-      app, argc, argv,
-      [&](const Ranks& r) {  // every rank: its shards (and, alone, the whole set)
-        run(r, r.size == 1);
-        report();
-      },
-      [&](const Ranks& r) {  // rank 0, once every rank succeeded: the table and the manifest
-        if (r.size == 1) return;
-        run(r, true);
-        std::fprintf(stderr, "pretrain-shards: rank 0 joined the %d ranks' shards -> %s\n", r.size, out.c_str());
-      });
+  return sharded_stage_main(app, argc, argv, [&](const Ranks& r, bool finish) {
+    run(r, finish);
+    report();
+  });
 }

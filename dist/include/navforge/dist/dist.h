@@ -34,6 +34,12 @@ bool built_with_mpi();
 int stage_main(CLI::App& app, int argc, char** argv, const std::function<void(const Ranks&)>& work,
                const std::function<void(const Ranks&)>& finish = {});
 
+// The shape of the stages that make a sharded dataset (featurize, make-triplets, pretrain-shards):
+// run(ranks, finish) makes this process's shards and, with finish, the manifest once every shard
+// is there. Alone it is called once with finish = true; under mpirun every rank calls it with
+// false, then rank 0 once more with true (finding its shards made, it only joins them).
+int sharded_stage_main(CLI::App& app, int argc, char** argv, const std::function<void(const Ranks&, bool finish)>& run);
+
 // Under mpirun (size > 1) the ranks give the shard partition: *shard = rank, *num_shards = size.
 // InputError when --shard/--num-shards were also given and disagree.
 void apply_ranks(const Ranks& r, int* shard, int* num_shards);
