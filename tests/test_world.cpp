@@ -566,3 +566,62 @@ TEST(MeshGraph, AGlbWithYUpGivesTheSameGraphAndRendersAsTheObj) {
   }
   EXPECT_GE(double(same) / double(total), 0.99) << same << " of " << total << " texels agree";
 }
+
+TEST(MeshGraph, TwoFloorsJoinedByAStaircaseOnly) {
+  // A mesh the generator does not make: a ground floor, an upper floor 3 m above it (a 0.2 m slab)
+  // with a stairwell, and a staircase of 12 steps (0.25 m up, 0.25 m deep) from one to the other.
+  // Viewpoints must stand on both floors and the stairs, one component, and every edge that climbs
+  // must run over the staircase: no edge jumps between the floors through the stairwell.
+  TriangleMesh m;
+  m.materials.push_back({"all", {0.7f, 0.7f, 0.7f}, -1});
+  using P = std::array<float, 3>;
+  auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1) {
+    const std::array<std::array<P, 4>, 6> faces = {{{{{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}}},
+                                                     {{{x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}}},
+                                                     {{{x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}}},
+                                                     {{{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}}},
+                                                     {{{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}}},
+                                                     {{{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}}}}};
+    for (auto& f : faces) m.add_quad(f, 0);
+  };
+  box(0, 10, 0, 6, -0.2f, 0);                // ground floor
+  box(0, 10, 1.5f, 6, 2.8f, 3.0f);           // upper floor, open over y < 1.5 ...
+  box(0, 4, 0, 1.5f, 2.8f, 3.0f);            // ... except the stairwell x in [4, 10]
+  for (int k = 0; k < 12; ++k)               // the stairs, x from 4 to 7, in the well
+    box(4 + 0.25f * float(k), 4 + 0.25f * float(k + 1), 0, 1.5f, 0, 0.25f * float(k + 1));
+  box(7, 10, 0, 1.5f, 2.8f, 3.0f);           // a landing at the top
+  const RayScene scene(m);
+  GraphOptions o;
+  o.seed = 4;
+  GraphReport r;
+  const Connectivity c = build_graph(scene, "stairs", o, &r);
+  EXPECT_EQ(r.components, 1u);
+  size_t ground = 0, upper = 0, stairs = 0;
+  for (auto& v : c.viewpoints) {
+    const Vec3f f = floor_point(v);
+    if (std::abs(f[2]) < 0.01) ++ground;
+    else if (std::abs(f[2] - 3.0f) < 0.01) ++upper;
+    else {
+      ++stairs;
+      EXPECT_TRUE(f[0] >= 4 && f[0] <= 7 && f[1] <= 1.5) << "off the floors and off the stairs: " << f[0] << ", " << f[1] << ", " << f[2];
+    }
+  }
+  EXPECT_GT(ground, 5u);
+  EXPECT_GT(upper, 5u);
+  EXPECT_GT(stairs, 0u);
+  size_t climbing = 0;
+  for (size_t i = 0; i < c.viewpoints.size(); ++i)
+    for (size_t j = i + 1; j < c.viewpoints.size(); ++j) {
+      if (!c.viewpoints[i].unobstructed[j]) continue;
+      const Vec3f a = floor_point(c.viewpoints[i]), b = floor_point(c.viewpoints[j]);
+      if (std::abs(a[2] - b[2]) < 0.3) continue;
+      ++climbing;
+      // Both ends on the staircase or at its foot or head (within 1.5 m of it, in its width).
+      for (const Vec3f& p : {a, b}) {
+        EXPECT_GE(p[0], 4 - 1.5);
+        EXPECT_LE(p[0], 7 + 1.5);
+        EXPECT_LE(p[1], 1.5 + 0.3);
+      }
+    }
+  EXPECT_GT(climbing, 0u);
+}
