@@ -83,6 +83,12 @@ void barrier(const Ranks& r) {
 #endif
 }
 
+void add_shard_options(CLI::App& app, int* shard, int* num_shards, const std::string& share) {
+  app.add_option("--shard", *shard, "this process's index I: " + share)->capture_default_str();
+  app.add_option("--num-shards", *num_shards, "processes N sharing the work (under mpirun: leave out, the ranks are)")
+      ->capture_default_str();
+}
+
 void apply_ranks(const Ranks& r, int* shard, int* num_shards) {
   if (r.size <= 1) return;
   if (*num_shards != 1 && (*num_shards != r.size || *shard != r.rank))

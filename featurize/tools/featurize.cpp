@@ -91,8 +91,7 @@ int main(int argc, char** argv) {
   app.add_flag("--skip-missing", o.skip_missing, "leave out viewpoints whose images are missing or corrupt, listed in the manifest");
   app.add_option("-o,--output", o.output, "output store folder (with --dump-views: the PNG)")->required();
   app.add_option("--threads", o.threads, "threads for rendering and the CNN")->capture_default_str();
-  app.add_option("--shard", o.shard, "this process's index")->capture_default_str();
-  app.add_option("--num-shards", o.num_shards, "number of processes sharing the work")->capture_default_str();
+  add_shard_options(app, &o.shard, &o.num_shards, "the store shards c with c % N == I");
   app.add_option("--dump-views", dump, "SCAN:VIEWPOINT: write its 36 views as one contact-sheet PNG to -o instead");
   app.add_option("--sheet-cell", sheet_cell, "width of one view on the contact sheet")->capture_default_str();
 

@@ -26,10 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
   app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
-  app.add_option("--shard", o.shard, "this process's share: the shards s with s % num-shards == shard")
-      ->capture_default_str();
-  app.add_option("--num-shards", o.num_shards, "processes sharing the work (under mpirun: the ranks)")
-      ->capture_default_str();
+  add_shard_options(app, &o.shard, &o.num_shards, "the shards s with s % N == I");
   TripletStats s;
   double t0 = 0;
   auto run = [&](const Ranks& ranks, bool finish) {

@@ -26,10 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--memory-mb", memory_mb, "records held in memory at once by the shuffle (MB); more passes below")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
-  app.add_option("--shard", o.shard, "this process's share: the shards s with s % num-shards == shard")
-      ->capture_default_str();
-  app.add_option("--num-shards", o.num_shards, "processes sharing the work (under mpirun: the ranks)")
-      ->capture_default_str();
+  add_shard_options(app, &o.shard, &o.num_shards, "the shards s with s % N == I");
   PretrainShardStats s;
   double t0 = 0;
   auto run = [&](const Ranks& ranks, bool finish) {

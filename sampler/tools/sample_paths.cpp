@@ -46,8 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--heading", heading, "start heading: 'random' (uniform, 3 decimals) or radians")->capture_default_str();
   app.add_option("--path-id-base", o.path_id_base, "first path_id (R2R's are below 8,000)")->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
-  app.add_option("--shard", o.shard, "this shard's index")->capture_default_str();
-  app.add_option("--num-shards", o.num_shards, "number of shards")->capture_default_str();
+  add_shard_options(app, &o.shard, &o.num_shards, "the I-th of N contiguous slices of the sample");
   app.add_flag("--stats", stats, "print histograms of edges and distances");
   app.add_option("--stats-reference", stats_ref, "R2R file to show beside them (implies --stats)");
 

@@ -34,8 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", d.seed, "sampling seed")->capture_default_str();
   app.add_option("--batch", d.batch, "paths per forward pass")->capture_default_str();
   app.add_option("--threads", threads, "CPU threads")->capture_default_str();
-  app.add_option("--shard", shard, "this shard's index")->capture_default_str();
-  app.add_option("--num-shards", num_shards, "number of shards (each writes whole batches)")->capture_default_str();
+  add_shard_options(app, &shard, &num_shards, "the I-th of N contiguous runs of whole batches");
   app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
   return stage_main(app, argc, argv, [&](const Ranks& ranks) {
     apply_ranks(ranks, &shard, &num_shards);

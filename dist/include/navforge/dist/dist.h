@@ -40,6 +40,10 @@ int stage_main(CLI::App& app, int argc, char** argv, const std::function<void(co
 // false, then rank 0 once more with true (finding its shards made, it only joins them).
 int sharded_stage_main(CLI::App& app, int argc, char** argv, const std::function<void(const Ranks&, bool finish)>& run);
 
+// --shard I --num-shards N, the same partition as the ranks of an mpirun: `share` says what
+// process I does ("the shards s with s % N == I").
+void add_shard_options(CLI::App& app, int* shard, int* num_shards, const std::string& share);
+
 // Under mpirun (size > 1) the ranks give the shard partition: *shard = rank, *num_shards = size.
 // InputError when --shard/--num-shards were also given and disagree.
 void apply_ranks(const Ranks& r, int* shard, int* num_shards);
