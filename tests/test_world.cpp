@@ -574,16 +574,8 @@ TEST(MeshGraph, TwoFloorsJoinedByAStaircaseOnly) {
   // must run over the staircase: no edge jumps between the floors through the stairwell.
   TriangleMesh m;
   m.materials.push_back({"all", {0.7f, 0.7f, 0.7f}, -1});
-  using P = std::array<float, 3>;
-  auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1) {
-    const std::array<std::array<P, 4>, 6> faces = {{{{{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}}},
-                                                     {{{x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}}},
-                                                     {{{x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1}}},
-                                                     {{{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}}},
-                                                     {{{x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}}},
-                                                     {{{x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0}}}}};
-    for (auto& f : faces) m.add_quad(f, 0);
-  };
+  auto box = [&](float x0, float x1, float y0, float y1, float z0, float z1) { m.add_box(x0, x1, y0, y1, z0, z1, {0, 0, 0, 0, 0, 0}); };
+
   box(0, 10, 0, 6, -0.2f, 0);                // ground floor
   box(0, 10, 1.5f, 6, 2.8f, 3.0f);           // upper floor, open over y < 1.5 ...
   box(0, 4, 0, 1.5f, 2.8f, 3.0f);            // ... except the stairwell x in [4, 10]

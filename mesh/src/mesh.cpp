@@ -52,6 +52,20 @@ void TriangleMesh::add_quad(const std::array<std::array<float, 3>, 4>& corners, 
   material_of.push_back(material);
 }
 
+void TriangleMesh::add_box(double x0, double x1, double y0, double y1, double z0, double z1,
+                           const std::array<int, 6>& materials) {
+  using P = std::array<float, 3>;
+  const float a = float(x0), b = float(x1), c = float(y0), d = float(y1), e = float(z0), f = float(z1);
+  const std::array<std::array<P, 4>, 6> faces = {{{{{b, c, e}, {b, d, e}, {b, d, f}, {b, c, f}}},
+                                                   {{{a, d, e}, {a, c, e}, {a, c, f}, {a, d, f}}},
+                                                   {{{b, d, e}, {a, d, e}, {a, d, f}, {b, d, f}}},
+                                                   {{{a, c, e}, {b, c, e}, {b, c, f}, {a, c, f}}},
+                                                   {{{a, c, f}, {b, c, f}, {b, d, f}, {a, d, f}}},
+                                                   {{{a, c, e}, {a, d, e}, {b, d, e}, {b, c, e}}}}};
+  for (size_t i = 0; i < 6; ++i)
+    if (materials[i] >= 0) add_quad(faces[i], materials[i]);
+}
+
 bool up_axis_from_name(const std::string& name, UpAxis* out) {
   if (name == "z") *out = UpAxis::kZ;
   else if (name == "y") *out = UpAxis::kY;

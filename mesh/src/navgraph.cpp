@@ -263,9 +263,9 @@ Connectivity build_graph(const RayScene& scene, const std::string& scan, const G
     bool useful = false;
     for (size_t x = 0; x < kept.size() && !useful; ++x)
       for (size_t y = x + 1; y < kept.size() && !useful; ++y) useful = uf.find(kept[x]) != uf.find(kept[y]);
+    double farthest = 0;
+    for (int j : kept) farthest = std::max(farthest, double(dist3(p, vps[size_t(j)])));
     for (size_t x = 0; x < kept.size() && !useful; ++x) {
-      double farthest = 0;
-      for (int j : kept) farthest = std::max(farthest, double(dist3(p, vps[size_t(j)])));
       const double via_x = dist3(p, vps[size_t(kept[x])]);
       const auto dist = distance_within(kept[x], o.bridge_detour * (via_x + farthest));
       for (size_t y = 0; y < kept.size() && !useful; ++y) {

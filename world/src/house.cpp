@@ -288,19 +288,7 @@ TriangleMesh house_mesh(const House& h) {
   }
   const int exterior = material("exterior", {0.6f, 0.6f, 0.6f});
 
-  using P = std::array<float, 3>;
-  // A box's faces (−1: left out): +x, −x, +y, −y, +z, −z, each a quad wound counter-clockwise from outside.
-  auto add_box = [&](double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& mat) {
-    const float a = float(x0), b = float(x1), c = float(y0), d = float(y1), e = float(z0), f = float(z1);
-    const std::array<std::array<P, 4>, 6> faces = {{{{{b, c, e}, {b, d, e}, {b, d, f}, {b, c, f}}},
-                                                     {{{a, d, e}, {a, c, e}, {a, c, f}, {a, d, f}}},
-                                                     {{{b, d, e}, {a, d, e}, {a, d, f}, {b, d, f}}},
-                                                     {{{a, c, e}, {b, c, e}, {b, c, f}, {a, c, f}}},
-                                                     {{{a, c, f}, {b, c, f}, {b, d, f}, {a, d, f}}},
-                                                     {{{a, c, e}, {a, d, e}, {b, d, e}, {b, c, e}}}}};
-    for (size_t i = 0; i < 6; ++i)
-      if (mat[i] >= 0) m.add_quad(faces[i], mat[i]);
-  };
+
 
   // Floors (textured, 1 m per repeat) and ceilings.
   for (size_t r = 0; r < h.rooms.size(); ++r) {
@@ -329,10 +317,10 @@ TriangleMesh house_mesh(const House& h) {
       const int end = plus != exterior ? plus : minus;
       const int below = z0 > 0 ? end : -1;
       if (along_x)
-        add_box(w.from[0] + a, w.from[0] + b, w.from[1] - t, w.from[1] + t, z0, z1,
+        m.add_box(w.from[0] + a, w.from[0] + b, w.from[1] - t, w.from[1] + t, z0, z1,
                 {end_face ? end : -1, start_face ? end : -1, plus, minus, -1, below});
       else
-        add_box(w.from[0] - t, w.from[0] + t, w.from[1] + a, w.from[1] + b, z0, z1,
+        m.add_box(w.from[0] - t, w.from[0] + t, w.from[1] + a, w.from[1] + b, z0, z1,
                 {plus, minus, end_face ? end : -1, start_face ? end : -1, -1, below});
     };
     // Pieces are also cut where the room on either side changes (a partition meets this wall),
@@ -363,7 +351,7 @@ TriangleMesh house_mesh(const House& h) {
   for (size_t i = 0; i < h.objects.size(); ++i) {
     const HouseObject& o = h.objects[i];
     const int mat = material("object" + std::to_string(i) + "_" + slug(o.category), o.rgb);
-    add_box(o.min[0], o.max[0], o.min[1], o.max[1], o.min[2], o.max[2], {mat, mat, mat, mat, mat, -1});
+    m.add_box(o.min[0], o.max[0], o.min[1], o.max[1], o.min[2], o.max[2], {mat, mat, mat, mat, mat, -1});
   }
   return m;
 }

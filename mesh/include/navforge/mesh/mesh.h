@@ -35,6 +35,9 @@ struct TriangleMesh {
   // uvs given per corner.
   void add_quad(const std::array<std::array<float, 3>, 4>& corners, int material,
                 const std::array<std::array<float, 2>, 4>& uv = {});
+  // Appends an axis-aligned box's faces, wound to face outwards, in the order +x, −x, +y, −y,
+  // +z, −z, each with its material (−1: that face left out).
+  void add_box(double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& materials);
 };
 
 // Which source axis is up. glTF (HM3D, the habitat glb) is y-up and is turned to z-up
