@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
           }
       w.finish({});
     }
-    SpeakerWorld world(conn, scans_of(records), tmp);
+    SpeakerWorld world(conn, scans_of(records), tmp, AgentModel::kDiscretized);
     R2RVocab vocab = R2RVocab::read(shared + "/data/r2r/train_vocab.txt");
     SpeakerConfig cfg;
     cfg.feature_dim = world.feature_dim();

@@ -123,7 +123,7 @@ TEST(Geometry, EveryNeighbourGetsAViewOnTheNinetyGraphs) {
   EXPECT_EQ(entries, 2 * edges);
 }
 
-TEST(Geometry, TeacherActionsFollowR2RTrainPaths) {
+TEST(Geometry, ContinuousTeacherActionsFollowR2RTrainPaths) {
   NAVFORGE_NEED_SHARED();
   auto train = read_r2r(test::r2r_file("train"));
   std::set<std::string> scans;
@@ -136,7 +136,7 @@ TEST(Geometry, TeacherActionsFollowR2RTrainPaths) {
     const HouseGraph& g = *by_scan.at(p.scan);
     std::vector<int> walk;
     for (auto& id : p.path) walk.push_back(g.index(id));
-    auto actions = trajectory_actions(g, walk, p.heading);
+    auto actions = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
     ASSERT_EQ(actions.size(), walk.size()) << p.path_id;
     steps += actions.size();
     double heading = p.heading;
@@ -160,3 +160,77 @@ TEST(Geometry, TeacherActionsFollowR2RTrainPaths) {
   }
   EXPECT_EQ(steps, 4675u + [&] { size_t e = 0; for (auto& p : train) e += p.path.size() - 1; return e; }());
 }
+
+namespace navforge {
+namespace {
+
+// MatterSim's setHeadingElevation with discretized views, case by case.
+TEST(Geometry, DiscretizedPoseSnapsAsMatterSim) {
+  const double deg = kPi / 180;
+  struct Case { double h, e; int view; } cases[] = {
+      {0, 0, 12},          {14.9 * deg, 0, 12},  {15.1 * deg, 0, 13},   {344.9 * deg, 0, 23},
+      {345.1 * deg, 0, 12}, {-10 * deg, 0, 12},   {-20 * deg, 0, 23},    {725 * deg, 0, 12},
+      {0, -15 * deg, 12},  {0, -15.01 * deg, 0}, {0, 15 * deg, 12},     {0, 15.01 * deg, 24},
+      {90 * deg, -80 * deg, 3}, {90 * deg, 80 * deg, 27}};
+  for (const Case& c : cases) {
+    const AgentPose p = discretized_pose(c.h, c.e);
+    EXPECT_EQ(p.view_index, c.view) << c.h / deg << " " << c.e / deg;
+    EXPECT_EQ(p.heading, view_heading(c.view));
+    EXPECT_EQ(p.elevation, view_elevation(c.view));
+  }
+  AgentModel m;
+  EXPECT_TRUE(agent_model_from_name("continuous", &m));
+  EXPECT_EQ(m, AgentModel::kContinuous);
+  EXPECT_FALSE(agent_model_from_name("snapped", &m));
+}
+
+// The discretized teacher on R2R train: the start pose is MatterSim's snap of the file's
+// heading, every later pose is the view the teacher moved through, and every candidate's angles
+// are the direct angles from that pose (to rounding) with their view the one candidate_views names.
+TEST(Geometry, DiscretizedTeacherMovesThroughViews) {
+  NAVFORGE_NEED_SHARED();
+  auto train = read_r2r(test::r2r_file("train"));
+  std::set<std::string> scans;
+  for (auto& p : train) scans.insert(p.scan);
+  auto graphs = load_graphs(test::connectivity_dir(), {scans.begin(), scans.end()}, 2);
+  std::map<std::string, const HouseGraph*> by_scan;
+  for (auto& g : graphs) by_scan[g.scan()] = &g;
+  size_t checked = 0;
+  for (auto& p : train) {
+    const HouseGraph& g = *by_scan.at(p.scan);
+    std::vector<int> walk;
+    for (auto& id : p.path) walk.push_back(g.index(id));
+    std::vector<CandidateView> views;
+    std::vector<std::vector<ActionCandidate>> cands;
+    auto actions = trajectory_actions(
+        g, walk, p.heading, AgentModel::kDiscretized,
+        [&](int v) -> const std::vector<CandidateView>& { return views = candidate_views(g, v); }, &cands);
+    ASSERT_EQ(actions.size(), walk.size()) << p.path_id;
+    ASSERT_EQ(cands.size(), walk.size());
+    EXPECT_EQ(actions[0].view_index, discretized_pose(p.heading, 0).view_index);
+    for (size_t t = 0; t < walk.size(); ++t) {
+      const StepAction& a = actions[t];
+      EXPECT_EQ(a.heading, view_heading(a.view_index));
+      EXPECT_EQ(a.elevation, view_elevation(a.view_index));
+      if (t > 0) {
+        EXPECT_EQ(a.view_index, actions[t - 1].action_view);
+      }
+      const auto direct = panorama_candidates(g, walk[t], a.heading);
+      ASSERT_EQ(cands[t].size(), direct.size());
+      for (const ActionCandidate& c : cands[t]) {
+        auto it = std::find_if(direct.begin(), direct.end(), [&](const Candidate& d) { return d.viewpoint == c.viewpoint; });
+        ASSERT_NE(it, direct.end());
+        EXPECT_NEAR(c.rel_heading, it->rel_heading, 1e-9);
+        EXPECT_NEAR(c.rel_elevation, it->rel_elevation, 1e-9);
+        ++checked;
+      }
+      if (t + 1 < walk.size()) {
+        EXPECT_EQ(cands[t][size_t(a.action - 1)].viewpoint, walk[t + 1]);
+      }
+    }
+  }
+  EXPECT_GT(checked, 50000u);
+}
+
+}  // namespace
+}  // namespace navforge

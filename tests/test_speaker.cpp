@@ -123,7 +123,7 @@ TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
   CheckpointInfo info;
   Speaker model = load_checkpoint(out + "/best.safetensors", &info);
   R2RVocab vocab(info.vocab);
-  SpeakerWorld world(test::connectivity_dir(), scans_of(read_r2r(train_)), "");
+  SpeakerWorld world(test::connectivity_dir(), scans_of(read_r2r(train_)), "", AgentModel::kDiscretized);
   SpeakerCorpus corpus = load_corpus(world, train_, vocab, true);
   std::vector<int64_t> ids;
   for (auto& p : corpus.records) ids.push_back(p.path_id);

@@ -243,6 +243,7 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
     const ShardEntry table_entry = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_length"] = L;
     m.extra["max_candidates"] = K;
+    m.extra["agent"] = triplets.manifest().extra.value("agent", "continuous");
     m.extra["split_sentences"] = o.split_sentences;
     m.extra["token_dtype"] = wide ? "I32" : "U16";
     m.extra["vocab_size"] = int64_t(vocab.size());

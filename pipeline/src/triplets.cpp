@@ -459,8 +459,10 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
     const R2RPath& p = paths[i].path;
     const size_t s = scan_index.at(p.scan);
     const HouseGraph& g = graphs[s];
+    std::vector<std::vector<ActionCandidate>> cands;
     const std::vector<StepAction> actions = trajectory_actions(
-        g, walks[i], p.heading, [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; });
+        g, walks[i], p.heading, o.agent,
+        [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; }, &cands);
     if (actions.size() != walks[i].size()) {
       problem[i] = "consecutive viewpoints of the path are not neighbours";
       return;
@@ -472,8 +474,8 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
       r.num_steps = int16_t(actions.size());
       r.feature_index = feature_row[s][size_t(a.viewpoint)];
       r.heading = float(a.heading);
-      r.elevation = 0;
-      r.view_index = int8_t(nearest_view(a.heading, 0));
+      r.elevation = float(a.elevation);
+      r.view_index = int8_t(a.view_index);
       r.teacher_action = int16_t(a.action);
       r.teacher_view = int8_t(a.action_view);
       r.teacher_rel_heading = float(a.rel_heading);
@@ -482,16 +484,14 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
         problem[i] = "viewpoint " + feature_key(p.scan, g.id(a.viewpoint)) + " has no features in " + feature_store;
         return;
       }
-      const std::vector<CandidateView>& cv = views[s][size_t(a.viewpoint)];
-      for (const Candidate& c : panorama_candidates(g, a.viewpoint, a.heading)) {
+      for (const ActionCandidate& c : cands[t]) {
         const int32_t row = feature_row[s][size_t(c.viewpoint)];
         if (row < 0) {
           problem[i] = "neighbour " + feature_key(p.scan, g.id(c.viewpoint)) + " has no features in " + feature_store;
           return;
         }
-        auto it = std::find_if(cv.begin(), cv.end(), [&](const CandidateView& x) { return x.viewpoint == c.viewpoint; });
         r.cand_feature_index.push_back(row);
-        r.cand_view_index.push_back(int8_t(it == cv.end() ? -1 : it->view_index));
+        r.cand_view_index.push_back(int8_t(c.view_index));
         r.cand_rel_heading.push_back(float(c.rel_heading));
         r.cand_rel_elevation.push_back(float(c.rel_elevation));
       }
@@ -546,6 +546,7 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
     const ShardEntry table = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_candidates"] = K;
     m.extra["trajectory"] = o.recorded_path ? "recorded" : "shortest";
+    m.extra["agent"] = agent_model_name(o.agent);
     m.extra["paths"] = stats.paths;
     m.extra["instructions"] = stats.instructions;
     m.extra["instruction_table"] = {{"file", table.file}, {"bytes", table.bytes}, {"sha256", table.sha256}};

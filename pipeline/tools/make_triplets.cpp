@@ -7,6 +7,7 @@
 #include "navforge/dist/dist.h"
 #include "navforge/formats/cli.h"
 #include "navforge/pipeline/triplets.h"
+#include "navforge/sampler/agent_option.h"
 
 using namespace navforge;
 
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--features", features, "feature store folder (its rows are referenced, not copied)")->required();
   app.add_option("-o,--output", out, "output folder (must not exist)")->required();
   app.add_flag("--recorded-path", o.recorded_path, "walk each record's path instead of the shortest start-goal path");
+  add_agent_option(app, &o.agent);
   app.add_flag("--unique", o.unique, "drop an instruction already given for the same path_id");
   app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
   app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     p.arguments["features"] = features;
     p.arguments["trajectory"] = o.recorded_path ? "recorded" : "shortest";
     p.arguments["unique"] = o.unique;
+    p.arguments["agent"] = agent_model_name(o.agent);
     p.arguments["per_shard"] = o.per_shard;
     apply_ranks(ranks, &o.shard, &o.num_shards);
     o.finish = finish;

@@ -94,34 +94,131 @@ std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Ca
   return best;
 }
 
-std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
-                                           const Camera& cam) {
-  std::vector<CandidateView> views;
-  return trajectory_actions(g, walk, start_heading, [&](int vp) -> const std::vector<CandidateView>& {
-    views = candidate_views(g, vp, cam);
-    return views;
+const char* agent_model_name(AgentModel m) { return m == AgentModel::kDiscretized ? "discretized" : "continuous"; }
+
+bool agent_model_from_name(const std::string& name, AgentModel* out) {
+  if (name == "discretized") *out = AgentModel::kDiscretized;
+  else if (name == "continuous") *out = AgentModel::kContinuous;
+  else return false;
+  return true;
+}
+
+AgentPose discretized_pose(double heading, double elevation) {
+  AgentPose p;
+  const int step = int(std::lround(wrap_two_pi(heading) / kViewStep)) % kViewsPerLevel;
+  // MatterSim's thresholds are strict: exactly -15 or +15 degrees stays level.
+  const int level = elevation < -kViewStep / 2 ? 0 : elevation > kViewStep / 2 ? 2 : 1;
+  p.heading = step * kViewStep;
+  p.elevation = (level - 1) * kViewStep;
+  p.view_index = step + kViewsPerLevel * level;
+  return p;
+}
+
+AgentPose start_pose(double heading, AgentModel m) {
+  if (m == AgentModel::kDiscretized) return discretized_pose(heading, 0);
+  AgentPose p;
+  p.heading = wrap_two_pi(heading);
+  p.view_index = nearest_view(p.heading, 0);
+  return p;
+}
+
+namespace {
+// Speaker-Follower's _canonical_angle: x - 2 pi round(x / 2 pi), rounding half to even as Python does.
+double canonical_angle(double x) { return x - 2 * kPi * std::nearbyint(x / (2 * kPi)); }
+
+// Where the sweep of the 36 views that starts at the agent's heading, looking down, first sees
+// neighbour j: the first of the 12 headings (visibility is horizontal, so the first row of views
+// decides), then its place in that view's navigableLocations (angular distance).
+std::pair<int, double> first_seen(const HouseGraph& g, int vp, int j, int agent_step, const Camera& cam) {
+  const double cos_half = std::cos(cam.half_hfov());
+  for (int r = 0; r < kViewsPerLevel; ++r) {
+    const int ix = (agent_step + r) % kViewsPerLevel;
+    double cos_angle;
+    const Candidate c = relative(g, vp, j, view_heading(ix), view_elevation(ix), &cos_angle);
+    if (cos_angle >= cos_half) return {r, angular(c)};
+  }
+  return {kViewsPerLevel, 0};
+}
+}  // namespace
+
+std::vector<ActionCandidate> action_candidates(const HouseGraph& g, int vp, const AgentPose& pose, AgentModel m,
+                                               const std::vector<CandidateView>& views, const Camera& cam) {
+  std::vector<ActionCandidate> out;
+  if (m == AgentModel::kContinuous) {
+    for (const Candidate& c : panorama_candidates(g, vp, pose.heading)) {
+      auto it = std::find_if(views.begin(), views.end(), [&](const CandidateView& v) { return v.viewpoint == c.viewpoint; });
+      out.push_back({c.viewpoint, it == views.end() ? -1 : it->view_index, c.rel_heading, c.rel_elevation});
+    }
+    return out;
+  }
+  const int agent_step = pose.view_index % kViewsPerLevel;
+  std::vector<std::pair<int, double>> seen;
+  for (const CandidateView& v : views) {
+    const int offset = ((v.view_index % kViewsPerLevel) - agent_step + kViewsPerLevel) % kViewsPerLevel;
+    out.push_back({v.viewpoint, v.view_index, canonical_angle(offset * kViewStep + v.rel_heading),
+                   view_elevation(v.view_index) + v.rel_elevation});
+  }
+  // The sweep's order first, then a stable sort by |rel_heading|: Python's sorted() of the
+  // dictionary the sweep filled.
+  std::vector<size_t> order(out.size());
+  std::vector<std::pair<int, double>> key(out.size());
+  for (size_t k = 0; k < out.size(); ++k) {
+    order[k] = k;
+    key[k] = first_seen(g, vp, out[k].viewpoint, agent_step, cam);
+  }
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });
+  std::vector<ActionCandidate> sorted;
+  for (size_t k : order) sorted.push_back(out[k]);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const ActionCandidate& a, const ActionCandidate& b) {
+    return std::abs(a.rel_heading) < std::abs(b.rel_heading);
   });
+  return sorted;
 }
 
 std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
-                                           const CandidateViewsOf& views_of) {
+                                           AgentModel m, const Camera& cam) {
+  std::vector<CandidateView> views;
+  return trajectory_actions(
+      g, walk, start_heading, m,
+      [&](int vp) -> const std::vector<CandidateView>& {
+        views = candidate_views(g, vp, cam);
+        return views;
+      },
+      nullptr, cam);
+}
+
+std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
+                                           AgentModel m, const CandidateViewsOf& views_of,
+                                           std::vector<std::vector<ActionCandidate>>* candidates, const Camera& cam) {
   std::vector<StepAction> steps;
-  double heading = wrap_two_pi(start_heading);
+  if (candidates) candidates->clear();
+  AgentPose pose = start_pose(start_heading, m);
   for (size_t t = 0; t < walk.size(); ++t) {
-    StepAction s{walk[t], heading, 0, -1, -1, 0, 0};
-    if (t + 1 < walk.size()) {
-      auto cands = panorama_candidates(g, walk[t], heading);
-      auto it = std::find_if(cands.begin(), cands.end(), [&](const Candidate& c) { return c.viewpoint == walk[t + 1]; });
+    StepAction s{walk[t], pose.heading, pose.elevation, pose.view_index, 0, -1, -1, 0, 0};
+    const bool last = t + 1 == walk.size();
+    if (last && !candidates) {
+      steps.push_back(s);
+      break;
+    }
+    std::vector<ActionCandidate> cands = action_candidates(g, walk[t], pose, m, views_of(walk[t]), cam);
+    if (!last) {
+      auto it = std::find_if(cands.begin(), cands.end(), [&](const ActionCandidate& c) { return c.viewpoint == walk[t + 1]; });
       if (it == cands.end()) return {};
       s.action = int(it - cands.begin()) + 1;
       s.next_viewpoint = walk[t + 1];
+      s.action_view = it->view_index;
       s.rel_heading = it->rel_heading;
       s.rel_elevation = it->rel_elevation;
-      for (const CandidateView& v : views_of(walk[t]))
-        if (v.viewpoint == walk[t + 1]) s.action_view = v.view_index;
-      heading = heading_between(g.position(walk[t]), g.position(walk[t + 1]));
+      if (m == AgentModel::kDiscretized) {
+        // The teacher turned until it faced that view, and moving keeps the heading.
+        pose = {view_heading(s.action_view), view_elevation(s.action_view), s.action_view};
+      } else {
+        pose.heading = heading_between(g.position(walk[t]), g.position(walk[t + 1]));
+        pose.view_index = nearest_view(pose.heading, 0);
+      }
     }
     steps.push_back(s);
+    if (candidates) candidates->push_back(std::move(cands));
   }
   return steps;
 }

@@ -16,8 +16,8 @@ std::vector<std::string> scans_of(const std::vector<R2RPath>& paths) {
 }
 
 SpeakerWorld::SpeakerWorld(const std::string& connectivity_dir, const std::vector<std::string>& scans,
-                           const std::string& store)
-    : store_dir_(store) {
+                           const std::string& store, AgentModel agent)
+    : store_dir_(store), agent_(agent) {
   for (auto& g : load_graphs(connectivity_dir, scans, 2)) {
     std::string scan = g.scan();
     graphs_.emplace(scan, std::move(g));
@@ -44,7 +44,7 @@ SpeakerPath SpeakerWorld::prepare(const R2RPath& p, const std::string& file, con
       throw InputError(file, record, "viewpoint " + p.scan + "_" + vp + " has no features in " + store_dir_);
     out.walk.push_back(i);
   }
-  out.steps = trajectory_actions(g, out.walk, p.heading);
+  out.steps = trajectory_actions(g, out.walk, p.heading, agent_);
   if (out.steps.empty()) throw InputError(file, record, "consecutive viewpoints of the path are not neighbours");
   return out;
 }

@@ -82,6 +82,14 @@ std::vector<std::string> split_lines(const std::string& s) {
 
 }  // namespace
 
+AgentModel checkpoint_agent(const CheckpointInfo& info, const std::string& path) {
+  AgentModel m = AgentModel::kContinuous;
+  if (info.extra.contains("agent") &&
+      !(info.extra["agent"].is_string() && agent_model_from_name(info.extra["agent"].get<std::string>(), &m)))
+    throw InputError(path, "extra.agent", "not an agent model (discretized or continuous)");
+  return m;
+}
+
 void save_checkpoint(const std::string& path, Speaker& model, const CheckpointInfo& info, torch::optim::Adam* opt) {
   ShardWriter w;
   for (auto& p : model->named_parameters()) add_tensor(w, "model." + p.key(), p.value());
@@ -466,11 +474,17 @@ double train_speaker(const TrainOptions& o) {
     std::sort(scans.begin(), scans.end());
     scans.erase(std::unique(scans.begin(), scans.end()), scans.end());
   }
-  SpeakerWorld world(o.connectivity, scans, o.store);
+  SpeakerWorld world(o.connectivity, scans, o.store, o.agent);
 
   // The vocabulary: a file, or built from the training instructions; a resumed run keeps its own.
   CheckpointInfo info;
-  if (!o.resume.empty()) info = read_checkpoint_info(o.resume);
+  if (!o.resume.empty()) {
+    info = read_checkpoint_info(o.resume);
+    if (checkpoint_agent(info, o.resume) != o.agent)
+      throw InputError(o.resume, "agent", std::string("the checkpoint was trained with the ") +
+                                              agent_model_name(checkpoint_agent(info, o.resume)) + " agent, not --agent " +
+                                              agent_model_name(o.agent));
+  }
   std::vector<std::string> texts;
   for (auto& p : train_records) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
   R2RVocab vocab = o.vocab_file.empty() ? R2RVocab::build(texts, o.min_count) : R2RVocab::read(o.vocab_file);
@@ -521,7 +535,8 @@ double train_speaker(const TrainOptions& o) {
   int64_t order_epoch = -1;
 
   nlohmann::ordered_json extra = {{"train", o.train_file}, {"val", o.val_file}, {"store", o.store},
-                                  {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"seed", o.seed}};
+                                  {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"seed", o.seed},
+                                  {"agent", agent_model_name(o.agent)}};
   model->train();
   const double t0 = now_seconds();
   double loss_acc = 0;

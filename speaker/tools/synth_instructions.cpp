@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
       throw InputError(ckpt, "vocab", "the checkpoint's vocabulary is not " + vocab_file + "'s");
     std::vector<R2RPath> records = read_r2r(in);
     if (records.empty()) throw InputError(in, "", "holds no paths");
-    SpeakerWorld world(conn, scans_of(records), store);
+    SpeakerWorld world(conn, scans_of(records), store, checkpoint_agent(info, ckpt));
     // Shards are made of whole batches, so every batch is the same whatever the sharding.
     const size_t batches = (records.size() + size_t(d.batch) - 1) / size_t(d.batch);
     const size_t b0 = batches * size_t(shard) / size_t(num_shards), b1 = batches * size_t(shard + 1) / size_t(num_shards);

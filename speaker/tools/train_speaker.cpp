@@ -2,6 +2,7 @@
 #include <thread>
 
 #include "navforge/formats/cli.h"
+#include "navforge/sampler/agent_option.h"
 #include "navforge/speaker/training.h"
 
 using namespace navforge;
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
+  add_agent_option(app, &o.agent);
   app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
     const double best = train_speaker(o);

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
       const House& house = it->second.first;
       const HouseGraph& g = it->second.second;
       const std::vector<int> walk = g.walk(p.path, paths_file, record);
-      const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading);
+      // The template describes the path itself, so its turns follow the true direction of travel.
+      const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
       if (steps.empty()) throw InputError(paths_file, record, "consecutive viewpoints are not neighbours");
       Rng rng(hash_combine(seed, uint64_t(p.path_id)));
       p.instructions.clear();

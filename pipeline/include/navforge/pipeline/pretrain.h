@@ -20,7 +20,9 @@
 
 namespace navforge {
 
-constexpr int kPretrainSchemaVersion = 1;
+// Version 2: the triplets' agent model (manifest "agent"; triplet sets version 2) sets each
+// step's heading, view index and candidates, and so the orientation features read from them.
+constexpr int kPretrainSchemaVersion = 2;
 constexpr const char* kPretrainSchema = "navforge.pretrain";
 
 // "Walk past the bed. Turn left!" -> {"Walk past the bed.", "Turn left!"}: a sentence ends at a

@@ -20,16 +20,21 @@
 
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 
 class TripletColumns;  // pipeline/src/columns.h: rows being assembled into shards
 
-constexpr int kTripletSchemaVersion = 1;
+// Version 2: steps follow the agent model named in the manifest's "agent" (MatterSim's
+// discretized agent by default: headings, elevations and view indices are those of a view);
+// version 1 sets were made with the continuous agent and are no longer read.
+constexpr int kTripletSchemaVersion = 2;
 constexpr const char* kTripletSchema = "navforge.triplets";
 
 struct TripletOptions {
   bool recorded_path = false;   // the file's path instead of the shortest path start -> goal
+  AgentModel agent = AgentModel::kDiscretized;
   bool unique = false;          // drop an instruction text already given for the same path_id
   int64_t per_shard = 1 << 20;  // triplets per shard
   int threads = 1;
@@ -61,12 +66,12 @@ struct Triplet {
   int16_t step, num_steps;
   int32_t feature_index;     // the viewpoint: row of the feature store's keys()
   int8_t view_index;         // the discretized view the agent faces
-  float heading, elevation;  // radians
+  float heading, elevation;  // radians: the agent's pose (a view's, for the discretized agent)
   int16_t num_candidates;
   const int32_t* cand_feature_index;  // [K]: -1 past num_candidates
   const int8_t* cand_view_index;      // [K]
   const float* cand_rel_heading;      // [K], from the agent's heading
-  const float* cand_rel_elevation;    // [K]
+  const float* cand_rel_elevation;    // [K], absolute
   int16_t teacher_action;             // candidate index, STOP = 0
   int8_t teacher_view;                // 36-view index of the next viewpoint, STOP = -1
   float teacher_rel_heading, teacher_rel_elevation;  // of the next viewpoint (0, 0 for STOP)

@@ -3,6 +3,7 @@
 // positive, elevation up positive; 36 discretized views ix = heading_step + 12 * level with
 // heading (ix % 12) * 30 deg and elevation (ix / 12 - 1) * 30 deg.
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "navforge/sampler/house_graph.h"
@@ -62,24 +63,71 @@ struct CandidateView {
 // distance. Sorted by neighbour index.
 std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Camera& cam = {});
 
+// How an agent's heading and elevation evolve along a trajectory (docs/conventions.md). Every
+// MatterSim-based tool (EnvDrop, Speaker-Follower, PREVALENT, HAMT, DUET) runs the simulator
+// with discretized viewing angles, so their data assume the first model; the second is
+// navforge's earlier one, kept for users who want the true direction of travel.
+enum class AgentModel {
+  kDiscretized,  // MatterSim, setDiscretizedViewingAngles(true): the agent always faces one of the 36 views
+  kContinuous,   // the start heading, then the direction of each hop; elevation 0
+};
+const char* agent_model_name(AgentModel m);                    // "discretized", "continuous"
+bool agent_model_from_name(const std::string& name, AgentModel* out);  // false for another name
+
+struct AgentPose {
+  double heading = 0, elevation = 0;  // radians
+  int view_index = 12;                // the discretized view the agent faces
+};
+// MatterSim's setHeadingElevation with discretized viewing angles: the heading taken mod 2 pi
+// and snapped to lround(h / 30 deg) * 30 deg (step 12 is 0); the elevation -30 deg below
+// -15 deg, +30 deg above +15 deg, else 0; view_index = heading step + 12 * level.
+AgentPose discretized_pose(double heading, double elevation);
+// The pose an agent of model m starts an episode in (elevation 0, as every R2R tool starts).
+AgentPose start_pose(double heading, AgentModel m);
+
+// One action of the panoramic action space: a navigable neighbour, the view of the 36 through
+// which the agent moves to it (candidate_views), and its angles from the agent's heading
+// (rel_heading in (-pi, pi], right positive) with the elevation absolute (PREVALENT, EnvDrop).
+struct ActionCandidate {
+  int viewpoint;
+  int view_index;  // -1 when the neighbour is in no view (never, for MatterSim's field of view)
+  double rel_heading, rel_elevation;
+};
+
+// The candidates of an agent at viewpoint vp in `pose`, in PREVALENT's order (candidate index
+// k >= 1 names element k - 1; 0 is STOP). `views` are vp's candidate_views.
+//   discretized: the angles compose the candidate view's offset from the agent's view with the
+//     neighbour's angles from that view's centre, as Speaker-Follower's _get_panorama_states
+//     does; sorted by |rel_heading|, ties in the order the sweep of the 36 views (from the
+//     agent's heading, looking down first) first sees the neighbours.
+//   continuous: the angles measured directly from pose.heading; ties by viewpoint index.
+std::vector<ActionCandidate> action_candidates(const HouseGraph& g, int vp, const AgentPose& pose, AgentModel m,
+                                               const std::vector<CandidateView>& views, const Camera& cam = {});
+
 // The teacher's view of one step of a trajectory.
 struct StepAction {
   int viewpoint;
-  double heading;        // the agent's heading at this step: the start heading, then the heading it moved in
-  int action;            // PREVALENT candidate index: 0 = STOP, k = panorama_candidates()[k-1]
-  int action_view;       // the 36-view index of the next viewpoint's best view; -1 for STOP
-  int next_viewpoint;    // -1 for STOP
-  double rel_heading, rel_elevation;  // of the next viewpoint from this heading (0, 0 for STOP)
+  double heading, elevation;  // the agent's pose at this step
+  int view_index;             // the discretized view the agent faces (the nearest one, for the continuous agent)
+  int action;                 // PREVALENT candidate index: 0 = STOP, k = action_candidates()[k-1]
+  int action_view;            // the 36-view index of the next viewpoint's best view; -1 for STOP
+  int next_viewpoint;         // -1 for STOP
+  double rel_heading, rel_elevation;  // of the next viewpoint, as its ActionCandidate (0, 0 for STOP)
 };
 
-// Steps of a walk (consecutive viewpoints joined by edges), the last one STOP.
-// Returns an empty vector when two consecutive viewpoints are not neighbours.
+// Steps of a walk (consecutive viewpoints joined by edges), the last one STOP. The discretized
+// teacher turns in 30-degree steps until it faces the next viewpoint's view, then moves, and
+// moving keeps the heading: so after each move the agent's pose is that view's. The continuous
+// agent takes the heading of each hop, at elevation 0. Returns an empty vector when two
+// consecutive viewpoints are not neighbours. With `candidates`, each step's action candidates too.
 std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
-                                           const Camera& cam = {});
+                                           AgentModel m = AgentModel::kDiscretized, const Camera& cam = {});
 // The same with each viewpoint's candidate_views supplied by the caller (a cache: computing them
 // is most of the cost, and stages that walk millions of steps meet each viewpoint many times).
 using CandidateViewsOf = std::function<const std::vector<CandidateView>&(int viewpoint)>;
 std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vector<int>& walk, double start_heading,
-                                           const CandidateViewsOf& views_of);
+                                           AgentModel m, const CandidateViewsOf& views_of,
+                                           std::vector<std::vector<ActionCandidate>>* candidates = nullptr,
+                                           const Camera& cam = {});
 
 }  // namespace navforge

@@ -24,8 +24,11 @@ struct SpeakerPath {
 
 class SpeakerWorld {
  public:
-  // Graphs of every scan the paths use; store may be "" (orientation features only).
-  SpeakerWorld(const std::string& connectivity_dir, const std::vector<std::string>& scans, const std::string& store);
+  // Graphs of every scan the paths use; store may be "" (orientation features only). The agent
+  // model decides the steps' poses, and so what the speaker sees (EnvDrop's: discretized).
+  SpeakerWorld(const std::string& connectivity_dir, const std::vector<std::string>& scans, const std::string& store,
+               AgentModel agent);
+  AgentModel agent() const { return agent_; }
   int feature_dim() const { return store_dim_ + 128; }  // F = D + 128
   int store_dim() const { return store_dim_; }
   const std::string& store_dir() const { return store_dir_; }
@@ -41,6 +44,7 @@ class SpeakerWorld {
   std::unique_ptr<FeatureStore> store_;
   std::string store_dir_;
   int store_dim_ = 0;
+  AgentModel agent_;
 };
 
 // The scans named by a set of R2R records, sorted and unique.

@@ -39,6 +39,9 @@ struct CheckpointInfo {
   double best_bleu = -1;
   nlohmann::ordered_json extra = nlohmann::ordered_json::object();  // training options and the like
 };
+// The agent model the checkpoint was trained with (extra "agent"; checkpoints from before the
+// switch existed were trained with the continuous agent).
+AgentModel checkpoint_agent(const CheckpointInfo& info, const std::string& path);
 void save_checkpoint(const std::string& path, Speaker& model, const CheckpointInfo& info,
                      torch::optim::Adam* optimizer = nullptr);
 // InputError naming the file (and the tensor) when it is not a speaker checkpoint or does not fit.
@@ -60,6 +63,7 @@ struct TrainOptions {
   uint64_t seed = 0;
   int threads = 1;
   std::string device = "cpu";
+  AgentModel agent = AgentModel::kDiscretized;
 };
 // Writes output_dir/{best,last}.safetensors, vocab.txt and train_log.tsv (iteration, train
 // loss, validation loss, validation BLEU-4, seconds). Returns the best validation BLEU-4.
