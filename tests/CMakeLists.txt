@@ -36,6 +36,13 @@ add_test(NAME python_pipeline
 set_tests_properties(python_pipeline PROPERTIES TIMEOUT 600
   ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
+# MatterSim's discretized agent on every step of R2R train: make-triplets and the PREVALENT, HAMT
+# and DUET exports against an independent statement of the simulator and its writers.
+add_test(NAME python_conventions
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_conventions.py)
+set_tests_properties(python_conventions PROPERTIES TIMEOUT 600
+  ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
 add_test(NAME demo_runs
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
