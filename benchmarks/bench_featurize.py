@@ -116,7 +116,7 @@ def bench_cnn(args, tmp, arch, views, batch):
     onnx = os.path.join(tmp, arch + ".onnx")
     subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
                     arch, "--onnx", onnx], check=True, capture_output=True)
-    model = export_resnet.make_model(arch, 0)
+    model = export_resnet.make_model(arch, 0)[0]  # the trunk: what featurize runs
     x = torch.rand(views, 3, 224, 224)
     nav = peer = 0.0
     # Interleaved rounds, best of each: this machine is shared and its speed drifts.

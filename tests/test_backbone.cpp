@@ -11,6 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/featurize/backbone.h"
+#include "navforge/featurize/feature_store.h"
+#include "navforge/featurize/hdf5_features.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "test_util.h"
 
@@ -111,6 +114,93 @@ void check_against_torchvision(const std::string& arch, int expected_dim, int co
 
 TEST(Backbone, ResNet18FeaturesEqualTorchvision) { check_against_torchvision("resnet18", 512, 5, 64); }
 TEST(Backbone, ResNet152FeaturesEqualTorchvision) { check_against_torchvision("resnet152", 2048, 2, 64); }
+
+// A torchvision ResNet exported with its classifier: featurize's --logits layer (the torchvision
+// preset's "features" and "logits" outputs) equals torch's logits, and HAMT's MRC rows
+// [36, D + 1000] carry them: read back by h5py, and through import --logits / export unchanged.
+TEST(Backbone, LogitsEqualTorchvisionAndTravelInHdf5Rows) {
+  test::TempDir dir;
+  const int size = 48, views_per_vp = 36;
+  const std::vector<std::string> images = write_images(dir, views_per_vp, size, size);
+  std::string onnx;
+  const std::vector<float> want = torchvision_features(dir, "resnet18", images, &onnx,
+                                                       "--with-logits --logits " + dir.file("logits.bin"));
+  const std::vector<float> want_logits = read_floats(dir.file("logits.bin"));
+  ASSERT_EQ(want_logits.size(), size_t(views_per_vp) * 1000);
+
+  BackboneOptions o;
+  o.model = onnx;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o, /*logits=*/true));
+  EXPECT_EQ(o.output_layer, "features");
+  EXPECT_EQ(o.logits_layer, "logits");
+  o.input_w = o.input_h = size;
+  o.threads = 2;
+  Backbone net(o, size, size);
+  ASSERT_EQ(net.dim(), 512);
+  ASSERT_EQ(net.logits_dim(), 1000);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> got(want.size()), logits(want_logits.size());
+  net.extract(views, got.data(), logits.data());
+  EXPECT_LT(max_relative_error(got, want, 512), 1e-3);
+  const double err = max_relative_error(logits, want_logits, 1000);
+  std::printf("resnet18 logits: max relative error %.3g over %d views\n", err, views_per_vp);
+  EXPECT_LT(err, 1e-3);
+
+  // A store of two viewpoints keeping the logits, then HAMT's rows.
+  FeatureStoreInfo info;
+  info.dim = 512;
+  info.logits = 1000;
+  info.model = "resnet18-logits";
+  {
+    FeatureStoreWriter w(dir.file("store"), info, 1);
+    w.add("scanA", "vp0", got.data(), logits.data());
+    w.add("scanA", "vp1", got.data(), logits.data());
+    w.finish({});
+  }
+  const FeatureStore store(dir.file("store"), true);
+  ASSERT_EQ(store.info().logits, 1000);
+  Hdf5ExportOptions h5o;
+  h5o.logits = true;
+  export_hdf5(store, dir.file("mrc.h5"), h5o);
+  test::write_text(dir.file("check.py"), R"(
+import sys
+import h5py, numpy as np
+ref = np.fromfile(sys.argv[2], dtype='<f4').reshape(36, 1000)
+with h5py.File(sys.argv[1], 'r') as f:
+    for key in ('scanA_vp0', 'scanA_vp1'):
+        row = f[key][...]
+        assert row.shape == (36, 1512), row.shape
+        err = np.linalg.norm(row[:, 512:] - ref, axis=1) / np.linalg.norm(ref, axis=1)
+        assert err.max() < 1e-3, err.max()
+print('ok')
+)");
+  auto r = test::run("/usr/bin/python3 " + dir.file("check.py") + " " + dir.file("mrc.h5") + " " + dir.file("logits.bin"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+
+  import_hdf5(dir.file("mrc.h5"), dir.file("back"), DType::F32, "resnet18-logits", 2048, 1000);
+  const FeatureStore back(dir.file("back"));
+  ASSERT_EQ(back.info().dim, 512);
+  ASSERT_EQ(back.info().logits, 1000);
+  std::vector<float> a(36 * 1000), b(36 * 1000);
+  store.get_logits(1, a.data());
+  back.get_logits(1, b.data());
+  EXPECT_EQ(a, b);
+  export_hdf5(back, dir.file("again.h5"), h5o);
+  EXPECT_EQ(read_file(dir.file("mrc.h5")), read_file(dir.file("again.h5")));
+
+  // A store without logits cannot be exported for MRC: named, and nothing left behind.
+  import_hdf5(dir.file("mrc.h5"), dir.file("plain"), DType::F32, "no-logits");
+  const FeatureStore plain(dir.file("plain"));
+  EXPECT_EQ(plain.info().dim, 1512);
+  try {
+    export_hdf5(plain, dir.file("never.h5"), h5o);
+    ADD_FAILURE() << "exported MRC rows from a store without logits";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keeps no logits"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.file("never.h5")));
+}
 
 TEST(Backbone, CentreCropMatchesTorchvision) {
   // 72x69 views cropped to 64x64: offsets (4, 2.5 -> 2 by torchvision's rounding) must agree.

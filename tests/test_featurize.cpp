@@ -1,6 +1,7 @@
 // The featurize stage end to end: painted grid-world skyboxes → views → a random ResNet-18 →
 // a feature store; checked against torchvision on the same views, across shardings, threads,
 // resumes and bad images.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -93,6 +94,43 @@ TEST(Featurize, FeaturesEqualTorchvisionOnTheSameViews) {
   double diff = 0;
   for (int k = 0; k < 512; ++k) diff += std::abs(got[k] - got[512 * 18 + k]);
   EXPECT_GT(diff, 1e-3);
+}
+
+// featurize --logits through the tools: the store keeps the classifier's 1000 outputs per view
+// beside the same features, and export-hdf5 --logits / import-hdf5 --logits carry them.
+TEST(Featurize, LogitsAreKeptBesideTheFeatures) {
+  World w;
+  w.model = w.dir.file("classifier.onnx");
+  test::RunResult r = test::run(kPy + " --arch resnet18 --seed 1 --with-logits --onnx " + w.model);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string with = w.dir.file("with"), without = w.dir.file("without");
+  r = test::run(w.featurize(with, "--dtype f32 --logits"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(w.featurize(without, "--dtype f32 --output-layer features"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const FeatureStore a(with, true), b(without, true);
+  ASSERT_EQ(a.info().logits, 1000);
+  EXPECT_EQ(b.info().logits, 0);
+  ASSERT_EQ(a.keys(), b.keys());
+  for (size_t i = 0; i < a.size(); i += 7) EXPECT_EQ(a.get(a.keys()[i]), b.get(b.keys()[i]));
+  std::vector<float> logits(36 * 1000);
+  a.get_logits(0, logits.data());
+  EXPECT_GT(*std::max_element(logits.begin(), logits.end()) - *std::min_element(logits.begin(), logits.end()), 1e-3);
+
+  r = test::run(test::tool("feature-store") + " export-hdf5 --logits " + with + " -o " + w.dir.file("mrc.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(test::tool("feature-store") + " import-hdf5 --logits 1000 " + w.dir.file("mrc.h5") + " -o " +
+                w.dir.file("back"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const FeatureStore back(w.dir.file("back"));
+  EXPECT_EQ(back.info().dim, 512);
+  std::vector<float> again(36 * 1000);
+  back.get_logits(size_t(back.find(a.keys()[0])), again.data());
+  EXPECT_EQ(again, logits);
+  r = test::run(test::tool("feature-store") + " export-hdf5 --logits " + without + " -o " + w.dir.file("never.h5"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("keeps no logits"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(w.dir.file("never.h5")));
 }
 
 TEST(Featurize, SameBytesWhateverTheShardsAndThreads) {

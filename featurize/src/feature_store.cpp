@@ -20,6 +20,7 @@ void check_info(const FeatureStoreInfo& info) {
   if (info.views <= 0 || info.dim <= 0) throw InputError("", "options", "feature views and dim must be positive");
   if (info.dtype != DType::F32 && info.dtype != DType::F16)
     throw InputError("", "options", "a feature store holds F32 or F16");
+  if (info.logits < 0) throw InputError("", "options", "the number of logits cannot be negative");
 }
 }  // namespace
 
@@ -38,14 +39,24 @@ FeatureShardBuffer::FeatureShardBuffer(const FeatureStoreInfo& info, size_t capa
     : info_(info),
       capacity_(capacity_records),
       record_bytes_(size_t(info.views) * size_t(info.dim) * dtype_size(info.dtype)),
-      data_(new unsigned char[capacity_records * record_bytes_]) {}  // uninitialised on purpose
+      logits_record_bytes_(size_t(info.views) * size_t(info.logits) * dtype_size(info.dtype)),
+      data_(new unsigned char[capacity_records * record_bytes_]),  // uninitialised on purpose
+      logits_(new unsigned char[capacity_records * logits_record_bytes_]) {}
 
-void FeatureShardBuffer::add(const float* features) {
+namespace {
+void encode_floats(const float* in, size_t count, DType dtype, unsigned char* at) {
+  if (dtype == DType::F32) std::memcpy(at, in, count * 4);
+  else float_to_half(in, reinterpret_cast<uint16_t*>(at), count);
+}
+}  // namespace
+
+void FeatureShardBuffer::add(const float* features, const float* logits) {
   if (records_ == capacity_) throw std::logic_error("feature shard buffer is full");
-  unsigned char* at = data_.get() + records_ * record_bytes_;
-  const size_t count = size_t(info_.views) * size_t(info_.dim);
-  if (info_.dtype == DType::F32) std::memcpy(at, features, count * 4);
-  else float_to_half(features, reinterpret_cast<uint16_t*>(at), count);
+  if ((info_.logits > 0) != (logits != nullptr)) throw std::logic_error("feature shard: logits given to a store without them, or missing");
+  encode_floats(features, size_t(info_.views) * size_t(info_.dim), info_.dtype, data_.get() + records_ * record_bytes_);
+  if (logits)
+    encode_floats(logits, size_t(info_.views) * size_t(info_.logits), info_.dtype,
+                  logits_.get() + records_ * logits_record_bytes_);
   ++records_;
 }
 
@@ -59,6 +70,7 @@ void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, 
   ShardWriter w;
   const int64_t n = int64_t(keys.size());
   w.add_borrowed("features", info.dtype, {n, info.views, info.dim}, data.data(), data.bytes());
+  if (info.logits > 0) w.add_borrowed("logits", info.dtype, {n, info.views, info.logits}, data.logits_data(), data.logits_bytes());
   w.add("keys", {n, int64_t(width)}, key_bytes);
   for (auto& [k, v] : metadata) w.set_metadata(k, v);
   w.set_metadata("schema", kSchema);
@@ -81,6 +93,7 @@ void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info
   m.extra["image_h"] = info.image_h;
   m.extra["vfov"] = info.vfov;
   m.extra["model"] = info.model;
+  if (info.logits > 0) m.extra["logits"] = info.logits;
   m.extra["skipped"] = nlohmann::ordered_json::array();
   for (auto& [k, v] : extra.items()) m.extra[k] = v;
   write_manifest(dir, m);
@@ -105,13 +118,14 @@ FeatureStoreWriter::~FeatureStoreWriter() {
   }
 }
 
-void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features) {
+void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features,
+                             const float* logits) {
   // Keys split back into (scan, viewpoint) at their first '_' (TSV export), as HAMT/DUET keys do.
   if (scan.empty() || scan.find('_') != std::string::npos)
     throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
   if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");
-  data_.add(features);
+  data_.add(features, logits);
   keys_.push_back(std::move(key));
   if (int64_t(keys_.size()) == per_shard_) flush();
 }
@@ -149,6 +163,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
     info_.vfov = m.extra.at("vfov").get<double>();
     info_.model = m.extra.at("model").get<std::string>();
     if (m.extra.contains("skipped")) skipped_ = m.extra.at("skipped");
+    if (m.extra.contains("logits")) info_.logits = m.extra.at("logits").get<int>();
     check_info(info_);
   } catch (const InputError&) {
     throw;
@@ -164,6 +179,12 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
     if (f.dtype != info_.dtype || f.shape != std::vector<int64_t>{n, info_.views, info_.dim} || k.dtype != DType::U8 ||
         k.shape.size() != 2 || k.shape[0] != n)
       throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
+    const TensorView* l = nullptr;
+    if (info_.logits > 0) {
+      l = &r->tensor("logits");
+      if (l->dtype != info_.dtype || l->shape != std::vector<int64_t>{n, info_.views, info_.logits})
+        throw InputError(r->path(), "logits", "shape or dtype disagrees with the manifest");
+    }
     for (int64_t i = 0; i < n; ++i) {
       std::string key = shard_key(k, i);
       if (!index_.emplace(key, uint32_t(keys_.size())).second)
@@ -173,6 +194,7 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
     }
     r->advise_random();
     features_.push_back(&f);
+    logits_.push_back(l);
     shards_.push_back(std::move(r));
   }
 }
@@ -197,6 +219,15 @@ void FeatureStore::get(size_t index, float* out) const {
   } else {
     half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
   }
+}
+
+void FeatureStore::get_logits(size_t index, float* out) const {
+  if (info_.logits == 0) throw InputError(dir_, "logits", "the store keeps no logits (featurize --logits makes them)");
+  const auto [shard, row_index] = location_.at(index);
+  const size_t n = size_t(info_.views) * size_t(info_.logits);
+  const uint8_t* row = logits_[shard]->row(row_index);
+  if (info_.dtype == DType::F32) std::memcpy(out, row, n * 4);
+  else half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
 }
 
 std::vector<float> FeatureStore::get(const std::string& key) const {

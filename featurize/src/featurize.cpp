@@ -138,6 +138,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   info.image_h = o.view.height;
   info.vfov = o.view.vfov_deg;
   info.model = o.model_name;
+  info.logits = net.logits_dim();
   const size_t per_vp = size_t(36) * size_t(info.dim);
 
   // Store shard c holds viewpoints [begin, end) of jobs.
@@ -145,7 +146,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     const size_t begin = size_t(c) * size_t(o.per_shard);
     return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
   };
-  std::vector<float> features(per_vp);
+  std::vector<float> features(per_vp), logits(size_t(36) * size_t(info.logits));
   FeatureShardBuffer data(info, size_t(o.per_shard));
   for (int c = o.shard; c < rep.shards; c += o.num_shards) {
     const auto [begin, end] = slice(c);
@@ -179,9 +180,10 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
         continue;
       }
       const double tc = now_seconds();
-      net.extract(r.views, features.data());
+      float* keep_logits = info.logits > 0 ? logits.data() : nullptr;
+      net.extract(r.views, features.data(), keep_logits);
       rep.cnn_seconds += now_seconds() - tc;
-      data.add(features.data());
+      data.add(features.data(), keep_logits);
       keys.push_back(key);
       ++rep.computed;
     }

@@ -88,8 +88,9 @@ void write_double_attr(hid_t obj, const char* name, double value) {
 }  // namespace
 
 void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtype, const std::string& model,
-                 int64_t records_per_shard) {
+                 int64_t records_per_shard, int logits) {
   quiet_hdf5();
+  if (logits < 0) throw InputError("", "--logits", "the number of logits cannot be negative");
   if (!fs::exists(h5)) throw InputError(h5, "", "file does not exist");
   if (H5Fis_hdf5(h5.c_str()) <= 0) throw InputError(h5, "", "not an HDF5 file");
   Handle f(H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -102,7 +103,7 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
 
   std::unique_ptr<FeatureStoreWriter> writer;
   FeatureStoreInfo info;
-  std::vector<float> buf;
+  std::vector<float> buf, features, classes;
   for (const std::string& key : names) {
     H5O_info_t oi;
     if (H5Oget_info_by_name2(f, key.c_str(), &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0 || oi.type != H5O_TYPE_DATASET)
@@ -122,9 +123,13 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
     const std::string a_scan = read_string_attr(d, "scanId", h5, key), a_vp = read_string_attr(d, "viewpointId", h5, key);
     if ((!a_scan.empty() && a_scan != scan) || (!a_vp.empty() && a_vp != vp))
       throw InputError(h5, key, "attributes scanId/viewpointId (" + a_scan + ", " + a_vp + ") contradict the name");
+    if (dims[1] <= hsize_t(logits))
+      throw InputError(h5, key, "rows of " + std::to_string(dims[1]) + " values cannot hold " + std::to_string(logits) +
+                                    " logits and a feature");
     if (!writer) {
       info.views = int(dims[0]);
-      info.dim = int(dims[1]);
+      info.dim = int(dims[1]) - logits;
+      info.logits = logits;
       info.dtype = dtype;
       info.model = model;
       double v = 0;
@@ -133,15 +138,27 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
       if (read_number_attr(d, "vfov", &v)) info.vfov = v;
       writer = std::make_unique<FeatureStoreWriter>(store_dir, info, records_per_shard);
       buf.resize(dims[0] * dims[1]);
-    } else if (int(dims[0]) != info.views || int(dims[1]) != info.dim) {
+      features.resize(dims[0] * size_t(info.dim));
+      classes.resize(dims[0] * size_t(logits));
+    } else if (int(dims[0]) != info.views || int(dims[1]) != info.dim + logits) {
       throw InputError(h5, key, "shape [" + std::to_string(dims[0]) + ", " + std::to_string(dims[1]) + "] differs from [" +
-                                    std::to_string(info.views) + ", " + std::to_string(info.dim) + "] of the first dataset");
+                                    std::to_string(info.views) + ", " + std::to_string(info.dim + logits) +
+                                    "] of the first dataset");
     }
     if (H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
       throw InputError(h5, key, "cannot read the features (corrupt file?)");
     for (float x : buf)
       if (!std::isfinite(x)) throw InputError(h5, key, "features hold a NaN or infinity");
-    writer->add(scan, vp, buf.data());
+    if (logits == 0) {
+      writer->add(scan, vp, buf.data());
+      continue;
+    }
+    const size_t row = size_t(info.dim) + size_t(logits);
+    for (size_t v = 0; v < size_t(info.views); ++v) {
+      std::copy_n(&buf[v * row], info.dim, &features[v * size_t(info.dim)]);
+      std::copy_n(&buf[v * row + size_t(info.dim)], logits, &classes[v * size_t(logits)]);
+    }
+    writer->add(scan, vp, features.data(), classes.data());
   }
   Provenance p;
   p.tool = "feature-store import-hdf5";
@@ -154,6 +171,10 @@ void export_hdf5(const FeatureStore& store, const std::string& h5, const Hdf5Exp
   if (o.gzip < 0 || o.gzip > 9) throw InputError("", "--gzip", "the deflate level is 0..9");
   const std::string tmp = h5 + ".tmp-" + std::to_string(::getpid());
   const auto& info = store.info();
+  if (o.logits && info.logits == 0)
+    throw InputError(store.dir(), "logits", "the store keeps no logits, so its rows cannot carry MRC targets "
+                                            "(featurize --logits, or import-hdf5 --logits C, makes a store with them)");
+  const int C = o.logits ? info.logits : 0;
   try {
     {
       Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
@@ -161,20 +182,31 @@ void export_hdf5(const FeatureStore& store, const std::string& h5, const Hdf5Exp
       if (f < 0) throw InputError(h5, "", "cannot create the file");
       Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
       H5Pset_obj_track_times(dcpl, false);  // no timestamps: the same store gives the same bytes
-      const hsize_t dims[2] = {hsize_t(info.views), hsize_t(info.dim)};
+      const hsize_t dims[2] = {hsize_t(info.views), hsize_t(info.dim + C)};
       if (o.gzip > 0) {
         H5Pset_chunk(dcpl, 2, dims);
         H5Pset_deflate(dcpl, unsigned(o.gzip));
       }
       Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
       const bool whole_degrees = info.vfov == std::floor(info.vfov);
-      std::vector<float> buf(size_t(info.views) * info.dim);
-      for (const std::string& key : store.keys()) {
+      std::vector<float> buf(size_t(info.views) * info.dim), classes(size_t(info.views) * C),
+          row(size_t(info.views) * (info.dim + C));
+      for (size_t index = 0; index < store.keys().size(); ++index) {
+        const std::string& key = store.keys()[index];
         Handle d(H5Dcreate2(f, key.c_str(), o.f64 ? H5T_IEEE_F64LE : H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                  H5Dclose);
         if (d < 0) throw std::runtime_error("HDF5: cannot create dataset " + key);
-        store.get(key, buf.data());
-        if (H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+        store.get(index, buf.data());
+        const float* data = buf.data();
+        if (C > 0) {
+          store.get_logits(index, classes.data());
+          for (size_t v = 0; v < size_t(info.views); ++v) {
+            std::copy_n(&buf[v * size_t(info.dim)], info.dim, &row[v * size_t(info.dim + C)]);
+            std::copy_n(&classes[v * size_t(C)], C, &row[v * size_t(info.dim + C) + size_t(info.dim)]);
+          }
+          data = row.data();
+        }
+        if (H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
           throw std::runtime_error("HDF5: cannot write dataset " + key);
         const auto sep = key.find('_');
         write_string_attr(d, "scanId", key.substr(0, sep));

@@ -32,12 +32,16 @@ int main(int argc, char** argv) {
   imp5->add_flag("--fp16", fp16, "store float16 (half the size) instead of float32");
   imp5->add_option("--records-per-shard", per_shard, "viewpoints per shard")->capture_default_str();
   imp5->add_option("--model", model, "what made the features, for the manifest")->capture_default_str();
+  int logits = 0;
+  imp5->add_option("--logits", logits, "each row ends with C classifier logits ([36, D + C], HAMT's MRC layout): "
+                                       "keep them as the store's logits")->capture_default_str();
   Hdf5ExportOptions h5o;
   auto* exp5 = app.add_subcommand("export-hdf5", "store -> HAMT/DUET HDF5");
   exp5->add_option("store", store, "store folder")->required();
   exp5->add_option("-o,--output", h5, "output HDF5 file")->required();
   exp5->add_flag("--f64", h5o.f64, "float64 datasets, as HAMT's scripts write (default float32)");
   exp5->add_option("--gzip", h5o.gzip, "deflate level 1..9 (HAMT's files use 4); 0 = none")->capture_default_str();
+  exp5->add_flag("--logits", h5o.logits, "rows [36, D + C]: the features, then the store's logits (HAMT/DUET MRC)");
   auto* info = app.add_subcommand("info", "describe a store and check it against its manifest");
   bool hash = false;
   info->add_option("store", store, "store folder")->required();
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
       export_r2r_tsv(s, tsv);
     } else if (*imp5) {
       if (model == "r2r-tsv") model = "hdf5";
-      import_hdf5(h5, store, fp16 ? DType::F16 : DType::F32, model, per_shard);
+      import_hdf5(h5, store, fp16 ? DType::F16 : DType::F32, model, per_shard, logits);
       FeatureStore s(store);
       std::fprintf(stderr, "feature-store: %zu viewpoints x [%d, %d] %s -> %s\n", s.size(), s.info().views,
                    s.info().dim, dtype_name(s.info().dtype), store.c_str());
@@ -63,8 +67,9 @@ int main(int argc, char** argv) {
     } else {
       FeatureStore s(store, hash);
       const auto& i = s.info();
-      std::printf("%s: %zu viewpoints, [%d, %d] %s, %dx%d vfov %g, model %s, %zu skipped\n", store.c_str(), s.size(),
-                  i.views, i.dim, dtype_name(i.dtype), i.image_w, i.image_h, i.vfov, i.model.c_str(), s.skipped().size());
+      std::printf("%s: %zu viewpoints, [%d, %d] %s, %d logits, %dx%d vfov %g, model %s, %zu skipped\n", store.c_str(),
+                  s.size(), i.views, i.dim, dtype_name(i.dtype), i.logits, i.image_w, i.image_h, i.vfov, i.model.c_str(),
+                  s.skipped().size());
     }
   });
 }

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   std::string scans_csv, scans_file, exclude_csv, exclude_file, layout = "auto", preset = "torchvision", dtype = "f16";
   std::string mean, std_dev, input_size, crop, resize = "area", dump, dump_out;
-  bool rgb = false, bgr = false;
+  bool rgb = false, bgr = false, logits = false;
   double scale = 0;
   int sheet_cell = 160;
   app.add_option("--connectivity", o.connectivity_dir, "folder of <scan>_connectivity.json files")->required();
@@ -77,6 +77,10 @@ int main(int argc, char** argv) {
   app.add_option("--model-config", o.backbone.config, "the .prototxt of a Caffe model");
   app.add_option("--preset", preset, "preprocessing and output: caffe-resnet152, torchvision or none")->capture_default_str();
   app.add_option("--output-layer", o.backbone.output_layer, "layer whose output is the feature (default: the preset's)");
+  app.add_flag("--logits", logits, "also keep the classifier's output per view (HAMT/DUET's MRC targets), from the "
+                                  "preset's logits layer (caffe-resnet152: fc1000; torchvision: an export with outputs "
+                                  "'features' and 'logits')");
+  app.add_option("--logits-layer", o.backbone.logits_layer, "keep this layer's output as the logits (implies --logits)");
   app.add_flag("--rgb", rgb, "feed RGB (overrides the preset)");
   app.add_flag("--bgr", bgr, "feed BGR (overrides the preset)");
   app.add_option("--scale", scale, "pixel scale before mean/std, e.g. 0.00392156862745098 (overrides the preset)");
@@ -115,7 +119,7 @@ int main(int argc, char** argv) {
       return;
     }
     if (o.backbone.model.empty()) throw InputError("", "--model", "a network is required");
-    if (!apply_backbone_preset(preset, &o.backbone)) throw InputError("", "--preset", "'" + preset + "' is unknown");
+    if (!apply_backbone_preset(preset, &o.backbone, logits || !o.backbone.logits_layer.empty())) throw InputError("", "--preset", "'" + preset + "' is unknown");
     if (rgb && bgr) throw InputError("", "--rgb", "give --rgb or --bgr, not both");
     if (rgb) o.backbone.rgb = true;
     if (bgr) o.backbone.rgb = false;

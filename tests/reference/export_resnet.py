@@ -8,10 +8,14 @@ parameters are identical, as freshly initialised BatchNorms are: so every BatchN
 weights, biases and running statistics before export.
 
   export_resnet.py --arch resnet18 --seed 0 --onnx model.onnx [--images a.png b.png --features f.bin]
+                   [--with-logits [--logits l.bin]]
 
 --features writes float32 [n, D] (little-endian, raw) computed by torch with the torchvision
 preprocessing on images already at the network's input size: RGB, /255, ImageNet mean and std.
-That is the independent reference navforge's OpenCV path is compared with.
+That is the independent reference navforge's OpenCV path is compared with. --with-logits exports
+the whole classifier with two outputs, "features" (the pooled trunk) and "logits" (its fc layer),
+the layout featurize --logits reads with the torchvision preset; --logits writes torch's float32
+[n, 1000] logits.
 """
 import argparse
 import os
@@ -38,7 +42,19 @@ def make_model(arch, seed):
                 m.running_var.uniform_(0.5, 1.5)
     # Up to the global average pool, then Flatten: [N, 3, H, W] -> [N, D].
     trunk = torch.nn.Sequential(*list(net.children())[:-1], torch.nn.Flatten(1))
-    return trunk.eval()
+    return trunk.eval(), net.fc.eval()
+
+
+class WithLogits(torch.nn.Module):
+    """The pooled feature and the classifier's output, as two graph outputs."""
+
+    def __init__(self, trunk, fc):
+        super().__init__()
+        self.trunk, self.fc = trunk, fc
+
+    def forward(self, x):
+        f = self.trunk(x)
+        return f, self.fc(f)
 
 
 def main():
@@ -49,15 +65,21 @@ def main():
     ap.add_argument("--size", type=int, default=224, help="export input size (any size works at run time)")
     ap.add_argument("--images", nargs="*", default=[])
     ap.add_argument("--features")
+    ap.add_argument("--with-logits", action="store_true")
+    ap.add_argument("--logits")
     ap.add_argument("--center-crop", type=int, nargs=2, metavar=("H", "W"),
                     help="torchvision's center_crop of each image before normalising")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    model = make_model(args.arch, args.seed)
+    trunk, fc = make_model(args.arch, args.seed)
+    model = WithLogits(trunk, fc).eval() if args.with_logits else trunk
+    outputs = ["features", "logits"] if args.with_logits else ["features"]
     dummy = torch.zeros(1, 3, args.size, args.size)
     tmp = args.onnx + ".tmp-%d" % os.getpid()
-    torch.onnx.export(model, dummy, tmp, opset_version=13, input_names=["input"], output_names=["features"],
-                      dynamic_axes={"input": {0: "batch", 2: "height", 3: "width"}, "features": {0: "batch"}})
+    axes = {"input": {0: "batch", 2: "height", 3: "width"}}
+    axes.update({name: {0: "batch"} for name in outputs})
+    torch.onnx.export(model, dummy, tmp, opset_version=13, input_names=["input"], output_names=outputs,
+                      dynamic_axes=axes)
     os.replace(tmp, args.onnx)
     if args.features:
         mean = torch.tensor(MEAN).view(1, 3, 1, 1)
@@ -71,7 +93,10 @@ def main():
             batch.append(t)
         x = (torch.stack(batch) - mean) / std
         with torch.no_grad():
-            f = model(x).numpy().astype("<f4")
+            f = trunk(x)
+            if args.logits:
+                fc(f).numpy().astype("<f4").tofile(args.logits)
+            f = f.numpy().astype("<f4")
         f.tofile(args.features)
         print("features", f.shape, file=sys.stderr)
 

@@ -19,6 +19,7 @@ struct BackboneOptions {
   std::string model;         // .onnx, or .caffemodel (with config)
   std::string config;        // .prototxt of a Caffe model
   std::string output_layer;  // "" = the network's own output
+  std::string logits_layer;  // "" = none; else the classifier's output, kept beside the feature (MRC targets)
   bool rgb = false;
   double scale = 1.0;
   std::array<double, 3> mean = {0, 0, 0}, std = {1, 1, 1};
@@ -30,11 +31,14 @@ struct BackboneOptions {
 };
 
 // Presets (docs/featurize.md):
-//   caffe-resnet152  BGR, mean [103.1, 115.9, 123.2], scale 1, the view as is (640×480), layer pool5
-//   torchvision      RGB, /255, ImageNet mean/std, resized to 224×224, the network output
+//   caffe-resnet152  BGR, mean [103.1, 115.9, 123.2], scale 1, the view as is (640×480), layer pool5;
+//                    logits: fc1000
+//   torchvision      RGB, /255, ImageNet mean/std, resized to 224×224, the network output; with
+//                    logits, a network exported with two outputs named "features" and "logits"
 //   none             no normalisation; everything from explicit flags
-// Applies the preset's values to `o`; false for an unknown name.
-bool apply_backbone_preset(const std::string& name, BackboneOptions* o);
+// Applies the preset's values to `o` (with `logits`, its logits layer unless one is named);
+// false for an unknown name.
+bool apply_backbone_preset(const std::string& name, BackboneOptions* o, bool logits = false);
 // The options that determine the features, as text, for provenance and resume checks.
 std::string describe_backbone(const BackboneOptions& o);
 
@@ -45,18 +49,21 @@ class Backbone {
   Backbone(const BackboneOptions& o, int view_w, int view_h);
   ~Backbone();
   int dim() const { return dim_; }
+  int logits_dim() const { return logits_dim_; }  // 0 without a logits layer
   // Fills preprocessed NCHW floats of one view (channels × input_h × input_w).
   void preprocess(const cv::Mat& bgr, float* out) const;
-  // Features of views (each BGR uint8 of the size given at construction): n × dim floats.
-  void extract(const std::vector<cv::Mat>& views, float* out);
+  // Features of views (each BGR uint8 of the size given at construction): n × dim floats; with
+  // a logits layer also n × logits_dim floats into logits.
+  void extract(const std::vector<cv::Mat>& views, float* out, float* logits = nullptr);
 
  private:
-  void forward(const cv::Mat& blob, float* out, int n);
+  void run(const cv::Mat& blob, std::vector<cv::Mat>* outs);  // the feature (and logits) layer outputs
+  void forward(const cv::Mat& blob, float* out, float* logits, int n);
   struct Net;
   std::unique_ptr<Net> net_;
   BackboneOptions o_;
   int in_w_ = 0, in_h_ = 0;  // network input size after resize and crop
-  int dim_ = 0;
+  int dim_ = 0, logits_dim_ = 0;
 };
 
 }  // namespace navforge

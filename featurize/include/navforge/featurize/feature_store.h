@@ -1,7 +1,8 @@
 #pragma once
 // The feature store (schema navforge.features, docs/formats.md): a dataset folder of shards,
-// each holding `features` [n, views, dim] (F32 or F16) and `keys` [n, width] (U8, the
-// "<scan>_<viewpoint>" key, zero-padded), plus manifest.json. Opening maps the shards and reads
+// each holding `features` [n, views, dim] (F32 or F16), optionally `logits` [n, views, C] in the
+// same dtype (the network's classifier output, the MRC targets of HAMT and DUET), and `keys`
+// [n, width] (U8, the "<scan>_<viewpoint>" key, zero-padded), plus manifest.json. Opening maps the shards and reads
 // only the keys to build the index: a lookup is O(1) and touches only that record's pages.
 #include <cstdint>
 #include <map>
@@ -23,11 +24,12 @@ struct FeatureStoreInfo {
   int image_w = 640, image_h = 480;
   double vfov = 60;          // degrees
   std::string model;         // what made the features (a preset name, an ONNX file, "r2r-tsv")
+  int logits = 0;            // classifier outputs per view (C), 0 = none
 };
 
 // Version 2 added the manifest's "skipped" list (viewpoints featurize --skip-missing left out);
-// version 1 stores are still read.
-constexpr int kFeatureStoreSchemaVersion = 2;
+// version 3 the optional `logits` tensor (manifest "logits": C). Versions 1 and 2 are still read.
+constexpr int kFeatureStoreSchemaVersion = 3;
 inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
 // "features-00012.safetensors"
 std::string feature_shard_name(size_t index);
@@ -43,17 +45,20 @@ std::string shard_key(const TensorView& keys, int64_t row);
 class FeatureShardBuffer {
  public:
   FeatureShardBuffer(const FeatureStoreInfo& info, size_t capacity_records);
-  void add(const float* features);  // views · dim floats
+  // views · dim floats, and views · logits floats when the store keeps logits.
+  void add(const float* features, const float* logits = nullptr);
   size_t records() const { return records_; }
   bool full() const { return records_ == capacity_; }
   const unsigned char* data() const { return data_.get(); }
   size_t bytes() const { return records_ * record_bytes_; }
+  const unsigned char* logits_data() const { return logits_.get(); }
+  size_t logits_bytes() const { return records_ * logits_record_bytes_; }
   void clear() { records_ = 0; }
 
  private:
   FeatureStoreInfo info_;
-  size_t capacity_, record_bytes_, records_ = 0;
-  std::unique_ptr<unsigned char[]> data_;
+  size_t capacity_, record_bytes_, logits_record_bytes_, records_ = 0;
+  std::unique_ptr<unsigned char[]> data_, logits_;
 };
 // One shard, written atomically; data holds keys.size() records.
 void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, const std::vector<std::string>& keys,
@@ -69,8 +74,8 @@ class FeatureStoreWriter {
  public:
   FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard = 2048);
   ~FeatureStoreWriter();
-  // features: views * dim floats, view-major.
-  void add(const std::string& scan, const std::string& viewpoint, const float* features);
+  // features: views * dim floats, view-major; logits: views * info.logits floats when the store keeps them.
+  void add(const std::string& scan, const std::string& viewpoint, const float* features, const float* logits = nullptr);
   void finish(Provenance provenance);
   int64_t records() const { return int64_t(seen_.size()); }
 
@@ -96,6 +101,8 @@ class FeatureStore {
   // views * dim floats into out; InputError naming the store and the key when absent.
   void get(const std::string& key, float* out) const;
   std::vector<float> get(const std::string& key) const;
+  // Record `index`'s classifier outputs, views * info().logits floats; InputError when the store has none.
+  void get_logits(size_t index, float* out) const;
   // The record's position in keys() (what triplets and pre-training shards reference), -1 when absent.
   int64_t find(const std::string& key) const;
   // Record `index` of keys() as views * dim floats; std::out_of_range past the end.
@@ -110,7 +117,7 @@ class FeatureStore {
   std::string dir_;
   FeatureStoreInfo info_;
   std::vector<std::unique_ptr<ShardReader>> shards_;
-  std::vector<const TensorView*> features_;  // each shard's `features`, looked up once at open
+  std::vector<const TensorView*> features_, logits_;  // each shard's `features` (`logits`), looked up once at open
   std::vector<std::string> keys_;
   std::unordered_map<std::string, uint32_t> index_;     // key -> position in keys_
   std::vector<std::pair<uint32_t, uint32_t>> location_;  // position -> (shard, row)
