@@ -23,6 +23,8 @@ packages=(
   python3-nltk
   # the report test opens the HTML page in a headless browser
   chromium
+  # navforge_sim, the MatterSim-compatible Python module
+  pybind11-dev python3-dev
 )
 
 missing=()

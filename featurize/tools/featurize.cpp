@@ -1,5 +1,6 @@
 // featurize: 36-view panoramas from Matterport skyboxes → CNN features → a feature store.
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
@@ -32,7 +33,8 @@ void parse_size(const std::string& flag, const std::string& text, int* w, int* h
     throw InputError("", flag, "'" + text + "' is not WIDTHxHEIGHT");
 }
 
-// One viewpoint's 36 views as a contact sheet PNG, for a person to look at.
+// One viewpoint's 36 views as a contact sheet PNG, for a person to look at; or, when `out` ends
+// with '/', as 36 lossless PNGs <out><ix>.png (what other renderers are compared with).
 void dump_views(const FeaturizeOptions& o, const std::string& which, const std::string& out, int cell) {
   const auto sep = which.find_first_of(":/");
   if (sep == std::string::npos) throw InputError("", "--dump-views", "give SCAN:VIEWPOINT");
@@ -43,10 +45,18 @@ void dump_views(const FeaturizeOptions& o, const std::string& which, const std::
     if (x.image_id == vp) v = &x;
   if (!v) throw InputError(connectivity_file(o.connectivity_dir, scan), vp, "no such viewpoint");
   Skybox sky = load_skybox(skybox_dir(o.images_dir, scan), vp, o.layout);
-  cv::Mat sheet = contact_sheet(ViewRenderer(o.view).render_views(sky, v->pose, o.threads), cell);
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", sheet, png)) throw std::runtime_error("PNG encoding failed");
-  write_file_atomic(out, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  const std::vector<cv::Mat> views = ViewRenderer(o.view).render_views(sky, v->pose, o.threads);
+  auto write_png = [](const cv::Mat& image, const std::string& path) {
+    std::vector<uint8_t> png;
+    if (!cv::imencode(".png", image, png)) throw std::runtime_error("PNG encoding failed");
+    write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  };
+  if (!out.empty() && out.back() == '/') {
+    std::filesystem::create_directories(out);
+    for (size_t ix = 0; ix < views.size(); ++ix) write_png(views[ix], out + std::to_string(ix) + ".png");
+  } else {
+    write_png(contact_sheet(views, cell), out);
+  }
   std::fprintf(stderr, "featurize: wrote the 36 views of %s to %s\n", which.c_str(), out.c_str());
 }
 }  // namespace
@@ -96,7 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "output store folder (with --dump-views: the PNG)")->required();
   app.add_option("--threads", o.threads, "threads for rendering and the CNN")->capture_default_str();
   add_shard_options(app, &o.shard, &o.num_shards, "the store shards c with c % N == I");
-  app.add_option("--dump-views", dump, "SCAN:VIEWPOINT: write its 36 views as one contact-sheet PNG to -o instead");
+  app.add_option("--dump-views", dump, "SCAN:VIEWPOINT: write its 36 views as one contact-sheet PNG to -o instead "
+                                       "(-o DIR/: as DIR/0.png .. DIR/35.png)");
   app.add_option("--sheet-cell", sheet_cell, "width of one view on the contact sheet")->capture_default_str();
 
   Provenance p;

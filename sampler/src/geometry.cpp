@@ -51,13 +51,13 @@ template <class F> void for_each_neighbour(const HouseGraph& g, int vp, F&& f) {
 }  // namespace
 
 std::vector<Candidate> navigable_locations(const HouseGraph& g, int vp, double heading, double elevation,
-                                           const Camera& cam) {
+                                           const Camera& cam, bool restricted) {
   std::vector<Candidate> out = {{vp, 0, 0, 0}};
   const double cos_half = std::cos(cam.half_hfov());
   for_each_neighbour(g, vp, [&](int j) {
     double cos_angle;
     Candidate c = relative(g, vp, j, heading, elevation, &cos_angle);
-    if (cos_angle >= cos_half) out.push_back(c);
+    if (!restricted || cos_angle >= cos_half) out.push_back(c);
   });
   std::stable_sort(out.begin() + 1, out.end(), [](const Candidate& a, const Candidate& b) { return angular(a) < angular(b); });
   return out;

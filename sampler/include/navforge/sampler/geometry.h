@@ -41,10 +41,11 @@ struct Candidate {
 };
 
 // MatterSim's navigableLocations: index 0 is the viewpoint itself, then the included
-// `unobstructed` neighbours inside the horizontal field of view, sorted by
+// `unobstructed` neighbours inside the horizontal field of view (every one, when not
+// `restricted`: MatterSim's setRestrictedNavigation(false)), sorted by
 // sqrt(rel_heading^2 + rel_elevation^2).
 std::vector<Candidate> navigable_locations(const HouseGraph& g, int vp, double heading, double elevation,
-                                           const Camera& cam = {});
+                                           const Camera& cam = {}, bool restricted = true);
 
 // Every navigable neighbour whatever the field of view (the panoramic action space), relative
 // to `heading` at elevation 0, sorted by |rel_heading| (ties by viewpoint index).

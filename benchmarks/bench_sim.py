@@ -1,0 +1,114 @@
+#!/usr/bin/python3
+"""navforge_sim benchmark: makeAction + getState steps/s through the Python module, beside the same
+walk on the C++ core (bench-sim) and on the pure-Python statement of MatterSim
+(tests/reference/mattersim_reference.py), in one run.
+
+  bench_sim.py --bin build/bin --python build/python --shared ../shared [--batch 64] [--steps 200] [--rounds 3]
+
+Rendering off: the 90 Matterport graphs. Rendering on (640x480): a generated grid world with
+skyboxes (every viewpoint has one).
+"""
+import argparse
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests", "reference"))
+import mattersim_reference  # noqa: E402
+
+
+def starts(conn, batch):
+    scans = sorted(f[:-len("_connectivity.json")] for f in os.listdir(conn) if f.endswith("_connectivity.json"))
+    import json
+    included = []
+    for s in scans:
+        with open(os.path.join(conn, f"{s}_connectivity.json")) as f:
+            included.append([v["image_id"] for v in json.load(f) if v["included"]])
+    return ([scans[b % len(scans)] for b in range(batch)],
+            [included[b % len(scans)][(b // len(scans)) % len(included[b % len(scans)])] for b in range(batch)])
+
+
+def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
+    sim = MatterSim.Simulator()
+    sim.setNavGraphPath(conn)
+    if images:
+        sim.setDatasetPath(images)
+    sim.setRenderingEnabled(render)
+    sim.setDiscretizedViewingAngles(True)
+    sim.setCameraResolution(w, h)
+    sim.setCameraVFOV(math.radians(60))
+    sim.setBatchSize(batch)
+    sim.initialize()
+    scan, vp = starts(conn, batch)
+    sim.newEpisode(scan, vp, [0.0] * batch, [0.0] * batch)
+    t0 = time.perf_counter()
+    for t in range(steps):
+        index, heading = [], []
+        for s in sim.getState():
+            n = len(s.navigableLocations)
+            index.append(1 + t % (n - 1) if n > 1 else 0)
+            heading.append(0.0 if n > 1 else 1.0)
+        sim.makeAction(index, heading, [0.0] * batch)
+    return batch * steps / (time.perf_counter() - t0)
+
+
+def reference_rate(conn, batch, steps):
+    sims = [mattersim_reference.Simulator(conn) for _ in range(batch)]
+    scan, vp = starts(conn, batch)
+    for s, a, b in zip(sims, scan, vp):
+        s.newEpisode(a, b, 0.0, 0.0)
+    t0 = time.perf_counter()
+    for t in range(steps):
+        for s in sims:
+            n = len(s.getState().navigableLocations)
+            s.makeAction(1 + t % (n - 1) if n > 1 else 0, 0.0 if n > 1 else 1.0, 0.0)
+    return batch * steps / (time.perf_counter() - t0)
+
+
+def core_rate(args, conn, images, render, w, h):
+    cmd = [os.path.join(args.bin, "bench-sim"), "--connectivity", conn, "--batch", str(args.batch), "--steps",
+           str(args.steps), "--width", str(w), "--height", str(h)]
+    if render:
+        cmd += ["--images", images, "--render"]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return float(re.search(r"([0-9.]+) steps/s", out).group(1))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin", default="build/bin")
+    ap.add_argument("--python", default="build/python")
+    ap.add_argument("--shared", default="../shared")
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args()
+    sys.path.insert(0, args.python)
+    import navforge_sim as MatterSim
+    conn = os.path.join(args.shared, "data", "matterport", "connectivity")
+    with tempfile.TemporaryDirectory(prefix="navforge-bench-sim-") as tmp:
+        world = os.path.join(tmp, "world")
+        subprocess.run([os.path.join(args.bin, "make-grid-world"), "--houses", "4", "--min-side", "4", "--max-side", "5",
+                        "--seed", "1", "--skyboxes", "256", "-o", world],
+                       check=True, capture_output=True)
+        images = os.path.join(world, "images")
+        for label, c, im, render, w, h in (("no rendering, 90 Matterport graphs", conn, None, False, 640, 480),
+                                           ("rendering 640x480, grid world skyboxes", world, images, True, 640, 480)):
+            mod = core = 0.0
+            for _ in range(args.rounds):  # interleaved rounds, best of each: the machine's speed drifts
+                mod = max(mod, module_rate(MatterSim, c, im, render, args.batch, args.steps, w, h))
+                core = max(core, core_rate(args, c, im, render, w, h))
+            line = f"{label}: navforge_sim {mod:9.0f} steps/s   C++ core {core:9.0f}   module/core {mod / core:.2f}"
+            if not render:
+                peer = max(reference_rate(c, args.batch, args.steps // 4) for _ in range(args.rounds))
+                line += f"   pure-Python MatterSim statement {peer:7.0f}   module/python {mod / peer:.1f}x"
+            print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,24 @@
+# The simulator core (C++) and navforge_sim, its MatterSim-compatible Python module.
+add_library(navforge_sim_core src/simulator.cpp)
+target_include_directories(navforge_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(navforge_sim_core PUBLIC navforge_featurize navforge_sampler)
+
+# The Python module links these static libraries into a shared object.
+set_target_properties(navforge_sim_core navforge_featurize navforge_sampler navforge_formats
+                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Debian's python3 (the interpreter the tests and users run), not another one on PATH.
+if(EXISTS /usr/bin/python3 AND NOT Python_EXECUTABLE)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(navforge_sim NO_EXTRAS python/navforge_sim.cpp)  # NO_EXTRAS: no LTO or stripping
+target_link_libraries(navforge_sim PRIVATE navforge_sim_core)
+# build/python/navforge_sim*.so: PYTHONPATH=build/python python3 -c 'import navforge_sim as MatterSim'
+set_target_properties(navforge_sim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+# `cmake --install build` puts it where Debian's python3 finds modules installed under the prefix
+# (/usr/local/lib/python3.X/dist-packages by default).
+execute_process(COMMAND ${Python_EXECUTABLE} -c "import sys; print('lib/python%d.%d/dist-packages' % sys.version_info[:2])"
+                OUTPUT_VARIABLE NAVFORGE_PYTHON_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+install(TARGETS navforge_sim LIBRARY DESTINATION ${NAVFORGE_PYTHON_DIR})

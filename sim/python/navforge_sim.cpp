@@ -1,0 +1,161 @@
+// navforge_sim: the Matterport3D Simulator's Python API over navforge (docs/simulator.md), so
+// `import navforge_sim as MatterSim` runs EnvDrop, Speaker-Follower, PREVALENT, HAMT or DUET
+// code unchanged, with no OpenGL. Both call styles are served: the batched one (lists in,
+// getState() a list) and the single-episode one of EnvDrop-era code (init(), scalars in,
+// getState() one state).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "navforge/sim/simulator.h"
+
+namespace py = pybind11;
+using navforge::SimState;
+using navforge::SimViewpoint;
+
+namespace {
+
+// MatterSim's Simulator: the core plus the Python-side details (call style, images as arrays).
+class PySimulator {
+ public:
+  navforge::Simulator sim;
+  bool single = false;  // the last newEpisode was the single-episode (scalar) form
+  py::object blank;     // rendering off: one unused H×W×3 buffer shared by every state, as MatterSim's
+
+  // Configuration that MatterSim ignores once the simulator is initialized.
+  template <class F> void before_init(F&& f) {
+    if (!sim.initialized()) f(sim.settings());
+  }
+
+  void new_episode(const std::vector<std::string>& scan, const std::vector<std::string>& vp,
+                   const std::vector<double>& heading, const std::vector<double>& elevation) {
+    py::gil_scoped_release release;
+    sim.new_episode(scan, vp, heading, elevation);
+  }
+  void make_action(const std::vector<int64_t>& index, const std::vector<double>& heading,
+                   const std::vector<double>& elevation) {
+    py::gil_scoped_release release;
+    sim.make_action(index, heading, elevation);
+  }
+};
+
+// The observation of one environment, as MatterSim's SimState reads in Python; `features` is
+// navforge's addition (the store's [36, D] at the location, when a store is set).
+struct PyState {
+  SimState s;
+  py::object rgb, features;
+};
+
+py::array_t<uint8_t> image_array(const cv::Mat& m) {
+  py::array_t<uint8_t> a({m.rows, m.cols, 3});
+  for (int r = 0; r < m.rows; ++r) std::memcpy(a.mutable_data(r, 0, 0), m.ptr<uint8_t>(r), size_t(m.cols) * 3);
+  return a;
+}
+
+PyState make_state(PySimulator& p, size_t i) {
+  PyState out{p.sim.states()[i], py::none(), py::none()};
+  if (out.s.rgb.empty()) {
+    if (!p.blank) {
+      const navforge::SimSettings& set = p.sim.settings();
+      py::array_t<uint8_t> zeros({set.height, set.width, 3});
+      std::memset(zeros.mutable_data(), 0, zeros.nbytes());
+      p.blank = zeros;
+    }
+    out.rgb = p.blank;
+  } else {
+    out.rgb = image_array(out.s.rgb);
+    out.s.rgb.release();
+  }
+  if (const navforge::FeatureStore* store = p.sim.feature_store()) {
+    const std::vector<float> f = p.sim.features(i);
+    py::array_t<float> a({store->info().views, store->info().dim});
+    std::memcpy(a.mutable_data(), f.data(), f.size() * 4);
+    out.features = a;
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(navforge_sim, m) {
+  m.doc() = "The Matterport3D Simulator's Python API over navforge's graphs, skyboxes and feature stores (no OpenGL).";
+  py::class_<SimViewpoint>(m, "ViewPoint")
+      .def_readonly("viewpointId", &SimViewpoint::viewpointId)
+      .def_readonly("ix", &SimViewpoint::ix)
+      .def_readonly("x", &SimViewpoint::x)
+      .def_readonly("y", &SimViewpoint::y)
+      .def_readonly("z", &SimViewpoint::z)
+      .def_readonly("rel_heading", &SimViewpoint::rel_heading)
+      .def_readonly("rel_elevation", &SimViewpoint::rel_elevation)
+      .def_readonly("rel_distance", &SimViewpoint::rel_distance)
+      .def_property_readonly("point", [](const SimViewpoint& v) { return std::vector<double>{v.x, v.y, v.z}; })
+      .def("__repr__", [](const SimViewpoint& v) { return "<ViewPoint " + v.viewpointId + ">"; });
+  py::class_<PyState>(m, "SimState")
+      .def_property_readonly("scanId", [](const PyState& s) { return s.s.scanId; })
+      .def_property_readonly("step", [](const PyState& s) { return s.s.step; })
+      .def_readonly("rgb", &PyState::rgb)
+      .def_property_readonly("depth", [](const PyState&) -> py::object {
+        throw std::invalid_argument("navforge_sim: depth images are not supported (skyboxes hold no depth)");
+      })
+      .def_property_readonly("location", [](const PyState& s) { return s.s.location; })
+      .def_property_readonly("heading", [](const PyState& s) { return s.s.heading; })
+      .def_property_readonly("elevation", [](const PyState& s) { return s.s.elevation; })
+      .def_property_readonly("viewIndex", [](const PyState& s) { return s.s.viewIndex; })
+      .def_property_readonly("navigableLocations", [](const PyState& s) { return s.s.navigableLocations; })
+      .def_readonly("features", &PyState::features);
+
+  using P = PySimulator;
+  py::class_<P>(m, "Simulator")
+      .def(py::init<>())
+      .def("setDatasetPath", [](P& p, const std::string& v) { p.before_init([&](auto& s) { s.dataset_path = v; }); })
+      .def("setNavGraphPath", [](P& p, const std::string& v) { p.before_init([&](auto& s) { s.nav_graph_path = v; }); })
+      .def("setFeaturesPath", [](P& p, const std::string& v) { p.before_init([&](auto& s) { s.feature_store = v; }); },
+           "navforge: a feature store whose [36, D] features each state carries as `features`")
+      .def("setCameraResolution", [](P& p, int w, int h) {
+        p.sim.settings().width = w;
+        p.sim.settings().height = h;
+      })
+      .def("setCameraVFOV", [](P& p, double v) { p.sim.settings().vfov = v; })
+      .def("setElevationLimits", [](P& p, double lo, double hi) { return p.sim.set_elevation_limits(lo, hi); })
+      .def("setRenderingEnabled", [](P& p, bool v) { p.before_init([&](auto& s) { s.rendering = v; }); })
+      .def("setDiscretizedViewingAngles", [](P& p, bool v) { p.before_init([&](auto& s) { s.discretized = v; }); })
+      .def("setRestrictedNavigation", [](P& p, bool v) { p.before_init([&](auto& s) { s.restricted = v; }); })
+      .def("setPreloadingEnabled", [](P& p, bool v) { p.before_init([&](auto& s) { s.preloading = v; }); })
+      .def("setDepthEnabled", [](P& p, bool v) { p.before_init([&](auto& s) { s.depth = v; }); })
+      .def("setBatchSize", [](P& p, unsigned int v) { p.before_init([&](auto& s) { s.batch_size = v; }); })
+      .def("setCacheSize", [](P& p, unsigned int v) { p.before_init([&](auto& s) { s.cache_size = v; }); })
+      .def("setSeed", [](P& p, int v) { p.before_init([&](auto& s) { s.seed = v; }); })
+      .def("initialize", [](P& p) { p.sim.initialize(); })
+      .def("init", [](P& p) {  // the single-episode API's name
+        p.single = true;
+        p.sim.initialize();
+      })
+      .def("newEpisode", [](P& p, const std::vector<std::string>& scan, const std::vector<std::string>& vp,
+                            const std::vector<double>& heading, const std::vector<double>& elevation) {
+        p.new_episode(scan, vp, heading, elevation);
+        p.single = false;
+      }, py::arg("scanId"), py::arg("viewpointId"), py::arg("heading"), py::arg("elevation"))
+      .def("newEpisode", [](P& p, const std::string& scan, const std::string& vp, double heading, double elevation) {
+        p.new_episode({scan}, {vp}, {heading}, {elevation});
+        p.single = true;
+      }, py::arg("scanId"), py::arg("viewpointId"), py::arg("heading"), py::arg("elevation") = 0.0)
+      .def("newRandomEpisode", [](P& p, const std::vector<std::string>& scan) {
+        py::gil_scoped_release release;
+        p.sim.new_random_episode(scan);
+      })
+      .def("makeAction", [](P& p, const std::vector<int64_t>& index, const std::vector<double>& heading,
+                            const std::vector<double>& elevation) { p.make_action(index, heading, elevation); })
+      .def("makeAction", [](P& p, int64_t index, double heading, double elevation) {
+        p.make_action({index}, {heading}, {elevation});
+      })
+      .def("getState", [](P& p) -> py::object {
+        if (!p.sim.initialized()) throw std::runtime_error("MatterSim: newEpisode must be called before getState");
+        if (p.single && p.sim.states().size() == 1) return py::cast(make_state(p, 0));
+        py::list out;
+        for (size_t i = 0; i < p.sim.states().size(); ++i) out.append(make_state(p, i));
+        return out;
+      })
+      .def("close", [](P& p) { p.sim.close(); })
+      .def("resetTimers", [](P&) {})
+      .def("timingInfo", [](P&) { return std::string("navforge_sim: no timers\n"); });
+}
