@@ -123,19 +123,34 @@ TEST(Geometry, EveryNeighbourGetsAViewOnTheNinetyGraphs) {
   EXPECT_EQ(entries, 2 * edges);
 }
 
+namespace {
+// R2R train's paths with the graphs of their scans, each path as graph indices.
+struct TrainWalks {
+  std::vector<R2RPath> train = read_r2r(test::r2r_file("train"));
+  std::vector<HouseGraph> graphs;
+  std::map<std::string, const HouseGraph*> by_scan;
+  TrainWalks() {
+    std::set<std::string> scans;
+    for (auto& p : train) scans.insert(p.scan);
+    graphs = load_graphs(test::connectivity_dir(), {scans.begin(), scans.end()}, 2);
+    for (auto& g : graphs) by_scan[g.scan()] = &g;
+  }
+  std::vector<int> walk(const R2RPath& p) const {
+    std::vector<int> w;
+    for (auto& id : p.path) w.push_back(by_scan.at(p.scan)->index(id));
+    return w;
+  }
+};
+}  // namespace
+
 TEST(Geometry, ContinuousTeacherActionsFollowR2RTrainPaths) {
   NAVFORGE_NEED_SHARED();
-  auto train = read_r2r(test::r2r_file("train"));
-  std::set<std::string> scans;
-  for (auto& p : train) scans.insert(p.scan);
-  auto graphs = load_graphs(test::connectivity_dir(), {scans.begin(), scans.end()}, 2);
-  std::map<std::string, const HouseGraph*> by_scan;
-  for (auto& g : graphs) by_scan[g.scan()] = &g;
+  const TrainWalks data;
+  const auto& train = data.train;
   size_t steps = 0;
   for (auto& p : train) {
-    const HouseGraph& g = *by_scan.at(p.scan);
-    std::vector<int> walk;
-    for (auto& id : p.path) walk.push_back(g.index(id));
+    const HouseGraph& g = *data.by_scan.at(p.scan);
+    const std::vector<int> walk = data.walk(p);
     auto actions = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
     ASSERT_EQ(actions.size(), walk.size()) << p.path_id;
     steps += actions.size();
@@ -189,17 +204,11 @@ TEST(Geometry, DiscretizedPoseSnapsAsMatterSim) {
 // are the direct angles from that pose (to rounding) with their view the one candidate_views names.
 TEST(Geometry, DiscretizedTeacherMovesThroughViews) {
   NAVFORGE_NEED_SHARED();
-  auto train = read_r2r(test::r2r_file("train"));
-  std::set<std::string> scans;
-  for (auto& p : train) scans.insert(p.scan);
-  auto graphs = load_graphs(test::connectivity_dir(), {scans.begin(), scans.end()}, 2);
-  std::map<std::string, const HouseGraph*> by_scan;
-  for (auto& g : graphs) by_scan[g.scan()] = &g;
+  const TrainWalks data;
   size_t checked = 0;
-  for (auto& p : train) {
-    const HouseGraph& g = *by_scan.at(p.scan);
-    std::vector<int> walk;
-    for (auto& id : p.path) walk.push_back(g.index(id));
+  for (auto& p : data.train) {
+    const HouseGraph& g = *data.by_scan.at(p.scan);
+    const std::vector<int> walk = data.walk(p);
     std::vector<CandidateView> views;
     std::vector<std::vector<ActionCandidate>> cands;
     auto actions = trajectory_actions(
