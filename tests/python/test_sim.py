@@ -203,6 +203,55 @@ class EnvDropEpisodeLoop(unittest.TestCase):
         self.assertGreater(steps, 1300)
 
 
+class SyntheticHouse(unittest.TestCase):
+    """navforge's own world as the source: a generated house, its graph built from the mesh, its
+    skyboxes ray cast; the module's sweep gives export-candviews' file and featurize's pixels."""
+
+    def test_mesh_graph_and_rendered_skyboxes(self):
+        from PIL import Image
+        tmp = tempfile.mkdtemp(prefix="navforge-sim-house-")
+        try:
+            houses, graphs, images = (os.path.join(tmp, d) for d in ("houses", "graphs", "images"))
+            run("make-houses", "--houses", 1, "--seed", 3, "-o", houses)
+            run("mesh-graph", "--meshes", houses, "--seed", 1, "-o", graphs)
+            run("render-skyboxes", "--connectivity", graphs, "--meshes", houses, "--face-size", 64, "-o", images)
+            run("export-candviews", "--connectivity", graphs, "-o", os.path.join(tmp, "cand.json"))
+            want = load_json(os.path.join(tmp, "cand.json"))
+            scan = scans_of(graphs)[0]
+            vps = [k.split("_", 1)[1] for k in included_keys(graphs, [scan])]
+            self.assertGreater(len(vps), 10)
+            sim = discretized_sim(graphs, batch=len(vps), rendering=True, images=images, width=80, height=60)
+            best = [dict() for _ in vps]
+            for ix in range(36):
+                if ix == 0:
+                    sim.newEpisode([scan] * len(vps), vps, [0.0] * len(vps), [math.radians(-30)] * len(vps))
+                else:
+                    sim.makeAction([0] * len(vps), [1.0] * len(vps), [1.0 if ix % 12 == 0 else 0.0] * len(vps))
+                states = sim.getState()
+                for b, state in enumerate(states):
+                    for loc in state.navigableLocations[1:]:
+                        d = math.sqrt(loc.rel_heading ** 2 + loc.rel_elevation ** 2)
+                        if loc.viewpointId not in best[b] or d < best[b][loc.viewpointId][1]:
+                            best[b][loc.viewpointId] = [ix, d, loc.rel_heading, loc.rel_elevation]
+                if ix in (0, 13, 35):  # the first viewpoint's view, against featurize's
+                    dump = os.path.join(tmp, "views") + "/"
+                    if ix == 0:
+                        run("featurize", "--connectivity", graphs, "--images", images, "--width", 80, "--height", 60,
+                            "--dump-views", f"{scan}:{vps[0]}", "-o", dump)
+                    got = np.array(states[0].rgb, copy=False)
+                    ref_view = np.asarray(Image.open(dump + f"{ix}.png").convert("RGB"))[:, :, ::-1]
+                    self.assertTrue(np.array_equal(got, ref_view), ix)
+            for b, vp in enumerate(vps):
+                w = want[f"{scan}_{vp}"]
+                self.assertEqual(set(best[b]), set(w))
+                for nb, v in w.items():
+                    self.assertEqual(best[b][nb][0], v[0])
+                    for x, y in zip(best[b][nb][1:], v[1:]):
+                        self.assertAlmostEqual(x, y, delta=1e-6)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 class BadCalls(unittest.TestCase):
     """MatterSim's exception types and messages; nothing takes the interpreter down."""
 
