@@ -26,7 +26,7 @@ target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker
   make-triplets pretrain-shards pretrain-batches export-pretrain pretrain encode
-  make-houses mesh-graph render-skyboxes make-house-instructions navforge_sim)
+  make-houses mesh-graph render-skyboxes make-house-instructions navforge_sim eval-nav)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The pipeline stages end to end from outside, with the Python reader package (numpy, torch,
@@ -48,6 +48,12 @@ add_test(NAME python_sim
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_sim.py)
 set_tests_properties(python_sim PROPERTIES TIMEOUT 600
   ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};NAVFORGE_PYTHON=${CMAKE_BINARY_DIR}/python")
+
+# eval-nav against an independent statement of R2R's metrics, nDTW, SDTW and CLS.
+add_test(NAME python_eval_nav
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_eval_nav.py)
+set_tests_properties(python_eval_nav PROPERTIES TIMEOUT 600
+  ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
 add_test(NAME demo_runs
