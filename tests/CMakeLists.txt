@@ -19,8 +19,9 @@ add_executable(navforge_tests
   test_pipeline.cpp
   test_pretrain.cpp
   test_world.cpp
+  test_nav_env.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world assimp::assimp GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
