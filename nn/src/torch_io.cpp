@@ -1,6 +1,9 @@
 #include "navforge/nn/torch_io.h"
 
 #include <algorithm>
+#include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
@@ -83,6 +86,56 @@ void restore_rng_state(const ShardReader& r) {
   auto st = torch::from_blob(const_cast<uint8_t*>(g.data), {int64_t(g.bytes)}, torch::kUInt8).clone();
   at::Generator gen = at::detail::getDefaultCPUGenerator();
   gen.set_state(st);
+}
+
+void add_parameters(ShardWriter& w, torch::nn::Module& model) {
+  for (auto& p : model.named_parameters()) add_tensor(w, "model." + p.key(), p.value());
+}
+
+void copy_parameters(const ShardReader& r, torch::nn::Module& model) {
+  for (auto& p : model.named_parameters()) copy_into(r, "model." + p.key(), p.value());
+}
+
+void add_adam_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer) {
+  auto& state = optimizer.state();
+  std::map<std::string, std::string> by_name;
+  for (auto& p : model.named_parameters()) {
+    auto it = state.find(param_key(p.value()));
+    if (it == state.end()) continue;
+    auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
+    add_tensor(w, "adam." + p.key() + ".exp_avg", s.exp_avg());
+    add_tensor(w, "adam." + p.key() + ".exp_avg_sq", s.exp_avg_sq());
+    by_name[p.key()] = std::to_string(s.step());
+  }
+  w.set_metadata("adam_steps", nlohmann::json(by_name).dump());
+  add_rng_state(w);
+}
+
+void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer) {
+  if (!r.has("rng.torch_cpu")) throw InputError(r.path(), "", "has no optimizer state to resume from (a 'best' checkpoint?)");
+  nlohmann::json steps;
+  try {
+    steps = nlohmann::json::parse(r.metadata("adam_steps"));
+  } catch (const std::exception& e) {
+    throw InputError(r.path(), "adam_steps", e.what());
+  }
+  auto& state = optimizer.state();
+  auto params = optimizer.param_groups()[0].params();
+  auto named = model.named_parameters();
+  if (params.size() != named.size()) throw std::logic_error("optimizer does not match the model");
+  for (size_t i = 0; i < named.size(); ++i) {
+    const std::string name = named[i].key();
+    if (!steps.contains(name)) continue;
+    auto s = std::make_unique<torch::optim::AdamParamState>();
+    s->step(steps[name].get<std::string>().empty() ? 0 : std::stoll(steps[name].get<std::string>()));
+    auto m = torch::zeros_like(params[i]), v = torch::zeros_like(params[i]);
+    copy_into(r, "adam." + name + ".exp_avg", m);
+    copy_into(r, "adam." + name + ".exp_avg_sq", v);
+    s->exp_avg(m);
+    s->exp_avg_sq(v);
+    state[param_key(params[i])] = std::move(s);
+  }
+  restore_rng_state(r);
 }
 
 }  // namespace navforge

@@ -92,21 +92,8 @@ AgentModel checkpoint_agent(const CheckpointInfo& info, const std::string& path)
 
 void save_checkpoint(const std::string& path, Speaker& model, const CheckpointInfo& info, torch::optim::Adam* opt) {
   ShardWriter w;
-  for (auto& p : model->named_parameters()) add_tensor(w, "model." + p.key(), p.value());
-  if (opt) {
-    auto& state = opt->state();
-    std::map<std::string, std::string> by_name;
-    for (auto& p : model->named_parameters()) {
-      auto it = state.find(param_key(p.value()));
-      if (it == state.end()) continue;
-      auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
-      add_tensor(w, "adam." + p.key() + ".exp_avg", s.exp_avg());
-      add_tensor(w, "adam." + p.key() + ".exp_avg_sq", s.exp_avg_sq());
-      by_name[p.key()] = std::to_string(s.step());
-    }
-    w.set_metadata("adam_steps", nlohmann::json(by_name).dump());
-    add_rng_state(w);
-  }
+  add_parameters(w, *model);
+  if (opt) add_adam_state(w, *model, *opt);
   w.set_metadata("schema", kSchema);
   w.set_metadata("schema_version", std::to_string(kSchemaVersion));
   w.set_metadata("config", info.config.to_json().dump());
@@ -142,35 +129,13 @@ Speaker load_checkpoint(const std::string& path, CheckpointInfo* info, torch::De
   *info = read_checkpoint_info(path);
   ShardReader r(path);
   Speaker model(info->config);
-  for (auto& p : model->named_parameters()) copy_into(r, "model." + p.key(), p.value());
+  copy_parameters(r, *model);
   model->to(device);
   return model;
 }
 
 void restore_training_state(const std::string& path, Speaker& model, torch::optim::Adam& optimizer) {
-  ShardReader r(path);
-  if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
-  {
-    auto steps = nlohmann::json::parse(r.metadata("adam_steps"));
-    auto& state = optimizer.state();
-    // The optimizer was built over this model's parameters, in the same order.
-    auto params = optimizer.param_groups()[0].params();
-    auto named = model->named_parameters();
-    if (params.size() != named.size()) throw std::logic_error("optimizer does not match the model");
-    for (size_t i = 0; i < named.size(); ++i) {
-      const std::string name = named[i].key();
-      if (!steps.contains(name)) continue;
-      auto s = std::make_unique<torch::optim::AdamParamState>();
-      s->step(steps[name].get<std::string>().empty() ? 0 : std::stoll(steps[name].get<std::string>()));
-      auto m = torch::zeros_like(params[i]), v = torch::zeros_like(params[i]);
-      copy_into(r, "adam." + name + ".exp_avg", m);
-      copy_into(r, "adam." + name + ".exp_avg_sq", v);
-      s->exp_avg(m);
-      s->exp_avg_sq(v);
-      state[param_key(params[i])] = std::move(s);
-    }
-    restore_rng_state(r);
-  }
+  restore_adam_state(ShardReader(path), *model, optimizer);
 }
 
 // ---- decoding ----

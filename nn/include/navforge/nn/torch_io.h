@@ -47,4 +47,14 @@ double measured_gemm_gflops(torch::Device device = torch::kCPU);
 void add_rng_state(ShardWriter& w);
 void restore_rng_state(const ShardReader& r);
 
+// A module's parameters as "model.<name>" F32 tensors, and back (InputError naming the file and
+// tensor when one is missing or does not fit).
+void add_parameters(ShardWriter& w, torch::nn::Module& model);
+void copy_parameters(const ShardReader& r, torch::nn::Module& model);
+// Adam's state for exact resumes: "adam.<name>.exp_avg" and ".exp_avg_sq", the step counts as
+// metadata "adam_steps" (JSON {name: "steps"}), and the CPU RNG state. The optimizer must have
+// been built over `model`'s parameters in their order.
+void add_adam_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer);
+void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer);
+
 }  // namespace navforge
