@@ -20,14 +20,15 @@ add_executable(navforge_tests
   test_pretrain.cpp
   test_world.cpp
   test_nav_env.cpp
+  test_follower.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav assimp::assimp GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker
   make-triplets pretrain-shards pretrain-batches export-pretrain pretrain encode
-  make-houses mesh-graph render-skyboxes make-house-instructions navforge_sim eval-nav)
+  make-houses mesh-graph render-skyboxes make-house-instructions navforge_sim eval-nav train-follower run-follower)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The pipeline stages end to end from outside, with the Python reader package (numpy, torch,
@@ -79,6 +80,10 @@ add_test(NAME pipeline_make
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/pipeline_make.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
           ${CMAKE_BINARY_DIR}/pipeline-make-out)
 set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# The demo's navigation: the follower at least doubles the random walk's SR on the held-out houses.
+add_test(NAME follower_demo
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scaleout/follower_demo.py ${CMAKE_BINARY_DIR}/demo-test-out)
+set_tests_properties(follower_demo PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED demo_output)
 # navforge report on the demo's output, in headless Chromium.
 add_test(NAME report_chromium
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/report_chromium.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}

@@ -57,6 +57,12 @@ const ActionCandidate* NavEnv::candidates_of(const Env& e, int* n) const {
   return sc.cands.data() + sc.offset[at];
 }
 
+size_t NavEnv::scan_index(const std::string& scan) const {
+  const size_t s = size_t(std::find(scan_names_.begin(), scan_names_.end(), scan) - scan_names_.begin());
+  if (s == scan_names_.size()) throw std::out_of_range("scan " + scan + " is not one of the environment's");
+  return s;
+}
+
 void NavEnv::reset(const std::vector<NavEpisode>& episodes) {
   envs_.resize(episodes.size());
   for (size_t b = 0; b < episodes.size(); ++b) {

@@ -1,0 +1,97 @@
+#include "navforge/follower/follower.h"
+
+#include <limits>
+
+namespace navforge {
+
+nlohmann::ordered_json FollowerConfig::to_json() const {
+  return {{"architecture", "envdrop-follower"}, {"vocab", vocab}, {"feature_dim", feature_dim}, {"store_dim", store_dim},
+          {"word_embedding", word_embedding}, {"hidden", hidden}, {"action_embedding", action_embedding},
+          {"dropout", dropout}, {"feature_dropout", feature_dropout}};
+}
+
+FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
+  if (j.at("architecture").get<std::string>() != "envdrop-follower") throw std::invalid_argument("architecture");
+  FollowerConfig c;
+  c.vocab = j.at("vocab").get<int>();
+  c.feature_dim = j.at("feature_dim").get<int>();
+  c.store_dim = j.at("store_dim").get<int>();
+  c.word_embedding = j.at("word_embedding").get<int>();
+  c.hidden = j.at("hidden").get<int>();
+  c.action_embedding = j.at("action_embedding").get<int>();
+  c.dropout = j.at("dropout").get<double>();
+  c.feature_dropout = j.at("feature_dropout").get<double>();
+  if (c.vocab < 4 || c.feature_dim < 128 || c.store_dim != c.feature_dim - 128 || c.hidden < 2 || c.hidden % 2 ||
+      c.word_embedding < 1 || c.action_embedding < 1)
+    throw std::invalid_argument("sizes");
+  return c;
+}
+
+FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
+  namespace nn = torch::nn;
+  const int H = c.hidden, F = c.feature_dim;
+  embedding_ = register_module("embedding", nn::Embedding(nn::EmbeddingOptions(c.vocab, c.word_embedding).padding_idx(0)));
+  encoder_ = register_module("encoder", nn::LSTM(nn::LSTMOptions(c.word_embedding, H / 2).batch_first(true).bidirectional(true)));
+  encoder_to_decoder_ = register_module("encoder_to_decoder", nn::Linear(H, H));
+  action_in_ = register_module("action_in", nn::Linear(128, c.action_embedding));
+  view_query_ = register_module("view_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
+  cell_ = register_module("cell", nn::LSTMCell(c.action_embedding + F, H));
+  word_query_ = register_module("word_query", nn::Linear(nn::LinearOptions(H, H).bias(false)));
+  word_out_ = register_module("word_out", nn::Linear(nn::LinearOptions(2 * H, H).bias(false)));
+  candidate_query_ = register_module("candidate_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
+  drop_ = register_module("drop", nn::Dropout(c.dropout));
+  feat_drop_ = register_module("feat_drop", nn::Dropout(c.feature_dropout));
+}
+
+torch::Tensor FollowerImpl::feature_drop(torch::Tensor x) {
+  if (c_.store_dim == 0) return x;
+  auto parts = x.split_with_sizes({c_.store_dim, 128}, -1);
+  return torch::cat({feat_drop_(parts[0]), parts[1]}, -1);
+}
+
+FollowerContext FollowerImpl::encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start) {
+  auto emb = drop_(embedding_(words));
+  auto packed = torch::nn::utils::rnn::pack_padded_sequence(emb, lengths, /*batch_first=*/true, /*enforce_sorted=*/false);
+  auto [out, hc] = encoder_->forward_with_packed_input(packed);
+  auto [ctx, unused] = torch::nn::utils::rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, words.size(1));
+  (void)unused;
+  auto h = std::get<0>(hc), c = std::get<1>(hc);  // [2, B, H/2]
+  auto h_last = torch::cat({h[0], h[1]}, 1), c_last = torch::cat({c[0], c[1]}, 1);
+  start->h = torch::tanh(encoder_to_decoder_(h_last));
+  start->c = c_last;
+  FollowerContext e;
+  e.ctx = drop_(ctx);
+  e.mask = words.ne(0);
+  return e;
+}
+
+namespace {
+// Soft-dot attention weights of queries q [B, C] over keys [B, N, C] (masked where !valid).
+torch::Tensor attend(torch::Tensor q, torch::Tensor keys, torch::Tensor valid = {}) {
+  auto scores = torch::bmm(keys, q.unsqueeze(2)).squeeze(2);
+  if (valid.defined()) scores = scores.masked_fill(valid.logical_not(), -std::numeric_limits<float>::infinity());
+  return torch::softmax(scores, 1);
+}
+}  // namespace
+
+torch::Tensor FollowerImpl::step(const FollowerContext& e, torch::Tensor action, torch::Tensor views,
+                                 torch::Tensor candidates, torch::Tensor valid, FollowerState* s) {
+  auto a = drop_(torch::tanh(action_in_(action)));
+  views = feature_drop(views);
+  candidates = feature_drop(candidates);
+  auto prev = drop_(s->h);
+  auto view_weights = attend(view_query_(prev), views);
+  auto attended_view = torch::bmm(view_weights.unsqueeze(1), views).squeeze(1);
+  auto hc = cell_(torch::cat({a, attended_view}, 1), std::make_tuple(s->h, s->c));
+  auto h = std::get<0>(hc), c = std::get<1>(hc);
+  auto word_weights = attend(word_query_(drop_(h)), e.ctx, e.mask);
+  auto context = torch::bmm(word_weights.unsqueeze(1), e.ctx).squeeze(1);
+  auto h_tilde = torch::tanh(word_out_(torch::cat({context, drop_(h)}, 1)));
+  auto logits = torch::bmm(candidates, candidate_query_(drop_(h_tilde)).unsqueeze(2)).squeeze(2);
+  logits = logits.masked_fill(valid.logical_not(), -std::numeric_limits<float>::infinity());
+  s->h = h_tilde;
+  s->c = c;
+  return logits;
+}
+
+}  // namespace navforge

@@ -1,0 +1,69 @@
+// run-follower: a follower checkpoint (or a baseline policy) over an R2R-format split -> R2R's
+// submission format (score it with eval-nav).
+#include <thread>
+
+#include "navforge/follower/training.h"
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/cli.h"
+#include "navforge/formats/error.h"
+#include "navforge/nn/torch_io.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Decode a split with a follower (greedy) or a baseline policy into R2R's submission format.", "run-follower"};
+  std::string conn, store, split, out, checkpoint, policy_name = "greedy", device = "cpu", vocab_file;
+  int batch = 64, max_steps = 20, random_steps = 5;
+  uint64_t seed = 0;
+  int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  app.add_option("--split", split, "R2R-format file to navigate")->required();
+  app.add_option("-o,--output", out, "submission JSON")->required();
+  app.add_option("--follower", checkpoint, "a train-follower checkpoint (for --policy greedy)");
+  app.add_option("--features", store, "the feature store the follower was trained with");
+  app.add_option("--vocab", vocab_file, "vocabulary for the baselines' instruction encoding (default: built from the split)");
+  app.add_option("--policy", policy_name, "greedy (the follower), random (a random walk) or shortest (the oracle)")
+      ->capture_default_str();
+  app.add_option("--random-steps", random_steps, "moves of the random walk before it stops")->capture_default_str();
+  app.add_option("--max-steps", max_steps, "moves before an episode is cut")->capture_default_str();
+  app.add_option("--batch", batch, "episodes at a time")->capture_default_str();
+  app.add_option("--seed", seed, "the random walk's seed")->capture_default_str();
+  app.add_option("--threads", threads, "CPU threads")->capture_default_str();
+  app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    Policy policy;
+    if (!policy_from_name(policy_name, &policy)) throw InputError("", "--policy", "'" + policy_name + "' is unknown");
+    if (policy == Policy::kGreedy && checkpoint.empty()) throw InputError("", "--follower", "greedy decoding needs a checkpoint");
+    if (batch < 1 || max_steps < 1) throw InputError("", "--batch", "batch and --max-steps must be positive");
+    set_torch_threads(threads);
+    const torch::Device dev = parse_device(device);
+    std::unique_ptr<Follower> model;
+    std::vector<std::string> words;
+    if (policy == Policy::kGreedy) {
+      FollowerCheckpoint info;
+      model = std::make_unique<Follower>(load_follower(checkpoint, &info, dev));
+      words = info.vocab;
+    }
+    std::vector<std::string> texts;
+    if (words.empty() && vocab_file.empty())
+      for (auto& p : read_r2r(split)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
+    const R2RVocab vocab = !words.empty() ? R2RVocab(words) : !vocab_file.empty() ? R2RVocab::read(vocab_file) : R2RVocab::build(texts, 1);
+    const std::vector<FollowerEpisode> episodes = load_episodes(split, vocab);
+    std::unique_ptr<FeatureStore> fs;
+    if (!store.empty()) fs = std::make_unique<FeatureStore>(store);
+    if (model && (*model)->config().feature_dim != (fs ? fs->info().dim : 0) + 128)
+      throw InputError(checkpoint, "config", "the follower takes features of size " +
+                                                 std::to_string((*model)->config().feature_dim - 128) + ", --features gives " +
+                                                 std::to_string(fs ? fs->info().dim : 0));
+    NavEnvOptions eo;
+    eo.max_steps = max_steps;
+    eo.threads = threads;
+    NavEnv env(conn, scans_of(episodes), fs.get(), eo);
+    const auto rollouts = rollout(model.get(), env, episodes, policy, batch, dev, seed, random_steps);
+    write_file_atomic(out, submission_json(env, episodes, rollouts));
+    const NavScores s = score_rollouts(env, episodes, rollouts);
+    std::fprintf(stderr, "run-follower: %s on %lld episodes: SR %.4f SPL %.4f nDTW %.4f NE %.2f TL %.2f -> %s\n",
+                 policy_name.c_str(), (long long)s.episodes, s.mean.sr, s.mean.spl, s.mean.ndtw, s.mean.ne, s.mean.tl,
+                 out.c_str());
+  });
+}

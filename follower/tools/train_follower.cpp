@@ -1,0 +1,45 @@
+// train-follower: R2R-format instructions + house graphs + a feature store -> the EnvDrop follower.
+#include <thread>
+
+#include "navforge/follower/training.h"
+#include "navforge/formats/cli.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Train the EnvDrop follower by imitation of the shortest-path teacher (teacher or student forcing).\n"
+               "Writes DIR/best.safetensors (best validation SR), DIR/last.safetensors (for --resume), DIR/vocab.txt\n"
+               "and DIR/train_log.tsv.",
+               "train-follower"};
+  FollowerTrainOptions o;
+  o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files")->required();
+  app.add_option("--train", o.train_file, "R2R-format training instructions")->required();
+  app.add_option("--aug", o.aug_files, "R2R-format augmentation instructions (e.g. synth-instructions output)");
+  app.add_option("--val", o.val_file, "R2R-format validation file (SR/SPL every --val-every)");
+  app.add_option("--val-episodes", o.val_episodes, "validate on the first N instructions (0: all)")->capture_default_str();
+  app.add_option("--features", o.store, "feature store (default: orientation features only)");
+  app.add_option("--vocab", o.vocab_file, "vocabulary file (train_vocab.txt); default: built from --train");
+  app.add_option("--min-count", o.min_count, "least count of a word in the built vocabulary")->capture_default_str();
+  app.add_option("-o,--output", o.output_dir, "output folder")->required();
+  app.add_option("--resume", o.resume, "continue from DIR/last.safetensors");
+  app.add_option("--feedback", o.feedback, "teacher (teacher forcing) or sample (student forcing)")->capture_default_str();
+  app.add_option("--iterations", o.iterations, "training iterations (batches)")->capture_default_str();
+  app.add_option("--batch", o.batch, "episodes per batch")->capture_default_str();
+  app.add_option("--max-steps", o.max_steps, "moves before an episode is cut")->capture_default_str();
+  app.add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
+  app.add_option("--clip", o.clip, "gradient norm clip")->capture_default_str();
+  app.add_option("--hidden", o.model.hidden, "decoder state size (encoder: half per direction)")->capture_default_str();
+  app.add_option("--word-embedding", o.model.word_embedding, "word embedding size")->capture_default_str();
+  app.add_option("--dropout", o.model.dropout, "dropout")->capture_default_str();
+  app.add_option("--feature-dropout", o.model.feature_dropout, "dropout on the visual features")->capture_default_str();
+  app.add_option("--val-every", o.val_every, "iterations between validations and checkpoints")->capture_default_str();
+  app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();
+  app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
+  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  return tool_main(app, argc, argv, [&] {
+    const double best = train_follower(o);
+    std::fprintf(stderr, "train-follower: done; best validation SR %.4f -> %s\n", best, o.output_dir.c_str());
+  });
+}
