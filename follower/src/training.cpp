@@ -21,11 +21,6 @@ namespace {
 const char* kSchema = "navforge.follower";
 constexpr int kSchemaVersion = 1;
 
-std::string join_lines(const std::vector<std::string>& v) {
-  std::string s;
-  for (auto& w : v) s += w + "\n";
-  return s;
-}
 }  // namespace
 
 std::vector<FollowerEpisode> load_episodes(const std::string& file, const R2RVocab& vocab, size_t max_length) {
@@ -54,38 +49,25 @@ void save_follower(const std::string& path, Follower& model, const FollowerCheck
   ShardWriter w;
   add_parameters(w, *model);
   if (opt) add_adam_state(w, *model, *opt);
-  w.set_metadata("schema", kSchema);
-  w.set_metadata("schema_version", std::to_string(kSchemaVersion));
-  w.set_metadata("config", info.config.to_json().dump());
-  w.set_metadata("vocab", join_lines(info.vocab));
-  w.set_metadata("iteration", std::to_string(info.iteration));
+  set_checkpoint_header(w, kSchema, kSchemaVersion, {info.config.to_json(), info.vocab, info.iteration, info.extra});
   w.set_metadata("best", nlohmann::json({{"sr", info.best_sr}, {"spl", info.best_spl}}).dump());
-  w.set_metadata("extra", info.extra.dump());
   w.write(path);
 }
 
 Follower load_follower(const std::string& path, FollowerCheckpoint* info, torch::Device device) {
   ShardReader r(path);
-  if (r.metadata("schema") != kSchema) throw InputError(path, "", "not a follower checkpoint (schema '" + r.metadata("schema") + "')");
-  if (r.metadata("schema_version") != std::to_string(kSchemaVersion))
-    throw InputError(path, "", "follower checkpoint version " + r.metadata("schema_version") + " is not supported");
+  const CheckpointHeader h = read_checkpoint_header(r, kSchema, kSchemaVersion, "follower");
   try {
-    info->config = FollowerConfig::from_json(nlohmann::json::parse(r.metadata("config")));
-    info->vocab.clear();
-    const std::string v = r.metadata("vocab");
-    for (size_t at = 0; at < v.size();) {
-      const size_t nl = v.find('\n', at);
-      info->vocab.push_back(v.substr(at, nl - at));
-      at = nl == std::string::npos ? v.size() : nl + 1;
-    }
-    info->iteration = std::stoll(r.metadata("iteration"));
+    info->config = FollowerConfig::from_json(h.config);
     const auto best = nlohmann::json::parse(r.metadata("best"));
     info->best_sr = best.at("sr").get<double>();
     info->best_spl = best.at("spl").get<double>();
-    info->extra = nlohmann::ordered_json::parse(r.metadata("extra"));
   } catch (const std::exception& e) {
     throw InputError(path, "metadata", std::string("checkpoint description is damaged: ") + e.what());
   }
+  info->vocab = h.vocab;
+  info->iteration = h.iteration;
+  info->extra = h.extra;
   if (int(info->vocab.size()) != info->config.vocab) throw InputError(path, "vocab", "vocabulary size disagrees with the config");
   Follower model(info->config);
   copy_parameters(r, *model);
@@ -292,15 +274,7 @@ double train_follower(const FollowerTrainOptions& o) {
   fs::create_directories(o.output_dir);
   write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());
   const std::string log_path = o.output_dir + "/train_log.tsv";
-  std::string log = "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n";
-  if (start > 0 && fs::exists(log_path)) {  // resuming: keep the rows up to the checkpoint
-    log.clear();
-    for (auto& line : read_lines(log_path)) {
-      if (line.empty()) continue;
-      if (std::isdigit(static_cast<unsigned char>(line[0])) && std::stoll(line) > start) continue;
-      log += line + "\n";
-    }
-  }
+  std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", start);
   const nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
                                         {"store", o.store}, {"feedback", o.feedback}, {"batch", o.batch},
                                         {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps}, {"seed", o.seed}};

@@ -1,10 +1,13 @@
 #include "navforge/nn/torch_io.h"
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 
@@ -136,6 +139,51 @@ void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::o
     state[param_key(params[i])] = std::move(s);
   }
   restore_rng_state(r);
+}
+
+void set_checkpoint_header(ShardWriter& w, const std::string& schema, int version, const CheckpointHeader& h) {
+  std::string vocab;
+  for (auto& word : h.vocab) vocab += word + "\n";
+  w.set_metadata("schema", schema);
+  w.set_metadata("schema_version", std::to_string(version));
+  w.set_metadata("config", h.config.dump());
+  w.set_metadata("vocab", vocab);
+  w.set_metadata("iteration", std::to_string(h.iteration));
+  w.set_metadata("extra", h.extra.dump());
+}
+
+CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int version, const std::string& what) {
+  if (r.metadata("schema") != schema)
+    throw InputError(r.path(), "", "not a " + what + " checkpoint (schema '" + r.metadata("schema") + "')");
+  if (r.metadata("schema_version") != std::to_string(version))
+    throw InputError(r.path(), "", what + " checkpoint version " + r.metadata("schema_version") + " is not supported");
+  CheckpointHeader h;
+  try {
+    h.config = nlohmann::ordered_json::parse(r.metadata("config"));
+    const std::string v = r.metadata("vocab");
+    for (size_t at = 0; at < v.size();) {
+      size_t nl = v.find('\n', at);
+      if (nl == std::string::npos) nl = v.size();
+      h.vocab.push_back(v.substr(at, nl - at));
+      at = nl + 1;
+    }
+    h.iteration = std::stoll(r.metadata("iteration"));
+    h.extra = nlohmann::ordered_json::parse(r.metadata("extra"));
+  } catch (const std::exception& e) {
+    throw InputError(r.path(), "metadata", std::string("checkpoint description is damaged: ") + e.what());
+  }
+  return h;
+}
+
+std::string resumed_training_log(const std::string& path, const std::string& header, int64_t start) {
+  if (start == 0 || !std::filesystem::exists(path)) return header;
+  std::string log;
+  for (auto& line : read_lines(path)) {
+    if (line.empty()) continue;
+    if (std::isdigit(static_cast<unsigned char>(line[0])) && std::stoll(line) > start) continue;
+    log += line + "\n";
+  }
+  return log;
 }
 
 }  // namespace navforge

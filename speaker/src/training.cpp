@@ -62,24 +62,6 @@ namespace {
 const char* kSchema = "navforge.speaker";
 constexpr int kSchemaVersion = 1;
 
-std::string join_lines(const std::vector<std::string>& v) {
-  std::string s;
-  for (auto& w : v) s += w + "\n";
-  return s;
-}
-
-std::vector<std::string> split_lines(const std::string& s) {
-  std::vector<std::string> out;
-  size_t at = 0;
-  while (at < s.size()) {
-    size_t nl = s.find('\n', at);
-    if (nl == std::string::npos) nl = s.size();
-    out.push_back(s.substr(at, nl - at));
-    at = nl + 1;
-  }
-  return out;
-}
-
 }  // namespace
 
 AgentModel checkpoint_agent(const CheckpointInfo& info, const std::string& path) {
@@ -94,33 +76,26 @@ void save_checkpoint(const std::string& path, Speaker& model, const CheckpointIn
   ShardWriter w;
   add_parameters(w, *model);
   if (opt) add_adam_state(w, *model, *opt);
-  w.set_metadata("schema", kSchema);
-  w.set_metadata("schema_version", std::to_string(kSchemaVersion));
-  w.set_metadata("config", info.config.to_json().dump());
-  w.set_metadata("vocab", join_lines(info.vocab));
-  w.set_metadata("iteration", std::to_string(info.iteration));
+  set_checkpoint_header(w, kSchema, kSchemaVersion, {info.config.to_json(), info.vocab, info.iteration, info.extra});
   char best[64];
   std::snprintf(best, sizeof best, "%.17g", info.best_bleu);
   w.set_metadata("best_bleu", best);
-  w.set_metadata("extra", info.extra.dump());
   w.write(path);
 }
 
 CheckpointInfo read_checkpoint_info(const std::string& path) {
   ShardReader r(path);
-  if (r.metadata("schema") != kSchema) throw InputError(path, "", "not a speaker checkpoint (schema '" + r.metadata("schema") + "')");
-  if (r.metadata("schema_version") != std::to_string(kSchemaVersion))
-    throw InputError(path, "", "speaker checkpoint version " + r.metadata("schema_version") + " is not supported");
+  const CheckpointHeader h = read_checkpoint_header(r, kSchema, kSchemaVersion, "speaker");
   CheckpointInfo info;
   try {
-    info.config = SpeakerConfig::from_json(nlohmann::json::parse(r.metadata("config")));
-    info.vocab = split_lines(r.metadata("vocab"));
-    info.iteration = std::stoll(r.metadata("iteration"));
+    info.config = SpeakerConfig::from_json(h.config);
     info.best_bleu = std::stod(r.metadata("best_bleu"));
-    info.extra = nlohmann::ordered_json::parse(r.metadata("extra"));
   } catch (const std::exception& e) {
     throw InputError(path, "metadata", std::string("checkpoint description is damaged: ") + e.what());
   }
+  info.vocab = h.vocab;
+  info.iteration = h.iteration;
+  info.extra = h.extra;
   if (int(info.vocab.size()) != info.config.vocab) throw InputError(path, "vocab", "vocabulary size disagrees with the config");
   return info;
 }
@@ -482,15 +457,7 @@ double train_speaker(const TrainOptions& o) {
   fs::create_directories(o.output_dir);
   write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());
   const std::string log_path = o.output_dir + "/train_log.tsv";
-  std::string log = "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n";
-  if (start > 0 && fs::exists(log_path)) {  // resuming: keep the rows up to the checkpoint (a killed run may have more)
-    log.clear();
-    for (auto& line : read_lines(log_path)) {
-      if (line.empty()) continue;
-      if (std::isdigit(static_cast<unsigned char>(line[0])) && std::stoll(line) > start) continue;
-      log += line + "\n";
-    }
-  }
+  std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n", start);
 
   std::vector<Sample> samples;
   for (uint32_t p = 0; p < train.paths.size(); ++p)

@@ -2,7 +2,9 @@
 // What every libtorch stage shares: CPU threads, devices, and moving tensors in and out of
 // safetensors checkpoints (docs/formats.md).
 #include <string>
+#include <vector>
 
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "navforge/formats/shard.h"
@@ -56,5 +58,23 @@ void copy_parameters(const ShardReader& r, torch::nn::Module& model);
 // been built over `model`'s parameters in their order.
 void add_adam_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer);
 void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer);
+
+// A training log (TSV, a header then one row per logged iteration) to continue after a resume
+// from iteration `start`: the file's rows up to `start` (a killed run may have logged more), or
+// just the header when starting afresh or when there is no file.
+std::string resumed_training_log(const std::string& path, const std::string& header, int64_t start);
+
+// The metadata every model checkpoint of a vocabulary carries (the speaker's, the follower's):
+// schema and schema_version, config (JSON), vocab (one word a line), iteration, extra (JSON).
+struct CheckpointHeader {
+  nlohmann::ordered_json config;
+  std::vector<std::string> vocab;
+  int64_t iteration = 0;
+  nlohmann::ordered_json extra = nlohmann::ordered_json::object();
+};
+void set_checkpoint_header(ShardWriter& w, const std::string& schema, int version, const CheckpointHeader& h);
+// InputError naming the file when its schema is not `schema` ("not a <what> checkpoint"), its
+// version not `version`, or the metadata does not parse.
+CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int version, const std::string& what);
 
 }  // namespace navforge
