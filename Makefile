@@ -34,6 +34,7 @@ bench: build
 	$(BUILD)/bin/bench-pretrain-model
 	$(BUILD)/bin/bench-mesh
 	/usr/bin/python3 benchmarks/bench_scaling.py --bin $(BUILD)/bin
+	$(BUILD)/bin/bench-follower --shared $(NAVFORGE_SHARED)
 	/usr/bin/python3 benchmarks/bench_nav_env.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	/usr/bin/python3 benchmarks/bench_sim.py --bin $(BUILD)/bin --python $(BUILD)/python --shared $(NAVFORGE_SHARED)
 

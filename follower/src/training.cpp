@@ -352,7 +352,8 @@ double train_follower(const FollowerTrainOptions& o) {
       std::snprintf(row, sizeof row, "%lld\t%.6f\t%.6f\t%.6f\t%.1f\n", (long long)done, loss_acc / std::max<int64_t>(1, loss_n),
                     sr, spl, now_seconds() - t0);
       log += row;
-      std::fprintf(stderr, "train-follower: iteration %lld: validation SR %.4f SPL %.4f\n", (long long)done, sr, spl);
+      if (!val.empty())
+        std::fprintf(stderr, "train-follower: iteration %lld: validation SR %.4f SPL %.4f\n", (long long)done, sr, spl);
       loss_acc = 0;
       loss_n = 0;
       const bool better = sr > best_sr || (sr == best_sr && spl > best_spl);
