@@ -1,6 +1,5 @@
 #include "navforge/follower/training.h"
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

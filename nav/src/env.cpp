@@ -58,9 +58,7 @@ const ActionCandidate* NavEnv::candidates_of(const Env& e, int* n) const {
 }
 
 size_t NavEnv::scan_index(const std::string& scan) const {
-  const size_t s = size_t(std::find(scan_names_.begin(), scan_names_.end(), scan) - scan_names_.begin());
-  if (s == scan_names_.size()) throw std::out_of_range("scan " + scan + " is not one of the environment's");
-  return s;
+  return size_t(std::find(scan_names_.begin(), scan_names_.end(), scan) - scan_names_.begin());
 }
 
 void NavEnv::reset(const std::vector<NavEpisode>& episodes) {
@@ -68,7 +66,7 @@ void NavEnv::reset(const std::vector<NavEpisode>& episodes) {
   for (size_t b = 0; b < episodes.size(); ++b) {
     const NavEpisode& ep = episodes[b];
     const std::string where = "episode " + std::to_string(b) + " (" + ep.scan + ")";
-    const size_t s = size_t(std::find(scan_names_.begin(), scan_names_.end(), ep.scan) - scan_names_.begin());
+    const size_t s = scan_index(ep.scan);
     if (s == scan_names_.size()) throw InputError("", where, "scan " + ep.scan + " is not one of the environment's");
     const HouseGraph& g = *scans_[s].graph;
     const int start = g.index(ep.start), goal = g.index(ep.goal);

@@ -71,7 +71,7 @@ const HouseGraph& Simulator::graph(const std::string& scan) const {
     if (!fs::exists(file))
       throw std::invalid_argument("MatterSim: Could not open navigation graph file: " + file + ", is path valid?");
     try {
-      const_cast<std::unique_ptr<HouseGraph>&>(it->second) = std::make_unique<HouseGraph>(HouseGraph::load(settings_.nav_graph_path, scan));
+      it->second = std::make_unique<HouseGraph>(HouseGraph::load(settings_.nav_graph_path, scan));
     } catch (const InputError& e) {
       throw std::invalid_argument(std::string("navforge_sim: ") + e.what());
     }

@@ -61,8 +61,8 @@ class NavEnv {
   const HouseGraph& graph(size_t b) const { return *scans_[size_t(envs_[b].scan)].graph; }
   const AllPairs& shortest_paths(size_t b) const { return scans_[size_t(envs_[b].scan)].paths; }
   // A scan's graph and shortest paths (std::out_of_range for a scan the environment lacks).
-  const HouseGraph& graph_of(const std::string& scan) const { return *scans_[scan_index(scan)].graph; }
-  const AllPairs& paths_of(const std::string& scan) const { return scans_[scan_index(scan)].paths; }
+  const HouseGraph& graph_of(const std::string& scan) const { return *scans_.at(scan_index(scan)).graph; }
+  const AllPairs& paths_of(const std::string& scan) const { return scans_.at(scan_index(scan)).paths; }
   int goal(size_t b) const { return envs_[b].goal; }
   // [36, F]: the store's features of the viewpoint and each view's orientation relative to the
   // agent's heading; [K, F]: each candidate's view features and its angles, zeros past the last.
@@ -85,7 +85,7 @@ class NavEnv {
     std::vector<int> trajectory;
   };
   const ActionCandidate* candidates_of(const Env& e, int* n) const;
-  size_t scan_index(const std::string& scan) const;
+  size_t scan_index(const std::string& scan) const;  // scan_names_.size() when absent
 
   std::vector<HouseGraph> graphs_;
   std::vector<Scan> scans_;

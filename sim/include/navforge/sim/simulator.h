@@ -86,7 +86,7 @@ class Simulator {
 
   SimSettings settings_;
   bool initialized_ = false, episode_ = false;
-  std::map<std::string, std::unique_ptr<HouseGraph>> graphs_;
+  mutable std::map<std::string, std::unique_ptr<HouseGraph>> graphs_;  // loaded on first use
   std::vector<SimState> states_;
   std::unique_ptr<FeatureStore> store_;
   std::unique_ptr<ViewRenderer> renderer_;
