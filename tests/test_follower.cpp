@@ -1,10 +1,15 @@
 // The follower: trained on a few R2R train instructions (orientation features only) it learns to
 // follow them (SR above a random walk's on the same episodes), training is deterministic for a
 // seed and a resumed run gives the straight run's bytes; run-follower's submission is what
-// eval-nav scores; bad inputs are named.
+// eval-nav scores; bad inputs are named. EnvDrop's A2C: its rewards and returns by hand, its
+// training deterministic and resumable. PREVALENT's two language inputs: the follower's BERT
+// tokens give, through the pre-trained encoder, exactly the word features `encode` wrote; the
+// fine-tuned follower starts from the checkpoint's encoder; both train and decode.
 #include <filesystem>
 
 #include "navforge/follower/training.h"
+#include "navforge/formats/shard.h"
+#include "navforge/pretrain/training.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/r2r.h"
 #include "test_util.h"
@@ -79,6 +84,125 @@ TEST_F(FollowerTraining, BadInputsAreNamed) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("train24.json"), std::string::npos) << r.output;  // not a checkpoint at all: named
   EXPECT_FALSE(fs::exists(dir_.file("never.json")));
+}
+
+TEST(FollowerA2c, RewardsAndReturnsAreEnvDrops) {
+  EXPECT_EQ(a2c_reward(true, 5.0, 2.9), 2.0f);   // stopped within 3 m
+  EXPECT_EQ(a2c_reward(true, 1.0, 3.0), -2.0f);  // 3 m is not within
+  EXPECT_EQ(a2c_reward(false, 5.0, 4.0), 1.0f);
+  EXPECT_EQ(a2c_reward(false, 4.0, 5.0), -1.0f);
+  EXPECT_EQ(a2c_reward(false, 4.0, 4.0), 0.0f);
+  // Episode 0 moves closer twice then stops at the goal (bootstrap 0); episode 1 is cut after
+  // three moves (bootstrap = the critic's 0.5).
+  const auto R = discounted_returns({{1, 1}, {1, -1}, {2, 1}}, {0.0f, 0.5f}, 0.9);
+  ASSERT_EQ(R.size(), 3u);
+  EXPECT_NEAR(R[2][0], 2.0, 1e-6);
+  EXPECT_NEAR(R[1][0], 1 + 0.9 * 2, 1e-6);
+  EXPECT_NEAR(R[0][0], 1 + 0.9 * (1 + 0.9 * 2), 1e-6);
+  EXPECT_NEAR(R[2][1], 1 + 0.9 * 0.5, 1e-6);
+  EXPECT_NEAR(R[1][1], -1 + 0.9 * (1 + 0.9 * 0.5), 1e-6);
+  EXPECT_NEAR(R[0][1], 1 + 0.9 * (-1 + 0.9 * (1 + 0.9 * 0.5)), 1e-6);
+}
+
+TEST_F(FollowerTraining, A2cIsDeterministicAndResumes) {
+  NAVFORGE_NEED_SHARED();
+  const std::string a = dir_.file("a"), b = dir_.file("b");
+  const std::string args = "--a2c --feedback sample --val-every 4 --seed 3";
+  auto r = test::run(train_cmd(a, 8, args));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(b, 4, args));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(b, 8, args + " --resume " + b + "/last.safetensors"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(a + "/last.safetensors"), read_file(b + "/last.safetensors")) << "the resumed A2C run differs";
+  FollowerCheckpoint info;
+  load_follower(a + "/last.safetensors", &info);
+  EXPECT_TRUE(info.extra["a2c"].get<bool>());
+  // The critic trained: its parameters moved from their initial values.
+  const ShardReader ck(a + "/last.safetensors");
+  EXPECT_TRUE(ck.has("adam.critic.0.weight.exp_avg")) << "the critic has no optimizer state: it got no gradient";
+}
+
+TEST_F(FollowerTraining, PrevalentWordFeaturesAndFineTuning) {
+  NAVFORGE_NEED_SHARED();
+  const std::string bert = test::shared_dir() + "/data/bert/bert-base-uncased-vocab.txt";
+  const WordPiece wordpiece = WordPiece::read(bert);
+  // A tiny PREVALENT checkpoint (random weights: the test is about plumbing, not pre-training).
+  PrevalentConfig pc = PrevalentConfig::tiny();
+  pc.vocab = int(wordpiece.size());
+  pc.visual_dim = 128;
+  torch::manual_seed(5);
+  Prevalent encoder(pc);
+  const std::string ckpt = dir_.file("prevalent.safetensors"), words = dir_.file("words.safetensors");
+  PrevalentCheckpoint pinfo;
+  pinfo.config = pc;
+  save_prevalent(ckpt, encoder, pinfo);
+  auto r = test::run(test::tool("encode") + " --checkpoint " + ckpt + " --instructions " + train_ + " --bert-vocab " + bert +
+                     " --f32 --threads 1 -o " + words);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  // The follower's BERT tokens through the checkpoint's encoder are the features encode wrote.
+  const WordFeatures features(words);
+  std::vector<FollowerEpisode> eps = load_episodes(train_, wordpiece);
+  attach_word_features(eps, 0, features);
+  ASSERT_EQ(features.rows(), 72);
+  encoder->eval();
+  double worst = 0;
+  for (size_t i = 0; i < eps.size(); i += 7) {
+    ASSERT_EQ(int64_t(eps[i].words.size()), features.num_tokens(eps[i].feature_row)) << eps[i].instr_id;
+    torch::NoGradGuard ng;
+    const auto ids = torch::tensor(eps[i].words).unsqueeze(0);
+    const auto mine = encoder->language_features(ids, torch::ones_like(ids))[0];
+    std::vector<float> theirs(size_t(features.num_tokens(eps[i].feature_row) * features.dim()));
+    features.copy_row(eps[i].feature_row, theirs.data());
+    const auto t = torch::from_blob(theirs.data(), mine.sizes(), torch::kFloat);
+    worst = std::max(worst, (mine - t).abs().max().item<double>());
+  }
+  EXPECT_LT(worst, 1e-5);
+
+  // Feature-based: trains, decodes with the split's features; without them, or with another
+  // split's, a named error.
+  const std::string fdir = dir_.file("features"), sub = dir_.file("sub.json");
+  r = test::run(train_cmd(fdir, 6, "--language features --train-features " + words + " --val-every 6"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string run = test::tool("run-follower") + " --connectivity " + test::connectivity_dir() + " --split " + train_ +
+                          " --follower " + fdir + "/last.safetensors --threads 1 -o " + sub;
+  r = test::run(run + " --word-features " + words);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(run);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("word features"), std::string::npos) << r.output;
+  std::vector<R2RPath> other = read_r2r(test::r2r_file("train"));
+  other.erase(other.begin(), other.begin() + 24);
+  other.resize(24);
+  const std::string other_file = dir_.file("other24.json"), other_words = dir_.file("other_words.safetensors");
+  write_r2r(other_file, other);
+  r = test::run(test::tool("encode") + " --checkpoint " + ckpt + " --instructions " + other_file + " --bert-vocab " + bert +
+                " --threads 1 -o " + other_words);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(run + " --word-features " + other_words);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("instr_ids"), std::string::npos) << r.output;
+
+  // Fine-tuned: the follower's encoder starts as the checkpoint's (a vanishing learning rate
+  // keeps it there after one step), trains, and decodes with BERT tokens alone.
+  const std::string pdir = dir_.file("prevalent");
+  r = test::run(train_cmd(pdir, 1, "--language prevalent --prevalent " + ckpt + " --bert-vocab " + bert +
+                                       " --lr 1e-12 --val-every 1"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  FollowerCheckpoint info;
+  Follower follower = load_follower(pdir + "/last.safetensors", &info);
+  EXPECT_EQ(info.config.language, FollowerLanguage::kPrevalent);
+  auto inside = follower->prevalent()->named_parameters();
+  double moved = 0;
+  for (auto& p : encoder->named_parameters()) moved = std::max(moved, (inside[p.key()] - p.value()).abs().max().item<double>());
+  EXPECT_LT(moved, 1e-6) << "the follower's encoder is not the checkpoint's";
+  r = test::run(test::tool("run-follower") + " --connectivity " + test::connectivity_dir() + " --split " + train_ +
+                " --follower " + pdir + "/last.safetensors --threads 1 -o " + sub);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(dir_.file("nobert"), 1, "--language prevalent --prevalent " + ckpt));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--bert-vocab"), std::string::npos) << r.output;
 }
 
 }  // namespace

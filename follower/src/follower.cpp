@@ -4,16 +4,43 @@
 
 namespace navforge {
 
+bool follower_language_from_name(const std::string& name, FollowerLanguage* out) {
+  if (name == "embedding") *out = FollowerLanguage::kEmbedding;
+  else if (name == "features") *out = FollowerLanguage::kFeatures;
+  else if (name == "prevalent") *out = FollowerLanguage::kPrevalent;
+  else return false;
+  return true;
+}
+
+const char* follower_language_name(FollowerLanguage language) {
+  switch (language) {
+    case FollowerLanguage::kEmbedding: return "embedding";
+    case FollowerLanguage::kFeatures: return "features";
+    case FollowerLanguage::kPrevalent: return "prevalent";
+  }
+  return "?";
+}
+
 nlohmann::ordered_json FollowerConfig::to_json() const {
-  return {{"architecture", "envdrop-follower"}, {"vocab", vocab}, {"feature_dim", feature_dim}, {"store_dim", store_dim},
-          {"word_embedding", word_embedding}, {"hidden", hidden}, {"action_embedding", action_embedding},
-          {"dropout", dropout}, {"feature_dropout", feature_dropout}};
+  nlohmann::ordered_json j = {{"architecture", "envdrop-follower"}, {"language", follower_language_name(language)},
+                              {"vocab", vocab}, {"language_dim", language_dim}, {"feature_dim", feature_dim},
+                              {"store_dim", store_dim}, {"word_embedding", word_embedding}, {"hidden", hidden},
+                              {"action_embedding", action_embedding}, {"dropout", dropout},
+                              {"feature_dropout", feature_dropout}};
+  if (language == FollowerLanguage::kPrevalent) j["prevalent"] = prevalent;
+  return j;
 }
 
 FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
   if (j.at("architecture").get<std::string>() != "envdrop-follower") throw std::invalid_argument("architecture");
   FollowerConfig c;
+  if (!follower_language_from_name(j.at("language").get<std::string>(), &c.language)) throw std::invalid_argument("language");
   c.vocab = j.at("vocab").get<int>();
+  c.language_dim = j.at("language_dim").get<int>();
+  if (c.language == FollowerLanguage::kPrevalent) {
+    c.prevalent = j.at("prevalent");
+    c.language_dim = PrevalentConfig::from_json(c.prevalent).hidden;
+  }
   c.feature_dim = j.at("feature_dim").get<int>();
   c.store_dim = j.at("store_dim").get<int>();
   c.word_embedding = j.at("word_embedding").get<int>();
@@ -22,7 +49,7 @@ FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
   c.dropout = j.at("dropout").get<double>();
   c.feature_dropout = j.at("feature_dropout").get<double>();
   if (c.vocab < 4 || c.feature_dim < 128 || c.store_dim != c.feature_dim - 128 || c.hidden < 2 || c.hidden % 2 ||
-      c.word_embedding < 1 || c.action_embedding < 1)
+      c.word_embedding < 1 || c.action_embedding < 1 || (c.language != FollowerLanguage::kEmbedding && c.language_dim < 1))
     throw std::invalid_argument("sizes");
   return c;
 }
@@ -30,8 +57,18 @@ FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
 FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
   namespace nn = torch::nn;
   const int H = c.hidden, F = c.feature_dim;
-  embedding_ = register_module("embedding", nn::Embedding(nn::EmbeddingOptions(c.vocab, c.word_embedding).padding_idx(0)));
-  encoder_ = register_module("encoder", nn::LSTM(nn::LSTMOptions(c.word_embedding, H / 2).batch_first(true).bidirectional(true)));
+  int input = c.word_embedding;
+  if (c.language == FollowerLanguage::kEmbedding) {
+    embedding_ = register_module("embedding", nn::Embedding(nn::EmbeddingOptions(c.vocab, c.word_embedding).padding_idx(0)));
+  } else if (c.language == FollowerLanguage::kPrevalent) {
+    const PrevalentConfig pc = PrevalentConfig::from_json(c.prevalent);
+    if (pc.vocab != c.vocab) throw std::invalid_argument("the PREVALENT encoder's vocabulary is not the follower's");
+    prevalent_ = register_module("prevalent", Prevalent(pc));
+    input = pc.hidden;
+  } else {
+    input = c.language_dim;
+  }
+  encoder_ = register_module("encoder", nn::LSTM(nn::LSTMOptions(input, H / 2).batch_first(true).bidirectional(true)));
   encoder_to_decoder_ = register_module("encoder_to_decoder", nn::Linear(H, H));
   action_in_ = register_module("action_in", nn::Linear(128, c.action_embedding));
   view_query_ = register_module("view_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
@@ -41,7 +78,10 @@ FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
   candidate_query_ = register_module("candidate_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
   drop_ = register_module("drop", nn::Dropout(c.dropout));
   feat_drop_ = register_module("feat_drop", nn::Dropout(c.feature_dropout));
+  critic_ = register_module("critic", nn::Sequential(nn::Linear(H, H), nn::ReLU(), nn::Dropout(c.dropout), nn::Linear(H, 1)));
 }
+
+torch::Tensor FollowerImpl::value(const FollowerState& state) { return critic_->forward(state.h).squeeze(1); }
 
 torch::Tensor FollowerImpl::feature_drop(torch::Tensor x) {
   if (c_.store_dim == 0) return x;
@@ -49,11 +89,24 @@ torch::Tensor FollowerImpl::feature_drop(torch::Tensor x) {
   return torch::cat({feat_drop_(parts[0]), parts[1]}, -1);
 }
 
-FollowerContext FollowerImpl::encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start) {
-  auto emb = drop_(embedding_(words));
+FollowerContext FollowerImpl::encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start,
+                                     torch::Tensor word_features) {
+  // Words are the first `lengths` positions of each row (PAD after them).
+  const int64_t L = word_features.defined() ? word_features.size(1) : words.size(1);
+  const torch::Tensor mask = torch::arange(L).unsqueeze(0).lt(lengths.unsqueeze(1)).to(lengths.device());
+  torch::Tensor emb;
+  if (c_.language == FollowerLanguage::kEmbedding) {
+    emb = drop_(embedding_(words));
+  } else if (c_.language == FollowerLanguage::kPrevalent) {
+    emb = drop_(prevalent_->language_features(words, mask.to(words.device()).to(torch::kLong)));
+  } else {
+    if (!word_features.defined() || word_features.size(2) != c_.language_dim)
+      throw std::logic_error("a feature-based follower needs word features of its language_dim");
+    emb = drop_(word_features);
+  }
   auto packed = torch::nn::utils::rnn::pack_padded_sequence(emb, lengths, /*batch_first=*/true, /*enforce_sorted=*/false);
   auto [out, hc] = encoder_->forward_with_packed_input(packed);
-  auto [ctx, unused] = torch::nn::utils::rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, words.size(1));
+  auto [ctx, unused] = torch::nn::utils::rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, L);
   (void)unused;
   auto h = std::get<0>(hc), c = std::get<1>(hc);  // [2, B, H/2]
   auto h_last = torch::cat({h[0], h[1]}, 1), c_last = torch::cat({c[0], c[1]}, 1);
@@ -61,7 +114,7 @@ FollowerContext FollowerImpl::encode(torch::Tensor words, torch::Tensor lengths,
   start->c = c_last;
   FollowerContext e;
   e.ctx = drop_(ctx);
-  e.mask = words.ne(0);
+  e.mask = mask.to(e.ctx.device());
   return e;
 }
 

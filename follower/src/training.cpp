@@ -6,36 +6,102 @@
 #include <set>
 
 #include "navforge/formats/atomic_file.h"
+#include "navforge/formats/half.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/random.h"
+#include "navforge/formats/sha256.h"
 #include "navforge/nn/torch_io.h"
+#include "navforge/pipeline/pretrain.h"
+#include "navforge/pretrain/training.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
 
 namespace {
 const char* kSchema = "navforge.follower";
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;  // 2: the language input (config.language), the critic
 
-}  // namespace
-
-std::vector<FollowerEpisode> load_episodes(const std::string& file, const R2RVocab& vocab, size_t max_length) {
+// Every instruction of an R2R-format file, its words by `encode` (padded ids; pad_id dropped).
+template <class Encode>
+std::vector<FollowerEpisode> episodes_of(const std::string& file, Encode encode, int32_t pad_id) {
   std::vector<FollowerEpisode> out;
   for (const R2RPath& p : read_r2r(file))
     for (size_t j = 0; j < p.instructions.size(); ++j) {
       FollowerEpisode e;
       e.instr_id = std::to_string(p.path_id) + "_" + std::to_string(j);
       e.nav = {p.scan, p.path.front(), p.path.back(), p.heading};
-      for (int32_t id : vocab.encode(p.instructions[j], max_length))
-        if (id != R2RVocab::kPad) e.words.push_back(id);
+      for (int32_t id : encode(p.instructions[j]))
+        if (id != pad_id) e.words.push_back(id);
       e.gold = p.path;
       out.push_back(std::move(e));
     }
   if (out.empty()) throw InputError(file, "", "holds no instructions");
   return out;
+}
+}  // namespace
+
+std::vector<FollowerEpisode> load_episodes(const std::string& file, const R2RVocab& vocab, size_t max_length) {
+  return episodes_of(file, [&](const std::string& t) { return vocab.encode(t, max_length); }, R2RVocab::kPad);
+}
+
+std::vector<FollowerEpisode> load_episodes(const std::string& file, const WordPiece& vocab, size_t max_length) {
+  return episodes_of(
+      file, [&](const std::string& t) { return encode_instruction(vocab, t, /*split_sentences=*/true, int(max_length)); },
+      vocab.pad_id());
+}
+
+WordFeatures::WordFeatures(const std::string& file) : reader_(file) {
+  if (reader_.metadata("schema") != "navforge.instruction_features")
+    throw InputError(file, "schema", "is not an `encode` output (navforge.instruction_features)");
+  if (reader_.metadata("schema_version") != "1")
+    throw InputError(file, "schema_version", "'" + reader_.metadata("schema_version") + "' is not 1");
+  features_ = &reader_.tensor("features");
+  const TensorView& lengths = reader_.tensor("num_tokens");
+  const TensorView& ids = reader_.tensor("instr_ids");
+  if (features_->shape.size() != 3 || (features_->dtype != DType::F16 && features_->dtype != DType::F32))
+    throw InputError(file, "features", "must be F16 or F32 [n, L, H]");
+  rows_ = features_->shape[0];
+  max_length_ = features_->shape[1];
+  dim_ = int(features_->shape[2]);
+  if (lengths.dtype != DType::I32 || lengths.shape != std::vector<int64_t>{rows_})
+    throw InputError(file, "num_tokens", "must be I32 [n] with n the features' rows");
+  if (ids.dtype != DType::U8 || ids.shape.size() != 2 || ids.shape[0] != rows_)
+    throw InputError(file, "instr_ids", "must be U8 [n, width]");
+  for (int32_t n : lengths.as<int32_t>()) {
+    if (n < 1 || n > max_length_)
+      throw InputError(file, "num_tokens", "row " + std::to_string(lengths_.size()) + " has " + std::to_string(n) +
+                                               " tokens, outside 1.." + std::to_string(max_length_));
+    lengths_.push_back(n);
+  }
+  const size_t width = size_t(ids.shape[1]);
+  for (int64_t i = 0; i < rows_; ++i) {
+    const char* row = reinterpret_cast<const char*>(ids.row(i));
+    ids_.emplace_back(row, strnlen(row, width));
+  }
+}
+
+void WordFeatures::copy_row(int64_t row, float* out) const {
+  const size_t n = size_t(lengths_[size_t(row)]) * size_t(dim_);
+  if (features_->dtype == DType::F16) half_to_float(reinterpret_cast<const uint16_t*>(features_->row(row)), out, n);
+  else std::memcpy(out, features_->row(row), n * 4);
+}
+
+void attach_word_features(std::vector<FollowerEpisode>& episodes, size_t first, const WordFeatures& f) {
+  const size_t n = episodes.size() - first;
+  if (int64_t(n) != f.rows())
+    throw InputError(f.path(), "instr_ids", "holds " + std::to_string(f.rows()) + " instructions, the file it pairs with " +
+                                                std::to_string(n) + " (encode that file alone)");
+  for (size_t i = 0; i < n; ++i) {
+    FollowerEpisode& e = episodes[first + i];
+    if (f.instr_id(int64_t(i)) != e.instr_id)
+      throw InputError(f.path(), "instr_ids", "row " + std::to_string(i) + " is '" + f.instr_id(int64_t(i)) +
+                                                  "', the instructions' is '" + e.instr_id + "'");
+    e.word_features = &f;
+    e.feature_row = int64_t(i);
+  }
 }
 
 std::vector<std::string> scans_of(const std::vector<FollowerEpisode>& episodes) {
@@ -72,6 +138,21 @@ Follower load_follower(const std::string& path, FollowerCheckpoint* info, torch:
   copy_parameters(r, *model);
   model->to(device);
   return model;
+}
+
+std::vector<FollowerEpisode> episodes_for(const FollowerCheckpoint& info, const std::string& file,
+                                          const WordFeatures* features) {
+  const FollowerConfig& c = info.config;
+  if (c.language == FollowerLanguage::kPrevalent) return load_episodes(file, WordPiece(info.vocab, "the checkpoint's vocab"));
+  std::vector<FollowerEpisode> out = load_episodes(file, R2RVocab(info.vocab));
+  if (c.language == FollowerLanguage::kFeatures) {
+    if (!features) throw InputError(file, "", "a feature-based follower needs the file's word features (encode)");
+    if (features->dim() != c.language_dim)
+      throw InputError(features->path(), "features", "are of size " + std::to_string(features->dim()) +
+                                                         ", the follower reads " + std::to_string(c.language_dim));
+    attach_word_features(out, 0, *features);
+  }
+  return out;
 }
 
 bool policy_from_name(const std::string& name, Policy* out) {
@@ -116,16 +197,36 @@ struct StepInputs {
   }
 };
 
-std::pair<torch::Tensor, torch::Tensor> word_batch(const std::vector<const FollowerEpisode*>& eps, torch::Device device) {
-  size_t L = 1;
-  for (auto* e : eps) L = std::max(L, e->words.size());
-  torch::Tensor words = torch::zeros({int64_t(eps.size()), int64_t(L)}, torch::kLong);
-  torch::Tensor lengths = torch::zeros({int64_t(eps.size())}, torch::kLong);
+// The batch's encoder input: words [B, L] (PAD 0), lengths [B] (CPU) and, for episodes with
+// word features, those [B, L, H] (zeros past each instruction's tokens).
+struct WordBatch {
+  torch::Tensor words, lengths, features;
+};
+WordBatch word_batch(const std::vector<const FollowerEpisode*>& eps, torch::Device device) {
+  const int64_t B = int64_t(eps.size());
+  const bool featured = eps[0]->word_features != nullptr;
+  std::vector<int64_t> n(eps.size());
+  for (size_t b = 0; b < eps.size(); ++b)
+    n[b] = featured ? eps[b]->word_features->num_tokens(eps[b]->feature_row) : int64_t(eps[b]->words.size());
+  const int64_t L = std::max<int64_t>(1, *std::max_element(n.begin(), n.end()));
+  WordBatch out;
+  out.words = torch::zeros({B, L}, torch::kLong);
+  out.lengths = torch::zeros({B}, torch::kLong);
+  if (featured) out.features = torch::zeros({B, L, eps[0]->word_features->dim()});
   for (size_t b = 0; b < eps.size(); ++b) {
-    std::memcpy(words[int64_t(b)].data_ptr<int64_t>(), eps[b]->words.data(), eps[b]->words.size() * 8);
-    lengths[int64_t(b)] = int64_t(std::max<size_t>(1, eps[b]->words.size()));
+    if (featured) eps[b]->word_features->copy_row(eps[b]->feature_row, out.features[int64_t(b)].data_ptr<float>());
+    else std::memcpy(out.words[int64_t(b)].data_ptr<int64_t>(), eps[b]->words.data(), eps[b]->words.size() * 8);
+    out.lengths[int64_t(b)] = std::max<int64_t>(1, n[b]);
   }
-  return {words.to(device), lengths};
+  out.words = out.words.to(device);
+  if (featured) out.features = out.features.to(device);
+  return out;
+}
+
+FollowerContext encode_batch(Follower& model, const std::vector<const FollowerEpisode*>& eps, torch::Device device,
+                             FollowerState* state) {
+  WordBatch w = word_batch(eps, device);
+  return model->encode(w.words, w.lengths, state, w.features);
 }
 
 std::vector<NavEpisode> nav_of(const std::vector<const FollowerEpisode*>& eps) {
@@ -152,8 +253,7 @@ std::vector<std::vector<RolloutPoint>> rollout(Follower* model, NavEnv& env, con
     FollowerState state;
     torch::Tensor angles;
     if (model) {
-      auto [words, lengths] = word_batch(part, device);
-      ctx = (*model)->encode(words, lengths, &state);
+      ctx = encode_batch(*model, part, device, &state);
       angles = torch::zeros({int64_t(part.size()), 128}, torch::TensorOptions().device(device));
     }
     std::vector<int> actions(part.size(), 0);
@@ -220,6 +320,134 @@ NavScores score_rollouts(const NavEnv& env, const std::vector<FollowerEpisode>& 
   return average(s);
 }
 
+float a2c_reward(bool stopped, double before, double after) {
+  if (stopped) return after < kSuccessDistance ? 2.0f : -2.0f;
+  return after < before ? 1.0f : after > before ? -1.0f : 0.0f;
+}
+
+std::vector<std::vector<float>> discounted_returns(const std::vector<std::vector<float>>& rewards,
+                                                   std::vector<float> R, double gamma) {
+  std::vector<std::vector<float>> out(rewards.size());
+  for (size_t t = rewards.size(); t-- > 0;) {
+    if (rewards[t].size() != R.size()) throw std::logic_error("discounted_returns: ragged rewards");
+    for (size_t b = 0; b < R.size(); ++b) R[b] = R[b] * float(gamma) + rewards[t][b];
+    out[t] = R;
+  }
+  return out;
+}
+
+namespace {
+using Batch = std::vector<const FollowerEpisode*>;
+
+// Imitation of the shortest-path teacher: the cross-entropy of the logits against the teacher's
+// action at every live step, summed and averaged over the live steps. The action taken is the
+// teacher's (teacher forcing) or drawn from the policy (student forcing); the label is recomputed
+// wherever the agent is.
+torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bool teacher_forcing,
+                             torch::Device device, StepInputs& in) {
+  env.reset(nav_of(part));
+  FollowerState state;
+  FollowerContext ctx = encode_batch(model, part, device, &state);
+  torch::Tensor angles = torch::zeros({int64_t(part.size()), 128}, torch::TensorOptions().device(device));
+  torch::Tensor loss = torch::zeros({}, torch::TensorOptions().device(device));
+  int64_t counted = 0;
+  std::vector<int> actions(part.size());
+  std::vector<int64_t> targets(part.size());
+  while (!env.all_done()) {
+    in.fill(env, device);
+    auto logits = model->step(ctx, angles, in.views_t, in.cands_t, in.valid_t, &state);
+    for (size_t b = 0; b < part.size(); ++b) {
+      targets[b] = env.done(b) ? -100 : env.teacher_action(b);
+      counted += !env.done(b);
+    }
+    auto target = torch::from_blob(targets.data(), {int64_t(targets.size())}, torch::kLong).to(device, false, true);
+    loss = loss + torch::nn::functional::cross_entropy(
+                      logits, target, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
+    if (teacher_forcing) {
+      for (size_t b = 0; b < part.size(); ++b) actions[b] = env.done(b) ? 0 : int(targets[b]);
+    } else {
+      auto drawn = torch::multinomial(torch::softmax(logits.detach(), 1), 1).squeeze(1).to(torch::kCPU);
+      for (size_t b = 0; b < part.size(); ++b) actions[b] = int(drawn[int64_t(b)].item<int64_t>());
+    }
+    angles = in.chosen_angles(actions, env.feature_dim(), env.max_candidates(), device);
+    env.step(actions);
+  }
+  return loss / double(std::max<int64_t>(1, counted));
+}
+
+// EnvDrop's A2C on one sampled rollout. Reward per live step: moving, +1 if the distance to the
+// goal fell, -1 if it rose (0 if unchanged); STOP, +2 within 3 m of the goal, else -2. Returns
+// R_t = r_t + γ R_{t+1}, bootstrapped by the critic's (detached) value where the episode was cut
+// rather than stopped. Loss per live step: -log π(a_t) (R_t - V_t) [advantage detached]
+// + ½ (R_t - V_t)² - entropy_weight · H(π_t), averaged over the live steps.
+torch::Tensor a2c_loss(Follower& model, NavEnv& env, const Batch& part, const FollowerTrainOptions& o,
+                       torch::Device device, StepInputs& in) {
+  const size_t B = part.size();
+  env.reset(nav_of(part));
+  FollowerState state;
+  FollowerContext ctx = encode_batch(model, part, device, &state);
+  torch::Tensor angles = torch::zeros({int64_t(B), 128}, torch::TensorOptions().device(device));
+  std::vector<torch::Tensor> log_probs, entropies, values;
+  std::vector<std::vector<float>> rewards, masks;
+  std::vector<double> last_distance(B);
+  std::vector<char> stopped(B, 0);
+  std::vector<int> actions(B);
+  for (size_t b = 0; b < B; ++b) last_distance[b] = env.distance_to_goal(b);
+  while (!env.all_done()) {
+    in.fill(env, device);
+    auto logits = model->step(ctx, angles, in.views_t, in.cands_t, in.valid_t, &state);
+    auto logp = torch::log_softmax(logits, 1);
+    auto p = logp.exp();
+    auto drawn = torch::multinomial(p.detach(), 1);
+    log_probs.push_back(logp.gather(1, drawn).squeeze(1));
+    entropies.push_back(-(p * logp.masked_fill(in.valid_t.logical_not(), 0.0)).sum(1));
+    values.push_back(model->value(state));
+    auto drawn_cpu = drawn.squeeze(1).to(torch::kCPU);
+    std::vector<float> mask(B), reward(B, 0.0f);
+    for (size_t b = 0; b < B; ++b) {
+      mask[b] = env.done(b) ? 0.0f : 1.0f;
+      actions[b] = int(drawn_cpu[int64_t(b)].item<int64_t>());
+    }
+    angles = in.chosen_angles(actions, env.feature_dim(), env.max_candidates(), device);
+    env.step(actions);
+    for (size_t b = 0; b < B; ++b) {
+      if (mask[b] == 0) continue;
+      const double d = env.distance_to_goal(b);
+      stopped[b] = actions[b] == 0;
+      reward[b] = a2c_reward(stopped[b], last_distance[b], d);
+      last_distance[b] = d;
+    }
+    masks.push_back(std::move(mask));
+    rewards.push_back(std::move(reward));
+  }
+  // The bootstrap: each cut episode's value at its last live step.
+  std::vector<float> bootstrap(B, 0.0f);
+  {
+    torch::Tensor v_all = torch::stack(values).detach().to(torch::kCPU);  // [T, B]
+    for (size_t b = 0; b < B; ++b) {
+      if (stopped[b]) continue;
+      for (size_t t = masks.size(); t-- > 0;)
+        if (masks[t][b] > 0) {
+          bootstrap[b] = v_all[int64_t(t)][int64_t(b)].item<float>();
+          break;
+        }
+    }
+  }
+  std::vector<std::vector<float>> returns = discounted_returns(rewards, bootstrap, o.gamma);
+  torch::Tensor loss = torch::zeros({}, torch::TensorOptions().device(device));
+  double total = 0;
+  for (size_t t = masks.size(); t-- > 0;) {
+    auto r = torch::from_blob(returns[t].data(), {int64_t(B)}, torch::kFloat).to(device, false, true);
+    auto m = torch::from_blob(masks[t].data(), {int64_t(B)}, torch::kFloat).to(device, false, true);
+    auto advantage = (r - values[t]).detach();
+    loss = loss + (-log_probs[t] * advantage * m).sum() + 0.5 * ((r - values[t]).pow(2) * m).sum() -
+           o.entropy_weight * (entropies[t] * m).sum();
+    for (float x : masks[t]) total += x;
+  }
+  return loss / std::max(1.0, total);
+}
+}  // namespace
+
 double train_follower(const FollowerTrainOptions& o) {
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
@@ -228,16 +456,47 @@ double train_follower(const FollowerTrainOptions& o) {
   if (o.feedback != "teacher" && o.feedback != "sample")
     throw InputError("", "--feedback", "'" + o.feedback + "' is not teacher or sample");
   if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
-  // The vocabulary: a file, or built from the training instructions; a resumed run keeps its own.
+  if (!(o.ml_weight >= 0) || !(o.gamma >= 0 && o.gamma <= 1) || !(o.entropy_weight >= 0))
+    throw InputError("", "--ml-weight", "--ml-weight and --entropy-weight must be >= 0, --gamma in [0, 1]");
+  const FollowerLanguage language = o.model.language;
+  const bool featured = language == FollowerLanguage::kFeatures, bert = language == FollowerLanguage::kPrevalent;
+  if (featured && (o.train_features.empty() || o.aug_features.size() != o.aug_files.size() ||
+                   (!o.val_file.empty() && o.val_features.empty())))
+    throw InputError("", "--train-features", "--language features needs the word features of --train, of each --aug "
+                                             "(--aug-features, in order) and of --val (--val-features)");
+  if (bert && o.bert_vocab.empty()) throw InputError("", "--bert-vocab", "--language prevalent tokenizes with BERT's vocabulary");
+  if (bert && o.resume.empty() && o.prevalent_checkpoint.empty())
+    throw InputError("", "--prevalent", "--language prevalent starts from a pretrain checkpoint");
+
+  // The words: BERT's WordPiece for the PREVALENT encoder; else EnvDrop's vocabulary, from a file
+  // or built from the training instructions.
   std::vector<std::string> texts;
-  for (auto& p : read_r2r(o.train_file)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
-  const R2RVocab vocab = o.vocab_file.empty() ? R2RVocab::build(texts, o.min_count) : R2RVocab::read(o.vocab_file);
-  std::vector<FollowerEpisode> train = load_episodes(o.train_file, vocab);
-  for (auto& f : o.aug_files)
-    for (auto& e : load_episodes(f, vocab)) train.push_back(std::move(e));
+  if (!bert && o.vocab_file.empty())
+    for (auto& p : read_r2r(o.train_file)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
+  std::unique_ptr<R2RVocab> vocab;
+  std::unique_ptr<WordPiece> wordpiece;
+  if (bert) wordpiece = std::make_unique<WordPiece>(WordPiece::read(o.bert_vocab));
+  else vocab = std::make_unique<R2RVocab>(o.vocab_file.empty() ? R2RVocab::build(texts, o.min_count) : R2RVocab::read(o.vocab_file));
+  const std::vector<std::string> words = bert ? wordpiece->tokens() : vocab->words();
+  auto load = [&](const std::string& f) { return bert ? load_episodes(f, *wordpiece) : load_episodes(f, *vocab); };
+  std::vector<std::unique_ptr<WordFeatures>> word_features;
+  auto attach = [&](std::vector<FollowerEpisode>& eps, size_t first, const std::string& f) {
+    word_features.push_back(std::make_unique<WordFeatures>(f));
+    if (word_features.back()->dim() != word_features.front()->dim())
+      throw InputError(f, "features", "are of another size than " + word_features.front()->path() + "'s");
+    attach_word_features(eps, first, *word_features.back());
+  };
+  std::vector<FollowerEpisode> train = load(o.train_file);
+  if (featured) attach(train, 0, o.train_features);
+  for (size_t i = 0; i < o.aug_files.size(); ++i) {
+    const size_t first = train.size();
+    for (auto& e : load(o.aug_files[i])) train.push_back(std::move(e));
+    if (featured) attach(train, first, o.aug_features[i]);
+  }
   std::vector<FollowerEpisode> val;
   if (!o.val_file.empty()) {
-    val = load_episodes(o.val_file, vocab);
+    val = load(o.val_file);
+    if (featured) attach(val, 0, o.val_features);
     if (o.val_episodes > 0 && size_t(o.val_episodes) < val.size()) val.resize(size_t(o.val_episodes));
   }
   std::vector<std::string> scans = scans_of(train);
@@ -249,17 +508,40 @@ double train_follower(const FollowerTrainOptions& o) {
   NavEnvOptions eo;
   eo.max_steps = o.max_steps;
   eo.threads = o.threads;
+  eo.blind = o.blind;
   NavEnv env(o.connectivity, scans, store.get(), eo);
 
   FollowerConfig cfg = o.model;
-  cfg.vocab = int(vocab.size());
+  cfg.vocab = int(words.size());
   cfg.feature_dim = env.feature_dim();
   cfg.store_dim = env.feature_dim() - 128;
+  if (featured) cfg.language_dim = word_features.front()->dim();
+  std::unique_ptr<Prevalent> pretrained;
+  std::string prevalent_sha;
+  if (bert && o.resume.empty()) {
+    PrevalentCheckpoint pc;
+    pretrained = std::make_unique<Prevalent>(load_prevalent(o.prevalent_checkpoint, &pc));
+    if (pc.config.vocab != cfg.vocab)
+      throw InputError(o.bert_vocab, "", "has " + std::to_string(cfg.vocab) + " tokens, the PREVALENT checkpoint " +
+                                             std::to_string(pc.config.vocab));
+    cfg.prevalent = pc.config.to_json();
+    cfg.language_dim = pc.config.hidden;
+    prevalent_sha = sha256_file(o.prevalent_checkpoint);
+  }
   FollowerCheckpoint info;
   torch::manual_seed(o.seed);
   Follower model = o.resume.empty() ? Follower(cfg) : load_follower(o.resume, &info, device);
-  if (!o.resume.empty() && (info.vocab != vocab.words() || info.config.feature_dim != cfg.feature_dim))
-    throw InputError(o.resume, "config", "the checkpoint was trained with another vocabulary or feature size");
+  if (!o.resume.empty()) {
+    if (info.vocab != words || info.config.feature_dim != cfg.feature_dim || info.config.language != language ||
+        (featured && info.config.language_dim != cfg.language_dim))
+      throw InputError(o.resume, "config", "the checkpoint was trained with another language input, vocabulary or feature size");
+    cfg = info.config;
+  }
+  if (pretrained) {  // the follower's encoder starts as the pre-trained one
+    torch::NoGradGuard no_grad;
+    auto into = model->prevalent()->named_parameters();
+    for (auto& p : (*pretrained)->named_parameters()) into[p.key()].copy_(p.value());
+  }
   model->to(device);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));
   int64_t start = 0;
@@ -271,12 +553,17 @@ double train_follower(const FollowerTrainOptions& o) {
     best_spl = info.best_spl;
   }
   fs::create_directories(o.output_dir);
-  write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());
+  if (vocab) write_file_atomic(o.output_dir + "/vocab.txt", vocab->to_text());
   const std::string log_path = o.output_dir + "/train_log.tsv";
   std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", start);
-  const nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
-                                        {"store", o.store}, {"feedback", o.feedback}, {"batch", o.batch},
-                                        {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps}, {"seed", o.seed}};
+  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
+                                  {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", o.a2c},
+                                  {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
+                                  {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps},
+                                  {"seed", o.seed}};
+  if (featured) extra["word_features"] = {o.train_features, o.aug_features, o.val_features};
+  if (bert) extra["prevalent"] = {{"checkpoint", o.prevalent_checkpoint}, {"sha256", prevalent_sha}};
+  if (bert && !o.resume.empty()) extra["prevalent"] = info.extra.value("prevalent", nlohmann::ordered_json());
 
   // Batch i of epoch e: a seeded permutation of the episodes, so a resumed run draws the same.
   const int64_t per_epoch = std::max<int64_t>(1, int64_t(train.size()) / o.batch);
@@ -295,41 +582,12 @@ double train_follower(const FollowerTrainOptions& o) {
       for (size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[rng.below(i + 1)]);
       order_epoch = epoch;
     }
-    std::vector<const FollowerEpisode*> part;
+    Batch part;
     for (int64_t k = 0; k < o.batch; ++k)
       part.push_back(&train[order[size_t(((it % per_epoch) * o.batch + k) % int64_t(order.size()))]]);
     model->train();
-    env.reset(nav_of(part));
-    auto [words, lengths] = word_batch(part, device);
-    FollowerState state;
-    FollowerContext ctx = model->encode(words, lengths, &state);
-    torch::Tensor angles = torch::zeros({o.batch, 128}, torch::TensorOptions().device(device));
-    torch::Tensor loss = torch::zeros({}, torch::TensorOptions().device(device));
-    int64_t counted = 0;
-    std::vector<int> actions(part.size());
-    std::vector<int64_t> targets(part.size());
-    while (!env.all_done()) {
-      in.fill(env, device);
-      auto logits = model->step(ctx, angles, in.views_t, in.cands_t, in.valid_t, &state);
-      int64_t live = 0;
-      for (size_t b = 0; b < part.size(); ++b) {
-        targets[b] = env.done(b) ? -100 : env.teacher_action(b);
-        live += !env.done(b);
-      }
-      auto target = torch::from_blob(targets.data(), {int64_t(targets.size())}, torch::kLong).to(device, false, true);
-      loss = loss + torch::nn::functional::cross_entropy(
-                        logits, target, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
-      counted += live;
-      if (o.feedback == "teacher") {
-        for (size_t b = 0; b < part.size(); ++b) actions[b] = env.done(b) ? 0 : int(targets[b]);
-      } else {
-        auto drawn = torch::multinomial(torch::softmax(logits.detach(), 1), 1).squeeze(1).to(torch::kCPU);
-        for (size_t b = 0; b < part.size(); ++b) actions[b] = int(drawn[int64_t(b)].item<int64_t>());
-      }
-      angles = in.chosen_angles(actions, env.feature_dim(), env.max_candidates(), device);
-      env.step(actions);
-    }
-    loss = loss / double(std::max<int64_t>(1, counted));
+    torch::Tensor loss = imitation_loss(model, env, part, o.feedback == "teacher", device, in);
+    if (o.a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
     opt.zero_grad();
     loss.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip);
@@ -360,7 +618,7 @@ double train_follower(const FollowerTrainOptions& o) {
         best_sr = sr;
         best_spl = spl;
       }
-      FollowerCheckpoint ci{cfg, vocab.words(), done, best_sr, best_spl, extra};
+      FollowerCheckpoint ci{cfg, words, done, best_sr, best_spl, extra};
       if (better) save_follower(o.output_dir + "/best.safetensors", model, ci, nullptr);
       save_follower(o.output_dir + "/last.safetensors", model, ci, &opt);
       write_file_atomic(log_path, log);

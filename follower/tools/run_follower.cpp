@@ -12,7 +12,8 @@ using namespace navforge;
 
 int main(int argc, char** argv) {
   CLI::App app{"Decode a split with a follower (greedy) or a baseline policy into R2R's submission format.", "run-follower"};
-  std::string conn, store, split, out, checkpoint, policy_name = "greedy", device = "cpu", vocab_file;
+  std::string conn, store, split, out, checkpoint, policy_name = "greedy", device = "cpu", vocab_file, word_features;
+  bool blind = false;
   int batch = 64, max_steps = 20, random_steps = 5;
   uint64_t seed = 0;
   int threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -21,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out, "submission JSON")->required();
   app.add_option("--follower", checkpoint, "a train-follower checkpoint (for --policy greedy)");
   app.add_option("--features", store, "the feature store the follower was trained with");
+  app.add_option("--word-features", word_features, "a feature-based follower's `encode` output of --split");
+  app.add_flag("--blind", blind, "read the store's features as zeros (as the follower was trained with --blind)");
   app.add_option("--vocab", vocab_file, "vocabulary for the baselines' instruction encoding (default: built from the split)");
   app.add_option("--policy", policy_name, "greedy (the follower), random (a random walk) or shortest (the oracle)")
       ->capture_default_str();
@@ -38,17 +41,19 @@ int main(int argc, char** argv) {
     set_torch_threads(threads);
     const torch::Device dev = parse_device(device);
     std::unique_ptr<Follower> model;
-    std::vector<std::string> words;
+    std::unique_ptr<WordFeatures> features;
+    std::vector<FollowerEpisode> episodes;
     if (policy == Policy::kGreedy) {
       FollowerCheckpoint info;
       model = std::make_unique<Follower>(load_follower(checkpoint, &info, dev));
-      words = info.vocab;
+      if (!word_features.empty()) features = std::make_unique<WordFeatures>(word_features);
+      episodes = episodes_for(info, split, features.get());
+    } else {  // the baselines read no words
+      std::vector<std::string> texts;
+      if (vocab_file.empty())
+        for (auto& p : read_r2r(split)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
+      episodes = load_episodes(split, vocab_file.empty() ? R2RVocab::build(texts, 1) : R2RVocab::read(vocab_file));
     }
-    std::vector<std::string> texts;
-    if (words.empty() && vocab_file.empty())
-      for (auto& p : read_r2r(split)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
-    const R2RVocab vocab = !words.empty() ? R2RVocab(words) : !vocab_file.empty() ? R2RVocab::read(vocab_file) : R2RVocab::build(texts, 1);
-    const std::vector<FollowerEpisode> episodes = load_episodes(split, vocab);
     std::unique_ptr<FeatureStore> fs;
     if (!store.empty()) fs = std::make_unique<FeatureStore>(store);
     if (model && (*model)->config().feature_dim != (fs ? fs->info().dim : 0) + 128)
@@ -58,6 +63,7 @@ int main(int argc, char** argv) {
     NavEnvOptions eo;
     eo.max_steps = max_steps;
     eo.threads = threads;
+    eo.blind = blind;
     NavEnv env(conn, scans_of(episodes), fs.get(), eo);
     const auto rollouts = rollout(model.get(), env, episodes, policy, batch, dev, seed, random_steps);
     write_file_atomic(out, submission_json(env, episodes, rollouts));

@@ -3,15 +3,18 @@
 
 #include "navforge/follower/training.h"
 #include "navforge/formats/cli.h"
+#include "navforge/formats/error.h"
 
 using namespace navforge;
 
 int main(int argc, char** argv) {
-  CLI::App app{"Train the EnvDrop follower by imitation of the shortest-path teacher (teacher or student forcing).\n"
+  CLI::App app{"Train the EnvDrop follower by imitation of the shortest-path teacher (teacher or student forcing),\n"
+               "optionally with EnvDrop's A2C loss; language input from scratch, PREVALENT's word features or its encoder.\n"
                "Writes DIR/best.safetensors (best validation SR), DIR/last.safetensors (for --resume), DIR/vocab.txt\n"
                "and DIR/train_log.tsv.",
                "train-follower"};
   FollowerTrainOptions o;
+  std::string language = "embedding";
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files")->required();
   app.add_option("--train", o.train_file, "R2R-format training instructions")->required();
@@ -23,7 +26,20 @@ int main(int argc, char** argv) {
   app.add_option("--min-count", o.min_count, "least count of a word in the built vocabulary")->capture_default_str();
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
   app.add_option("--resume", o.resume, "continue from DIR/last.safetensors");
+  app.add_option("--language", language,
+                 "embedding (learned from scratch), features (PREVALENT word features from `encode`) or prevalent "
+                 "(the PREVALENT encoder, fine-tuned)")->capture_default_str();
+  app.add_option("--train-features", o.train_features, "features: `encode` output of --train");
+  app.add_option("--aug-features", o.aug_features, "features: `encode` output of each --aug file, in order");
+  app.add_option("--val-features", o.val_features, "features: `encode` output of --val");
+  app.add_option("--prevalent", o.prevalent_checkpoint, "prevalent: the pretrain checkpoint the encoder starts from");
+  app.add_option("--bert-vocab", o.bert_vocab, "prevalent: bert-base-uncased vocab.txt (the checkpoint's)");
   app.add_option("--feedback", o.feedback, "teacher (teacher forcing) or sample (student forcing)")->capture_default_str();
+  app.add_flag("--a2c", o.a2c, "add EnvDrop's A2C loss on a sampled rollout (imitation weighted by --ml-weight)");
+  app.add_option("--ml-weight", o.ml_weight, "with --a2c: the imitation loss's weight")->capture_default_str();
+  app.add_option("--gamma", o.gamma, "with --a2c: the discount")->capture_default_str();
+  app.add_option("--entropy-weight", o.entropy_weight, "with --a2c: the entropy bonus")->capture_default_str();
+  app.add_flag("--blind", o.blind, "read the store's features as zeros (does vision matter?)");
   app.add_option("--iterations", o.iterations, "training iterations (batches)")->capture_default_str();
   app.add_option("--batch", o.batch, "episodes per batch")->capture_default_str();
   app.add_option("--max-steps", o.max_steps, "moves before an episode is cut")->capture_default_str();
@@ -39,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
   app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
+    if (!follower_language_from_name(language, &o.model.language))
+      throw InputError("", "--language", "'" + language + "' is not embedding, features or prevalent");
     const double best = train_follower(o);
     std::fprintf(stderr, "train-follower: done; best validation SR %.4f -> %s\n", best, o.output_dir.c_str());
   });

@@ -148,7 +148,7 @@ void NavEnv::observe(size_t b, float* views, float* candidates) const {
   const Env& e = envs_[b];
   const Scan& sc = scans_[size_t(e.scan)];
   const size_t F = size_t(feature_dim()), D = size_t(dim_);
-  if (store_) {
+  if (store_ && !o_.blind) {
     const int64_t row = sc.feature_row[size_t(e.vp)];
     if (row < 0) throw InputError(store_->dir(), feature_key(sc.graph->scan(), sc.graph->id(e.vp)), "no features for this viewpoint");
     store_->get(size_t(row), stored_.data());

@@ -9,13 +9,31 @@
 // [action embedding; attended view] from (h̃, c); soft-dot attention over the words with
 // h̃' = tanh(W [context; h]); candidate logits = each candidate's feature · W h̃' (STOP is slot 0
 // with a zero feature, so its logit is 0). Feature dropout on the visual dims of views and candidates.
+//
+// The encoder's input, one of three (FollowerLanguage, PREVALENT's fine-tuning experiment):
+//   embedding: EnvDrop's own word embedding over the R2R vocabulary, learned from scratch;
+//   features:  the contextual word features `encode` wrote from a PREVALENT checkpoint (BERT
+//              tokens), read from a file and fixed — PREVALENT's "feature-based" follower;
+//   prevalent: the PREVALENT encoder's language stream inside the follower, initialised from a
+//              pre-training checkpoint and trained with it — PREVALENT's "fine-tuning" follower.
+// In the last two the bi-LSTM reads the pre-trained word features in place of the embedding.
+// A critic (EnvDrop's: Linear, ReLU, dropout, Linear) over h̃ gives the A2C loss its baseline.
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "navforge/pretrain/model.h"
+
 namespace navforge {
 
+enum class FollowerLanguage { kEmbedding, kFeatures, kPrevalent };
+bool follower_language_from_name(const std::string& name, FollowerLanguage* out);  // embedding | features | prevalent
+const char* follower_language_name(FollowerLanguage language);
+
 struct FollowerConfig {
-  int vocab = 0;
+  FollowerLanguage language = FollowerLanguage::kEmbedding;
+  int vocab = 0;           // embedding: R2R words; prevalent: BERT tokens; features: the R2R words (unused)
+  int language_dim = 0;    // features: the word features' size (the PREVALENT encoder's hidden)
+  nlohmann::json prevalent;  // prevalent: the encoder's PrevalentConfig
   int feature_dim = 2048 + 128;  // F = D + 128
   int store_dim = 2048;          // D: where feature dropout applies
   int word_embedding = 256;
@@ -41,12 +59,18 @@ class FollowerImpl : public torch::nn::Module {
  public:
   explicit FollowerImpl(const FollowerConfig& c);
   const FollowerConfig& config() const { return c_; }
-  // words [B, L] int64 (PAD 0 after each instruction), lengths [B] int64 on the CPU.
-  FollowerContext encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start);
+  // words [B, L] int64 (PAD 0 after each instruction: R2R word ids, or BERT token ids for
+  // `prevalent`), lengths [B] int64 on the CPU; word_features [B, L, language_dim] for `features`.
+  FollowerContext encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start,
+                         torch::Tensor word_features = {});
   // One step: action [B, 128], views [B, 36, F], candidates [B, K + 1, F] (slot 0 STOP),
   // valid [B, K + 1] bool -> logits [B, K + 1] (−inf where not valid); state advanced.
   torch::Tensor step(const FollowerContext& e, torch::Tensor action, torch::Tensor views, torch::Tensor candidates,
                      torch::Tensor valid, FollowerState* state);
+  // The critic's value of each state's h̃ [B, H] -> [B].
+  torch::Tensor value(const FollowerState& state);
+  // The PREVALENT encoder inside a `prevalent` follower (nullptr otherwise).
+  Prevalent prevalent() const { return prevalent_; }
 
  private:
   torch::Tensor feature_drop(torch::Tensor x);
@@ -57,6 +81,8 @@ class FollowerImpl : public torch::nn::Module {
       word_out_{nullptr}, candidate_query_{nullptr};
   torch::nn::LSTMCell cell_{nullptr};
   torch::nn::Dropout drop_{nullptr}, feat_drop_{nullptr};
+  torch::nn::Sequential critic_{nullptr};
+  Prevalent prevalent_{nullptr};
 };
 TORCH_MODULE(Follower);
 

@@ -56,6 +56,7 @@ class WordPiece {
   int32_t id(const std::string& token) const;                // [UNK]'s id when absent
   const std::string& token(int32_t id) const { return tokens_.at(size_t(id)); }
   size_t size() const { return tokens_.size(); }
+  const std::vector<std::string>& tokens() const { return tokens_; }
   int32_t pad_id() const { return pad_; }
   int32_t unk_id() const { return unk_; }
   int32_t cls_id() const { return cls_; }

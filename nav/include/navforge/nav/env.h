@@ -32,6 +32,8 @@ struct NavEnvOptions {
   int max_steps = 20;  // moves before the episode is cut (EnvDrop's maxAction)
   AngleLayout layout = AngleLayout::kInterleaved;  // EnvDrop's and PREVALENT fine-tuning's
   int threads = 1;
+  // The store's features read as zeros (its size kept): the "does vision matter?" ablation.
+  bool blind = false;
 };
 
 class NavEnv {
