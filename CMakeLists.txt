@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # The sloppiness lets ccache cache the files that use the precompiled libtorch header.
+  set(CMAKE_CXX_COMPILER_LAUNCHER env CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${CCACHE_PROGRAM})
 endif()
 # -Wno-restrict: GCC 12 warns falsely on std::string appends (GCC bug 105651).
 add_compile_options(-Wall -Wextra -Wno-restrict)
@@ -24,6 +26,12 @@ find_package(simdjson REQUIRED)
 find_package(Torch REQUIRED)
 
 enable_testing()
+
+# libtorch's headers take ~20 s to parse per source file on a 2-core machine; every target that
+# compiles against them reuses one precompiled copy (navforge_nn's, nn/CMakeLists.txt).
+function(navforge_use_torch_pch target)
+  target_precompile_headers(${target} REUSE_FROM navforge_nn)
+endfunction()
 
 add_subdirectory(formats)
 add_subdirectory(dist)
