@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "navforge/formats/json_io.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
 #include "navforge/formats/version.h"
@@ -155,15 +156,18 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
   if (m.schema_version < 1 || m.schema_version > kFeatureStoreSchemaVersion)
     throw InputError(mpath, "schema_version", "version " + std::to_string(m.schema_version) + " is not supported");
   try {
-    info_.views = m.extra.at("views").get<int>();
-    info_.dim = m.extra.at("dim").get<int>();
-    if (!dtype_from_name(m.extra.at("dtype").get<std::string>(), &info_.dtype)) throw std::invalid_argument("dtype");
-    info_.image_w = m.extra.at("image_w").get<int>();
-    info_.image_h = m.extra.at("image_h").get<int>();
-    info_.vfov = m.extra.at("vfov").get<double>();
-    info_.model = m.extra.at("model").get<std::string>();
-    if (m.extra.contains("skipped")) skipped_ = m.extra.at("skipped");
-    if (m.extra.contains("logits")) info_.logits = m.extra.at("logits").get<int>();
+    // Every number checked for its type and range: no silent narrowing (4294967332 views read as 36).
+    const nlohmann::json extra = m.extra;
+    RecordReader r(mpath, "extra", extra);
+    info_.views = int(r.integer_in("views", 1, 1 << 16));
+    info_.dim = int(r.integer_in("dim", 1, 1 << 24));
+    if (!dtype_from_name(r.string("dtype"), &info_.dtype)) r.fail("dtype '" + r.string("dtype") + "' is unknown");
+    info_.image_w = int(r.integer_in("image_w", 1, 1 << 16));
+    info_.image_h = int(r.integer_in("image_h", 1, 1 << 16));
+    info_.vfov = r.number_in("vfov", 1e-3, 179.9);
+    info_.model = r.string("model");
+    if (r.has("skipped")) skipped_ = m.extra.at("skipped");
+    if (r.has("logits")) info_.logits = int(r.integer_in("logits", 0, 1 << 24));
     check_info(info_);
   } catch (const InputError&) {
     throw;

@@ -1,4 +1,5 @@
 #include "navforge/featurize/featurize.h"
+#include "navforge/formats/json_io.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -55,7 +56,7 @@ Existing check_existing(const std::string& path, const std::string& run, const s
   try {
     ShardReader r(path);
     if (r.metadata("run") != run) return Existing::kForeign;
-    const auto listed = nlohmann::ordered_json::parse(r.metadata("skipped"));
+    const auto listed = parse_ordered_json_text(r.metadata("skipped"), r.path(), "skipped");
     std::set<std::string> skipped;
     for (auto& s : listed) skipped.insert(s.at("key").get<std::string>());
     const TensorView& k = r.tensor("keys");

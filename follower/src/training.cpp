@@ -124,7 +124,7 @@ Follower load_follower(const std::string& path, FollowerCheckpoint* info, torch:
   const CheckpointHeader h = read_checkpoint_header(r, kSchema, kSchemaVersion, "follower");
   try {
     info->config = FollowerConfig::from_json(h.config);
-    const auto best = nlohmann::json::parse(r.metadata("best"));
+    const auto best = parse_json_text(r.metadata("best"), r.path());
     info->best_sr = best.at("sr").get<double>();
     info->best_spl = best.at("spl").get<double>();
   } catch (const std::exception& e) {

@@ -19,6 +19,10 @@ namespace navforge {
 namespace fs = std::filesystem;
 
 namespace {
+// Poses and heights are metres in a building's frame; anything past this is a damaged file (a
+// coordinate of 1e308 would turn every distance into infinity).
+constexpr double kMaxCoordinate = 100000;
+
 // Checks that hold whatever parser read the file: unique ids, one entry per viewpoint in
 // every array, a symmetric `unobstructed`.
 void validate(const Connectivity& c, const std::string& file) {
@@ -30,6 +34,13 @@ void validate(const Connectivity& c, const std::string& file) {
     if (v.image_id.empty()) throw InputError(file, rec(i), "image_id is empty");
     auto [it, fresh] = index.emplace(v.image_id, i);
     if (!fresh) throw InputError(file, rec(i), "duplicate image_id, first at viewpoint " + std::to_string(it->second));
+    for (size_t k = 0; k < 16; ++k)
+      if (!(std::abs(v.pose[k]) <= kMaxCoordinate))
+        throw InputError(file, rec(i), "pose[" + std::to_string(k) + "] = " + std::to_string(v.pose[k]) +
+                                           " is not a coordinate within " + std::to_string(int(kMaxCoordinate)) + " m");
+    if (!(std::abs(v.height) <= kMaxCoordinate))
+      throw InputError(file, rec(i), "height " + std::to_string(v.height) + " is not within " +
+                                         std::to_string(int(kMaxCoordinate)) + " m");
     for (auto [key, arr] : {std::pair{"visible", &v.visible}, std::pair{"unobstructed", &v.unobstructed}})
       if (arr->size() != n)
         throw InputError(file, rec(i), std::string(key) + " has " + std::to_string(arr->size()) + " entries for " +
@@ -46,7 +57,9 @@ void validate(const Connectivity& c, const std::string& file) {
 }
 
 // The fast path: simdjson, for well-formed files (all of them, in practice). Any syntax or
-// type problem returns nullopt, and the careful path below finds and names it.
+// type problem, or a key given twice in a viewpoint, returns nullopt, and the careful path below
+// finds and names the problem (or, for a duplicate key, takes the last value, as every parser
+// here and Python's json do: json_io.h).
 std::optional<Connectivity> parse_fast(const std::string& text, const std::string& scan) {
   namespace dom = simdjson::dom;
   thread_local dom::parser parser;
@@ -59,6 +72,9 @@ std::optional<Connectivity> parse_fast(const std::string& text, const std::strin
   for (dom::element item : items) {
     dom::object obj;
     if (item.get_object().get(obj)) return std::nullopt;
+    std::set<std::string_view> keys;
+    for (auto field : obj)
+      if (!keys.insert(field.key).second) return std::nullopt;
     Viewpoint v;
     std::string_view id;
     dom::array pose, visible, unobstructed;

@@ -9,14 +9,61 @@
 
 namespace navforge {
 
-nlohmann::json parse_json_text(const std::string& text, const std::string& path) {
+void check_json_bytes(const char* data, size_t size, const std::string& path, const std::string& record) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < size; ++i) {
+    const char c = data[i];
+    if (c == '\0')
+      throw InputError(path, record.empty() ? "byte " + std::to_string(i) : record,
+                       "a NUL byte at offset " + std::to_string(i) + " (JSON has none)");
+    if (in_string) {
+      if (c == '\\') ++i;  // an escape: the next byte is not a quote; a NUL there is caught by the parser
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw InputError(path, record.empty() ? "byte " + std::to_string(i) : record,
+                         "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+namespace {
+template <class Json>
+Json parse_checked(const char* data, size_t size, const std::string& path, const std::string& record) {
+  check_json_bytes(data, size, path, record);
   try {
-    return nlohmann::json::parse(text);
+    return Json::parse(data, data + size);
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is 1-based past the offending character; a truncated file fails at its end.
-    std::string why = e.byte >= text.size() ? "truncated or incomplete JSON" : "malformed JSON";
-    throw InputError(path, "byte " + std::to_string(e.byte), why + " (" + e.what() + ")");
+    std::string why = e.byte >= size ? "truncated or incomplete JSON" : "malformed JSON";
+    throw InputError(path, record.empty() ? "byte " + std::to_string(e.byte) : record, why + " (" + e.what() + ")");
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number out of double range (1e999)
+    throw InputError(path, record.empty() ? "JSON" : record, std::string("unreadable JSON value (") + e.what() + ")");
   }
+}
+}  // namespace
+
+nlohmann::json parse_json_bytes(const char* data, size_t size, const std::string& path, const std::string& record) {
+  return parse_checked<nlohmann::json>(data, size, path, record);
+}
+
+nlohmann::ordered_json parse_ordered_json_text(const std::string& text, const std::string& path, const std::string& record) {
+  return parse_checked<nlohmann::ordered_json>(text.data(), text.size(), path, record);
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& path) {
+  return parse_json_bytes(text.data(), text.size(), path);
+}
+
+std::string json_excerpt(const nlohmann::json& j, size_t max) {
+  std::string s = j.dump();
+  if (s.size() > max) s = s.substr(0, max) + "...";
+  return s;
 }
 
 nlohmann::json parse_json_file(const std::string& path) { return parse_json_text(read_file(path), path); }
@@ -96,7 +143,35 @@ int64_t RecordReader::integer(const char* key) const {
   const auto& v = field(key);
   if (!v.is_number_integer())
     fail(std::string("field '") + key + "' must be an integer, found " + json_type_name(v));
+  if (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(INT64_MAX))
+    fail(std::string("field '") + key + "' = " + v.dump() + " is past the largest integer (2^63 - 1)");
   return v.get<int64_t>();
+}
+
+int64_t RecordReader::integer_in(const char* key, int64_t lo, int64_t hi) const {
+  const auto& v = field(key);
+  int64_t x;
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (!(d == std::floor(d)) || !(d >= double(lo) && d <= double(hi)))
+      fail(std::string("field '") + key + "' = " + v.dump() + " is not an integer in [" + std::to_string(lo) + ", " +
+           std::to_string(hi) + "]");
+    x = int64_t(d);
+  } else {
+    x = integer(key);
+  }
+  if (x < lo || x > hi)
+    fail(std::string("field '") + key + "' = " + v.dump() + " is outside [" + std::to_string(lo) + ", " +
+         std::to_string(hi) + "]");
+  return x;
+}
+
+double RecordReader::number_in(const char* key, double lo, double hi) const {
+  const double x = number(key);
+  if (!(x >= lo && x <= hi))
+    fail(std::string("field '") + key + "' = " + field(key).dump() + " is outside [" + json_excerpt(lo) + ", " +
+         json_excerpt(hi) + "]");
+  return x;
 }
 
 bool RecordReader::boolean(const char* key) const {

@@ -1,18 +1,22 @@
 #include "navforge/formats/manifest.h"
 
 #include <filesystem>
+#include <set>
+#include <stdexcept>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/sha256.h"
+#include "navforge/formats/shard.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
 
 int64_t Manifest::total_records() const {
   int64_t n = 0;
-  for (auto& s : shards) n += s.records;
+  for (auto& s : shards)
+    if (__builtin_add_overflow(n, s.records, &n)) throw std::overflow_error("the manifest's records overflow 64 bits");
   return n;
 }
 
@@ -49,17 +53,23 @@ Manifest read_manifest(const std::string& dir) {
     top.fail("manifest_version " + std::to_string(top.integer("manifest_version")) + " is not supported (expected " +
              std::to_string(Manifest::kManifestVersion) + ")");
   m.schema = top.string("schema");
-  m.schema_version = int(top.integer("schema_version"));
+  if (m.schema.empty()) top.fail("schema is empty");
+  m.schema_version = int(top.integer_in("schema_version", 1, 1000000));
   const auto& shards = top.array("shards");
+  std::set<std::string> files;
+  int64_t total = 0;
   for (size_t i = 0; i < shards.size(); ++i) {
     RecordReader r(path, "shards[" + std::to_string(i) + "]", shards[i]);
     ShardEntry s;
     s.file = r.string("file");
     if (s.file.empty() || fs::path(s.file).is_absolute() || s.file.find("..") != std::string::npos)
       r.fail("shard file must be a plain name inside the dataset folder");
-    s.records = r.integer("records");
-    if (s.records < 0) r.fail("records must be non-negative");
-    s.bytes = uint64_t(r.integer("bytes"));
+    if (!files.insert(s.file).second) r.fail("shard '" + s.file + "' is listed twice");
+    // A record count past 2^53 is no real dataset, and keeps every sum exact and far from overflow.
+    s.records = r.integer_in("records", 0, int64_t(1) << 53);
+    if (__builtin_add_overflow(total, s.records, &total) || total > (int64_t(1) << 53))
+      r.fail("the records of the shards so far add up past 2^53");
+    s.bytes = uint64_t(r.integer_in("bytes", 0, INT64_MAX));
     s.sha256 = r.string("sha256");
     if (s.sha256.size() != 64) r.fail("sha256 must be 64 hex digits");
     m.shards.push_back(s);
@@ -96,6 +106,31 @@ void verify_shard(const std::string& dir, const ShardEntry& e, bool check_hash) 
   if (size != e.bytes)
     throw InputError(p, "", "size " + std::to_string(size) + " differs from the manifest's " + std::to_string(e.bytes));
   if (check_hash && sha256_file(p) != e.sha256) throw InputError(p, "", "sha256 differs from the manifest's");
+}
+
+Manifest verify_dataset(const std::string& dir, bool check_hash) {
+  Manifest m = read_manifest(dir);
+  for (const ShardEntry& s : m.shards) {
+    verify_shard(dir, s, check_hash);
+    const ShardReader r((fs::path(dir) / s.file).string());
+    for (const std::string& name : r.names())
+      if (r.tensor(name).rows() != s.records)
+        throw InputError(r.path(), "tensor '" + name + "'", "has " + std::to_string(r.tensor(name).rows()) +
+                                                               " rows, the manifest lists " + std::to_string(s.records) +
+                                                               " records");
+  }
+  // Files beside the shards that the manifest names with their hash.
+  const std::string mpath = manifest_path(dir);
+  for (auto it = m.extra.begin(); it != m.extra.end(); ++it) {
+    if (!it->is_object() || !it->contains("file") || !it->contains("sha256") || !it->contains("bytes")) continue;
+    const nlohmann::json entry = *it;
+    RecordReader r(mpath, "extra." + it.key(), entry);
+    ShardEntry e{r.string("file"), 0, uint64_t(r.integer_in("bytes", 0, INT64_MAX)), r.string("sha256")};
+    if (e.file.empty() || fs::path(e.file).is_absolute() || e.file.find("..") != std::string::npos)
+      r.fail("file must be a plain name inside the dataset folder");
+    verify_shard(dir, e, check_hash);
+  }
+  return m;
 }
 
 InputEntry describe_input(const std::string& path) { return {path, sha256_file(path)}; }

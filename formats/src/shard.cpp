@@ -1,4 +1,5 @@
 #include "navforge/formats/shard.h"
+#include "navforge/formats/json_io.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -155,12 +156,8 @@ ShardReader::ShardReader(const std::string& path) : path_(path) {
     if (n > kMaxHeader || n > size_ - 8)
       throw InputError(path, "header", "header length " + std::to_string(n) + " does not fit in a file of " +
                                            std::to_string(size_) + " bytes (truncated or not a shard)");
-    nlohmann::json header;
-    try {
-      header = nlohmann::json::parse(base_ + 8, base_ + 8 + n);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(path, "header", std::string("header is not valid JSON (") + e.what() + ")");
-    }
+    // The format pads the header with spaces; a NUL (or anything else) after the JSON is refused.
+    const nlohmann::json header = parse_json_bytes(reinterpret_cast<const char*>(base_ + 8), size_t(n), path, "header");
     if (!header.is_object()) throw InputError(path, "header", "header is not a JSON object");
     const uint8_t* data = base_ + 8 + n;
     uint64_t data_size = size_ - 8 - n;
@@ -181,7 +178,7 @@ ShardReader::ShardReader(const std::string& path) : path_(path) {
       TensorView v;
       v.name = it.key();
       if (!t["dtype"].is_string() || !dtype_from_name(t["dtype"].get<std::string>(), &v.dtype))
-        throw InputError(path, rec, "unknown dtype " + t["dtype"].dump());
+        throw InputError(path, rec, "unknown dtype " + json_excerpt(t["dtype"]));
       if (!t["shape"].is_array()) throw InputError(path, rec, "shape must be an array");
       for (auto& d : t["shape"]) {
         if (!d.is_number_unsigned()) throw InputError(path, rec, "shape entries must be non-negative integers");

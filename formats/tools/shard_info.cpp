@@ -37,13 +37,10 @@ int main(int argc, char** argv) {
     if (files.empty() && dataset.empty()) throw InputError("", "usage", "give shard files or --dataset DIR");
     for (auto& f : files) describe(f);
     if (!dataset.empty()) {
-      Manifest m = read_manifest(dataset);
-      for (auto& s : m.shards) {
-        verify_shard(dataset, s, hash);
-        ShardReader r((std::filesystem::path(dataset) / s.file).string());
-      }
+      const Manifest m = verify_dataset(dataset, hash);
       std::printf("%s: %s v%d, %zu shards, %lld records, %s\n", dataset.c_str(), m.schema.c_str(), m.schema_version,
-                  m.shards.size(), (long long)m.total_records(), hash ? "sizes and sha256 match" : "sizes match");
+                  m.shards.size(), (long long)m.total_records(),
+                  hash ? "sizes, rows and sha256 of every listed file match" : "sizes and rows match");
     }
   });
 }

@@ -1,4 +1,5 @@
 #include "navforge/nn/torch_io.h"
+#include "navforge/formats/json_io.h"
 
 #include <algorithm>
 #include <cctype>
@@ -118,7 +119,7 @@ void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::o
   if (!r.has("rng.torch_cpu")) throw InputError(r.path(), "", "has no optimizer state to resume from (a 'best' checkpoint?)");
   nlohmann::json steps;
   try {
-    steps = nlohmann::json::parse(r.metadata("adam_steps"));
+    steps = parse_json_bytes(r.metadata("adam_steps").data(), r.metadata("adam_steps").size(), r.path(), "adam_steps");
   } catch (const std::exception& e) {
     throw InputError(r.path(), "adam_steps", e.what());
   }
@@ -159,7 +160,7 @@ CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string&
     throw InputError(r.path(), "", what + " checkpoint version " + r.metadata("schema_version") + " is not supported");
   CheckpointHeader h;
   try {
-    h.config = nlohmann::ordered_json::parse(r.metadata("config"));
+    h.config = parse_ordered_json_text(r.metadata("config"), r.path(), "config");
     const std::string v = r.metadata("vocab");
     for (size_t at = 0; at < v.size();) {
       size_t nl = v.find('\n', at);
@@ -168,7 +169,7 @@ CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string&
       at = nl + 1;
     }
     h.iteration = std::stoll(r.metadata("iteration"));
-    h.extra = nlohmann::ordered_json::parse(r.metadata("extra"));
+    h.extra = parse_ordered_json_text(r.metadata("extra"), r.path(), "extra");
   } catch (const std::exception& e) {
     throw InputError(r.path(), "metadata", std::string("checkpoint description is damaged: ") + e.what());
   }

@@ -12,6 +12,7 @@
 
 
 #include "columns.h"
+#include "navforge/formats/json_io.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/cli.h"
@@ -281,13 +282,17 @@ PretrainReader::PretrainReader(const std::string& dir, const std::string& featur
     throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
   std::string token_dtype;
   try {
-    length_ = manifest_.extra.at("max_length").get<int>();
-    max_candidates_ = manifest_.extra.at("max_candidates").get<int>();
-    token_dtype = manifest_.extra.at("token_dtype").get<std::string>();
-    vocab_size_ = manifest_.extra.at("vocab_size").get<int64_t>();
-    const auto& sp = manifest_.extra.at("special_ids");
-    mask_id_ = sp.at("mask").get<int32_t>();
-    for (const char* k : {"pad", "unk", "cls", "sep", "mask"}) special_ids_.push_back(sp.at(k).get<int32_t>());
+    const nlohmann::json extra = manifest_.extra;
+    RecordReader r(mpath, "extra", extra);
+    length_ = int(r.integer_in("max_length", 1, 1 << 16));
+    max_candidates_ = int(r.integer_in("max_candidates", 1, 1 << 16));
+    token_dtype = r.string("token_dtype");
+    vocab_size_ = r.integer_in("vocab_size", 1, INT32_MAX);
+    RecordReader sp(mpath, "extra.special_ids", r.field("special_ids"));
+    for (const char* k : {"pad", "unk", "cls", "sep", "mask"}) special_ids_.push_back(int32_t(sp.integer_in(k, 0, vocab_size_ - 1)));
+    mask_id_ = special_ids_.back();
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(mpath, "extra", std::string("incomplete description of the shards: ") + e.what());
   }

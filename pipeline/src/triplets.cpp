@@ -12,6 +12,7 @@
 
 
 #include "columns.h"
+#include "navforge/formats/json_io.h"
 #include "navforge/featurize/feature_store.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
@@ -213,7 +214,10 @@ TripletSet::TripletSet(const std::string& dir, bool verify_hashes) : dir_(dir), 
   if (manifest_.schema_version != kTripletSchemaVersion)
     throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
   try {
-    max_candidates_ = manifest_.extra.at("max_candidates").get<int>();
+    const nlohmann::json extra = manifest_.extra;
+    max_candidates_ = int(RecordReader(mpath, "extra", extra).integer_in("max_candidates", 1, 1 << 16));
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(mpath, "extra.max_candidates", e.what());
   }

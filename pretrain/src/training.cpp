@@ -1,4 +1,5 @@
 #include "navforge/pretrain/training.h"
+#include "navforge/formats/json_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -134,12 +135,12 @@ Prevalent load_prevalent(const std::string& path, PrevalentCheckpoint* info, tor
     throw InputError(path, "schema_version", "version " + r.metadata("schema_version") + " is not supported");
   PrevalentCheckpoint ci;
   try {
-    ci.config = PrevalentConfig::from_json(nlohmann::json::parse(r.metadata("config")));
+    ci.config = PrevalentConfig::from_json(parse_json_text(r.metadata("config"), r.path()));
     ci.step = std::stoll(r.metadata("step"));
     ci.epoch = std::stoll(r.metadata("epoch"));
     ci.position = std::stoll(r.metadata("position"));
     ci.best = std::stod(r.metadata("best"));
-    ci.extra = nlohmann::ordered_json::parse(r.metadata("extra"));
+    ci.extra = parse_ordered_json_text(r.metadata("extra"), r.path(), "extra");
   } catch (const std::exception& e) {
     throw InputError(path, "metadata", std::string("unreadable checkpoint description: ") + e.what());
   }
@@ -154,7 +155,7 @@ namespace {
 void restore_adamw(const std::string& path, Prevalent& model, torch::optim::AdamW& opt) {
   ShardReader r(path);
   if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
-  const auto steps = nlohmann::json::parse(r.metadata("adamw_steps"));
+  const auto steps = parse_json_text(r.metadata("adamw_steps"), r.path());
   for (auto& p : model->named_parameters()) {
     if (!steps.contains(p.key())) continue;
     auto s = std::make_unique<torch::optim::AdamWParamState>();

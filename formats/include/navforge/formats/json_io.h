@@ -8,10 +8,24 @@
 
 namespace navforge {
 
-// Parses a whole file; a syntax error or a truncated file becomes an InputError naming the
-// file and the byte offset.
+// Every JSON text navforge reads goes through these. Each failure is an InputError naming the
+// file (and `record`, else the byte offset): a syntax error or a truncated text; a NUL byte
+// anywhere (JSON has none, and nlohmann's parser would stop at it and accept what came before);
+// arrays and objects nested deeper than kMaxJsonDepth (copying or printing a deeper value
+// recurses and can overflow the stack); a number out of double range; trailing bytes other than
+// whitespace. Duplicate keys: the last one wins, as in Python's json (MatterSim and every peer).
+constexpr int kMaxJsonDepth = 64;
 nlohmann::json parse_json_file(const std::string& path);
 nlohmann::json parse_json_text(const std::string& text, const std::string& path_for_errors);
+nlohmann::json parse_json_bytes(const char* data, size_t size, const std::string& path_for_errors,
+                                const std::string& record = "");
+// The same, keeping the keys' order (metadata that is written back).
+nlohmann::ordered_json parse_ordered_json_text(const std::string& text, const std::string& path_for_errors,
+                                               const std::string& record = "");
+// The checks above that precede parsing (NUL bytes, nesting), for parsers other than nlohmann's.
+void check_json_bytes(const char* data, size_t size, const std::string& path_for_errors, const std::string& record = "");
+// A value for a message: its JSON, cut to at most `max` characters.
+std::string json_excerpt(const nlohmann::json& j, size_t max = 60);
 
 // Typed access to one record's fields. Every failure names file, record and field.
 class RecordReader {
@@ -22,6 +36,10 @@ class RecordReader {
   std::string string(const char* key) const;
   double number(const char* key) const;  // finite
   int64_t integer(const char* key) const;
+  // An integer (a JSON integer, or a float with no fractional part) within [lo, hi].
+  int64_t integer_in(const char* key, int64_t lo, int64_t hi) const;
+  // A finite number within [lo, hi].
+  double number_in(const char* key, double lo, double hi) const;
   bool boolean(const char* key) const;
   const nlohmann::json& array(const char* key) const;
   [[noreturn]] void fail(const std::string& what) const;

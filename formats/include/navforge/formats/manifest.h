@@ -53,6 +53,11 @@ Manifest read_manifest(const std::string& dir);
 ShardEntry describe_shard(const std::string& dir, const std::string& file, int64_t records);
 // Checks that a shard exists with the manifest's size, and with check_hash its sha256 too.
 void verify_shard(const std::string& dir, const ShardEntry& e, bool check_hash);
+// Every file the manifest names: each shard (its size, its sha256 with check_hash, and every
+// tensor's leading dimension equal to the shard's records) and the files `extra` lists with their
+// size and sha256 (the triplet set's and the pre-training data's `instruction_table`). Returns the
+// manifest; InputError naming the file and what differs.
+Manifest verify_dataset(const std::string& dir, bool check_hash);
 InputEntry describe_input(const std::string& path);
 
 }  // namespace navforge
