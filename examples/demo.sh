@@ -6,7 +6,8 @@
 # sample-paths (R2R format) -> featurize (36 views per viewpoint through a randomly initialised
 # ResNet-18 exported to ONNX) -> a feature store -> template instructions (rooms, turns,
 # furniture) -> train-speaker -> synth-instructions on held-out houses -> BLEU -> make-triplets ->
-# pretrain-shards -> exports -> pre-training the tiny PREVALENT encoder -> encode.
+# pretrain-shards -> exports -> pre-training the tiny PREVALENT encoder -> encode -> the EnvDrop follower
+# (from scratch, and PREVALENT fine-tuned) -> eval-nav -> the report.
 set -euo pipefail
 bin=${1:-build/bin}
 out=${2:-demo-out}
@@ -125,23 +126,12 @@ done
   --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" --threads "$threads" \
   -o "$out/exports/instruction_features_unseen.safetensors"
 
-section "12. train-follower: the EnvDrop follower on the train houses' template instructions, then the held-out"
-echo "       houses navigated by it (its last checkpoint: nothing is selected on them), a random walk and the"
-echo "       shortest-path oracle, scored by eval-nav"
-"$bin/train-follower" --connectivity "$world" --features "$out/features" --train "$out/instructions_train.json" \
-  --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
-  --feedback teacher --val-every 100 --log-every 100 --seed 1 --threads "$threads" -o "$out/follower"
-mkdir -p "$out/navigation"
-"$bin/run-follower" --connectivity "$world" --features "$out/features" --follower "$out/follower/last.safetensors" \
-  --split "$out/instructions_unseen.json" --threads "$threads" -o "$out/navigation/follower.json"
-for policy in random shortest; do
-  "$bin/run-follower" --connectivity "$world" --split "$out/instructions_unseen.json" --policy $policy --seed 1 \
-    --threads "$threads" -o "$out/navigation/$policy.json"
-done
-for run in follower random shortest; do
-  "$bin/eval-nav" --connectivity "$world" --split "unseen=$out/instructions_unseen.json" \
-    --trajectories "$out/navigation/$run.json" -o "$out/navigation/$run.metrics.json" | tee "$out/navigation/$run.txt"
-done
+section "12. the follower (examples/finetune.mk, one seed): from scratch on the train houses' templates, and with"
+echo "       speaker augmentation and PREVALENT's encoder fine-tuned; the held-out houses navigated by each (last"
+echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
+make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 \
+  CONFIGS="random shortest scratch finetune" THREADS="$threads" "$out/navigation/experiment.tsv"
+cat "$out/navigation/experiment.md"
 
 section "13. navforge report: an HTML page of the corpus (plots beside R2R train's when ../shared is there)"
 "$bin/navforge" report "$out" -o "$out/report"
@@ -173,11 +163,8 @@ a = nd.PretrainReader(sys.argv[2]).column('teacher_action'); print('%.4f' % (np.
 echo "pre-training (tiny, 300 steps) on the held-out houses: $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_both.txt")"
 echo "  without the action loss:                           $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_mlm.txt")"
 echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
-nav() { /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1]))['total']; print('SR %.3f, SPL %.3f, nDTW %.3f' % (m['SR'], m['SPL'], m['nDTW']))" "$out/navigation/$1.metrics.json"; }
-echo "navigation on the held-out houses ($(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['total']['episodes'])" "$out/navigation/follower.metrics.json") episodes):"
-echo "  follower (300 iterations):  $(nav follower)"
-echo "  random walk:                $(nav random)"
-echo "  shortest-path oracle:       $(nav shortest)"
+echo "navigation on the held-out houses, one seed (the 3-seed table: make -f examples/finetune.mk):"
+sed 's/^/  /' "$out/navigation/experiment.md"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'
 echo "report:               $out/report/index.html"
 echo "outputs:              $out/"

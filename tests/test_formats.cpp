@@ -176,7 +176,7 @@ TEST(Shard, CorruptFilesAreClearErrors) {
   std::string huge = good;
   huge[6] = 1;  // header length far past the end
   expect_error(huge, "does not fit");
-  expect_error(good.substr(0, 8) + std::string(good.size() - 8, 'x'), "not valid JSON");
+  expect_error(good.substr(0, 8) + std::string(good.size() - 8, 'x'), "malformed JSON");
   expect_error(with_header(good, [](auto& h) { h["ids"]["data_offsets"][1] = 1 << 20; }), "outside");
   expect_error(with_header(good, [](auto& h) { h["ids"]["dtype"] = "F128"; }), "unknown dtype");
   expect_error(with_header(good, [](auto& h) { h["ids"]["dtype"] = "F32"; }), "does not match shape and dtype");

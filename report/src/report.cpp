@@ -264,6 +264,36 @@ ReportSummary write_report(const ReportOptions& o) {
       body += "</table>\n";
     }
   }
+  // Navigation experiments (examples/finetune_table.py's TSV: a '# title' line, a header, rows of
+  // configuration, seeds, episodes, then mean and sd of SR, SPL, nDTW).
+  for (const char* rel : {"navigation/experiment.tsv", "finetune/experiment.tsv"}) {
+    const fs::path table = fs::path(o.dir) / rel;
+    if (!fs::exists(table)) continue;
+    const std::vector<std::string> lines = read_lines(table.string());
+    if (lines.size() < 3 || lines[0].rfind("# ", 0) != 0) throw InputError(table.string(), "", "is not an experiment table");
+    std::vector<std::string> labels;
+    std::vector<std::vector<double>> means(2);
+    std::string rows;
+    for (size_t i = 2; i < lines.size(); ++i) {
+      std::vector<std::string> c;
+      std::stringstream ss(lines[i]);
+      for (std::string f; std::getline(ss, f, '\t');) c.push_back(f);
+      if (c.size() != 9) throw InputError(table.string(), "line " + std::to_string(i + 1), "needs 9 tab-separated fields");
+      labels.push_back(std::to_string(labels.size() + 1));
+      means[0].push_back(std::atof(c[3].c_str()));
+      means[1].push_back(std::atof(c[5].c_str()));
+      rows += "<tr><td>" + labels.back() + "</td><td>" + html_escape(c[0]) + "</td><td>" + c[1] + "</td><td>" + c[2] + "</td>";
+      for (int k = 0; k < 3; ++k) rows += "<td>" + c[size_t(3 + 2 * k)] + " ± " + c[size_t(4 + 2 * k)] + "</td>";
+      rows += "</tr>\n";
+    }
+    body += "<h2>" + html_escape(lines[0].substr(2)) + "</h2>\n";
+    plot(fs::path(rel).parent_path().string() + "_experiment",
+         bar_chart("SR and SPL by configuration (numbered as in the table)", labels, means, {"SR", "SPL"}, "mean"),
+         "Navigation: mean SR and SPL over the seeds");
+    body += "<table><tr><th>#</th><th>configuration</th><th>seeds</th><th>episodes</th><th>SR</th><th>SPL</th>"
+            "<th>nDTW</th></tr>\n" + rows + "</table>\n<p>mean ± standard deviation over the seeds (" +
+            html_escape(rel) + ").</p>\n";
+  }
   // Files and provenance.
   body += "<h2>Files</h2>\n<table><tr><th>file</th><th>holds</th></tr>\n";
   for (auto& [f, what] : files) body += "<tr><td>" + html_escape(f) + "</td><td>" + html_escape(what) + "</td></tr>\n";
