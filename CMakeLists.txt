@@ -14,7 +14,14 @@ if(CCACHE_PROGRAM)
       ${CCACHE_PROGRAM})
 endif()
 # -Wno-restrict: GCC 12 warns falsely on std::string appends (GCC bug 105651).
-add_compile_options(-Wall -Wextra -Wno-restrict)
+add_compile_options(-Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+# The fuzz build (tests/fuzz, `make fuzz`): clang, every library with AddressSanitizer, UBSan and
+# libFuzzer's coverage; only the fuzz targets are built there.
+option(NAVFORGE_FUZZ "build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(NAVFORGE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # All executables in one place: build/bin/sample-paths, build/bin/navforge_tests, ...
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -49,4 +56,7 @@ add_subdirectory(pretrain)
 add_subdirectory(report)
 add_subdirectory(examples)
 add_subdirectory(tests)
+if(NAVFORGE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 add_subdirectory(benchmarks)

@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 NAVFORGE_SHARED ?= $(abspath ../shared)
 export NAVFORGE_SHARED
 
-.PHONY: all setup configure build test demo bench clean
+.PHONY: all setup configure build test demo bench fuzz clean
 
 all: build
 
@@ -23,6 +23,16 @@ test: build
 
 demo: build
 	bash examples/demo.sh $(BUILD)/bin demo-out
+
+# Fuzzing (tests/fuzz, docs/robustness.md): libFuzzer + ASan + UBSan with clang in build-fuzz/;
+# every target runs FUZZ_SECONDS on its checked-in seeds and a corpus kept in build-fuzz/corpus.
+FUZZ_SECONDS ?= 60
+fuzz:
+	@bash scripts/setup.sh --fuzz
+	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DNAVFORGE_FUZZ=ON >/dev/null
+	@cmake --build build-fuzz --target fuzz -j $(JOBS)
+	bash tests/fuzz/run.sh build-fuzz $(FUZZ_SECONDS)
 
 # Benchmarks are not tests: they take minutes and print throughput and ratios.
 bench: build

@@ -141,6 +141,12 @@ Connectivity parse_connectivity(const std::string& text, const std::string& file
   return std::move(*c);
 }
 
+Connectivity parse_connectivity_careful(const std::string& text, const std::string& file, const std::string& scan) {
+  Connectivity c = parse_careful(text, file, scan);
+  validate(c, file);
+  return c;
+}
+
 Connectivity read_connectivity(const std::string& file, const std::string& scan) {
   return parse_connectivity(read_file(file), file, scan);
 }

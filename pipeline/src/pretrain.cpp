@@ -369,7 +369,8 @@ std::vector<int64_t> PretrainReader::epoch_order(int epoch) const {
   size_t at = 0;
   for (auto [shard_key, s] : sorted(shards_.size(), [&](size_t s) { return hash_combine(epoch_key, s); })) {
     const int64_t rows = manifest_.shards[s].records;
-    for (auto [k, r] : sorted(size_t(rows), [&](size_t r) { return hash_combine(shard_key, r); }))
+    const uint64_t key = shard_key;  // a structured binding cannot be captured before C++20 in clang 14
+    for (auto [k, r] : sorted(size_t(rows), [&](size_t r) { return hash_combine(key, r); }))
       order[at++] = starts_[s] + int64_t(r);
   }
   return order;

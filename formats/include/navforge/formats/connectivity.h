@@ -26,6 +26,9 @@ struct Connectivity {
 // and that `unobstructed` is symmetric. InputError names the file and the viewpoint.
 Connectivity read_connectivity(const std::string& file, const std::string& scan);
 Connectivity parse_connectivity(const std::string& text, const std::string& file, const std::string& scan);
+// The careful parser alone (parse_connectivity tries a fast one first): for the fuzzer, which
+// checks that both read every file the same way.
+Connectivity parse_connectivity_careful(const std::string& text, const std::string& file, const std::string& scan);
 std::string connectivity_to_json(const Connectivity& c);
 void write_connectivity(const std::string& file, const Connectivity& c);
 
