@@ -119,7 +119,7 @@ section "11. pretrain: the tiny PREVALENT encoder on the train houses, validated
 echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
 for loss in both mlm; do
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
-    --loss $loss --steps 300 --batch 32 --lr 1e-3 --eval-every 150 --log-every 50 --seed 1 --threads "$threads" \
+    --loss $loss --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 --threads "$threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
 "$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
@@ -129,7 +129,7 @@ done
 section "12. the follower (examples/finetune.mk, one seed): from scratch on the train houses' templates, and with"
 echo "       speaker augmentation and PREVALENT's encoder fine-tuned; the held-out houses navigated by each (last"
 echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
-make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 \
+make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 ITERATIONS=150 \
   CONFIGS="random shortest scratch finetune" THREADS="$threads" "$out/navigation/experiment.tsv"
 cat "$out/navigation/experiment.md"
 
@@ -160,7 +160,7 @@ majority=$(/usr/bin/python3 -c "
 import sys; sys.path.insert(0, sys.argv[1])
 import numpy as np, navforge_data as nd
 a = nd.PretrainReader(sys.argv[2]).column('teacher_action'); print('%.4f' % (np.bincount(a).max() / len(a)))" "$src/python" "$out/pretrain_unseen")
-echo "pre-training (tiny, 300 steps) on the held-out houses: $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_both.txt")"
+echo "pre-training (tiny, 150 steps) on the held-out houses: $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_both.txt")"
 echo "  without the action loss:                           $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_mlm.txt")"
 echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
 echo "navigation on the held-out houses, one seed (the 3-seed table: make -f examples/finetune.mk):"

@@ -66,7 +66,8 @@ set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_S
 # The demo again into the same folder: every output but the logs must have the same bytes.
 add_test(NAME demo_reproducible
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
-set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output)
+# Not serial: tests that do not read the demo's folder run beside it; those that do take its lock.
+set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
 
 # Scale-out: every stage under mpirun -np 2 equals one process; a failed rank is named; reruns
 # keep finished shards (tests/scaleout/mpi_equivalence.sh). Only where the build has MPI.
@@ -84,9 +85,15 @@ set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # The demo's navigation: the follower at least doubles the random walk's SR on the held-out houses.
 add_test(NAME follower_demo
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scaleout/follower_demo.py ${CMAKE_BINARY_DIR}/demo-test-out)
-set_tests_properties(follower_demo PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED demo_output)
+set_tests_properties(follower_demo PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
+# make-triplets and pretrain-shards killed with SIGKILL while writing, rerun: the same bytes; a full disk.
+add_test(NAME kill_resume
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/kill_resume.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          ${CMAKE_BINARY_DIR}/demo-test-out ${CMAKE_BINARY_DIR}/kill-resume-out)
+set_tests_properties(kill_resume PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
 # navforge report on the demo's output, in headless Chromium.
 add_test(NAME report_chromium
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/report_chromium.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
           ${CMAKE_BINARY_DIR}/demo-test-out)
-set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output)
+set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output
+                     RESOURCE_LOCK demo_output_folder)
