@@ -123,13 +123,17 @@ with h5py.File(sys.argv[2], 'w') as f:
     d.attrs['viewpointId'] = 'other'
 with h5py.File(sys.argv[3], 'w') as f:
     f.create_dataset('scanA_vp1', data=np.zeros((36, 8), np.int32))
+with h5py.File(sys.argv[4], 'w') as f:  # found by fuzz_hdf5: an image size past int was narrowed (UB)
+    d = f.create_dataset('scanA_vp1', data=np.zeros((36, 8), np.float32))
+    d.attrs['image_w'] = 3472883712
 )");
   ASSERT_EQ(test::run("/usr/bin/python3 " + dir.file("bad.py") + " " + dir.file("shape.h5") + " " + dir.file("attr.h5") +
-                      " " + dir.file("int.h5")).exit_code, 0);
+                      " " + dir.file("int.h5") + " " + dir.file("width.h5")).exit_code, 0);
   test::write_text(dir.file("junk.h5"), "not hdf5");
   const std::pair<const char*, const char*> cases[] = {{"shape.h5", "scanA_vp2: shape [36, 9] differs"},
                                                        {"attr.h5", "contradict the name"},
                                                        {"int.h5", "must be floats"},
+                                                       {"width.h5", "scanA_vp1.image_w"},
                                                        {"junk.h5", "not an HDF5 file"},
                                                        {"nothing.h5", "does not exist"}};
   for (auto& [file, want] : cases) {

@@ -132,10 +132,18 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
       info.logits = logits;
       info.dtype = dtype;
       info.model = model;
+      // The attributes are checked as a manifest's fields are (json_io.h): no silent narrowing.
       double v = 0;
-      if (read_number_attr(d, "image_w", &v)) info.image_w = int(v);
-      if (read_number_attr(d, "image_h", &v)) info.image_h = int(v);
-      if (read_number_attr(d, "vfov", &v)) info.vfov = v;
+      for (auto [name, out] : {std::pair{"image_w", &info.image_w}, std::pair{"image_h", &info.image_h}})
+        if (read_number_attr(d, name, &v)) {
+          if (!(v >= 1 && v <= 65536 && v == std::floor(v)))
+            throw InputError(h5, key + "." + name, "attribute " + std::to_string(v) + " is not an image size in 1..65536");
+          *out = int(v);
+        }
+      if (read_number_attr(d, "vfov", &v)) {
+        if (!(v >= 1e-3 && v <= 179.9)) throw InputError(h5, key + ".vfov", "attribute " + std::to_string(v) + " is not a field of view in degrees");
+        info.vfov = v;
+      }
       writer = std::make_unique<FeatureStoreWriter>(store_dir, info, records_per_shard);
       buf.resize(dims[0] * dims[1]);
       features.resize(dims[0] * size_t(info.dim));

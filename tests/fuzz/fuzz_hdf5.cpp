@@ -4,6 +4,7 @@
 // attributes taken from the bytes — which is written with the HDF5 API and then imported.
 #include <hdf5.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "fuzz_util.h"
@@ -51,9 +52,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     std::vector<double> values(n);
     for (auto& v : values) v = (in.byte() % 16 == 0) ? in.f64() : double(in.byte()) / 7.0;
-    std::vector<float> f(values.begin(), values.end());
+    // The harness's own conversions stay defined (a double past float's or int's range is UB).
+    std::vector<float> f(n);
     std::vector<int> i(n);
-    for (size_t k = 0; k < n; ++k) i[k] = int(values[k]);
+    for (size_t k = 0; k < n; ++k) {
+      const double v = values[k];
+      f[k] = std::isfinite(v) && std::abs(v) > 3e38 ? std::copysign(INFINITY, float(v > 0 ? 1 : -1)) : float(v);
+      i[k] = std::isfinite(v) && std::abs(v) < 2e9 ? int(v) : 0;
+    }
     const void* buf = type == 0 ? static_cast<const void*>(f.data()) : type == 1 ? static_cast<const void*>(values.data())
                                                                                  : static_cast<const void*>(i.data());
     if (n) H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
