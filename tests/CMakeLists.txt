@@ -67,7 +67,9 @@ set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_S
 add_test(NAME demo_reproducible
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
 # Not serial: tests that do not read the demo's folder run beside it; those that do take its lock.
-set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
+# COST: ctest starts it as soon as demo_runs ends, so the unit tests fill the other core meanwhile.
+set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder
+                     COST 1000)
 
 # Scale-out: every stage under mpirun -np 2 equals one process; a failed rank is named; reruns
 # keep finished shards (tests/scaleout/mpi_equivalence.sh). Only where the build has MPI.
