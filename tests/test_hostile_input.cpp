@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "navforge/featurize/feature_store.h"
+#include "navforge/featurize/r2r_tsv.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -209,6 +210,13 @@ TEST(HostileInput, NumbersAreCheckedNotNarrowed) {
     EXPECT_NE(msg.find("manifest.json"), std::string::npos) << to << ": " << msg;
     EXPECT_NE(msg.find(from.substr(1, from.find('"', 1) - 1)), std::string::npos) << to << ": " << msg;
   }
+  // Found by fuzz_tsv: a TSV row's image size past int (6e40) was narrowed.
+  const std::string tsv = dir.file("big.tsv");
+  write_file_atomic(tsv, "s\ta\t6e40\t480\t60\tAAAAAAAAAAA=\r\n");
+  const std::string tsv_msg = refusal([&] { import_r2r_tsv(tsv, dir.file("tsv_store"), DType::F32, "x", 2); });
+  EXPECT_NE(tsv_msg.find("line 1"), std::string::npos) << tsv_msg;
+  EXPECT_NE(tsv_msg.find("image_w"), std::string::npos) << tsv_msg;
+  EXPECT_FALSE(fs::exists(dir.file("tsv_store")));
   std::string r2r = kR2R;
   r2r.replace(r2r.find("\"path_id\": 7"), 12, "\"path_id\": 9223372036854775808");
   EXPECT_NE(refusal([&] { parse_r2r(r2r, "id.json"); }).find("path_id"), std::string::npos);

@@ -63,6 +63,10 @@ void import_r2r_tsv(const std::string& tsv, const std::string& store_dir, DType 
     double w, h, vfov;
     if (!parse_number(fields[2], &w) || !parse_number(fields[3], &h) || !parse_number(fields[4], &vfov))
       bad("image_w, image_h and vfov must be numbers");
+    // Checked before any conversion (found by fuzz_tsv: an image_w of 6e40 was narrowed to int, UB).
+    if (!(w >= 1 && w <= 65536 && w == std::floor(w)) || !(h >= 1 && h <= 65536 && h == std::floor(h)))
+      bad("image_w and image_h must be whole numbers in 1..65536");
+    if (!(vfov >= 1e-3 && vfov <= 179.9)) bad("vfov must be a field of view in degrees, in (0, 180)");
     if (!base64_decode(fields[5], &blob)) bad("features are not valid base64");
     if (blob.empty() || blob.size() % (4 * size_t(views))) bad("features hold " + std::to_string(blob.size()) + " bytes, not float32 [" + std::to_string(views) + ", D]");
     const int dim = int(blob.size() / 4 / size_t(views));
