@@ -29,15 +29,6 @@ void write_raw_shard(const std::string& path, std::string header, char pad = ' '
   write_file_atomic(path, out + header + data);
 }
 
-// Runs a reader and returns the InputError's message ("" when it accepted the input).
-template <class F> std::string refusal(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const char* kR2R = R"([{"distance": 5.0, "scan": "s", "path_id": 7, "heading": 0.5, "path": ["a", "b"], "instructions": ["go"]}])";
 
@@ -61,7 +52,7 @@ TEST(HostileInput, DeeplyNestedShardHeaderIsNamed) {
   // An unknown dtype's message quotes a bounded excerpt.
   write_raw_shard(f, "{\"x\": {\"dtype\": \"" + std::string(5000, 'Q') + "\", \"shape\": [1], \"data_offsets\": [0, 4]}}", ' ',
                   "abcd");
-  const std::string msg = refusal([&] { ShardReader s(f); });
+  const std::string msg = test::input_error_of([&] { ShardReader s(f); });
   EXPECT_NE(msg.find("unknown dtype"), std::string::npos) << msg;
   EXPECT_LT(msg.size(), 400u);
 }
@@ -70,7 +61,7 @@ TEST(HostileInput, DeeplyNestedShardHeaderIsNamed) {
 TEST(HostileInput, DeeplyNestedR2RFieldIsNamed) {
   const std::string text = R"([{"distance": 5.0, "scan": "s", "path_id": 7, "heading": 0.5, "path": ["a"], "instructions": [], "x": )" +
                            nested(100000) + "}]";
-  const std::string msg = refusal([&] { parse_r2r(text, "deep_r2r.json"); });
+  const std::string msg = test::input_error_of([&] { parse_r2r(text, "deep_r2r.json"); });
   EXPECT_NE(msg.find("deep_r2r.json"), std::string::npos) << msg;
   EXPECT_NE(msg.find("nested deeper"), std::string::npos) << msg;
   // Nesting within the limit is kept, as before.
@@ -95,18 +86,25 @@ std::string make_dataset(const test::TempDir& dir, const std::string& name, int6
   return d;
 }
 
-// 3. A manifest with a deeply nested provenance.arguments or extra.
-TEST(HostileInput, DeeplyNestedManifestIsNamed) {
-  test::TempDir dir;
+// A one-field dataset whose manifest.json has `from` replaced by `to`: shard-info --dataset must
+// refuse it with exit 1, naming the manifest.
+void expect_edited_manifest_refused(const test::TempDir& dir, const std::string& from, const std::string& to) {
   Manifest m;
   const std::string d = make_dataset(dir, "ds", 4, &m);
   write_manifest(d, m);
   std::string text = read_file(manifest_path(d));
-  text.replace(text.find("\"arguments\": {}"), 15, "\"arguments\": " + nested(100000));
+  ASSERT_NE(text.find(from), std::string::npos) << from;
+  text.replace(text.find(from), from.size(), to);
   write_file_atomic(manifest_path(d), text);
   const auto r = test::run(test::tool("shard-info") + " --dataset " + d);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("manifest.json"), std::string::npos) << r.output;
+}
+
+// 3. A manifest with a deeply nested provenance.arguments or extra.
+TEST(HostileInput, DeeplyNestedManifestIsNamed) {
+  test::TempDir dir;
+  expect_edited_manifest_refused(dir, "\"arguments\": {}", "\"arguments\": " + nested(100000));
 }
 
 // 4. A number out of double range is an input error naming the file, not an internal error.
@@ -114,19 +112,11 @@ TEST(HostileInput, NumberOutOfRangeIsNamed) {
   test::TempDir dir;
   std::string c = connectivity_json("");
   c.replace(c.find("\"height\": 1.5"), 13, "\"height\": 1e999");
-  EXPECT_NE(refusal([&] { parse_connectivity(c, "big_conn.json", "s"); }).find("big_conn.json"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { parse_connectivity(c, "big_conn.json", "s"); }).find("big_conn.json"), std::string::npos);
   std::string r2r = kR2R;
   r2r.replace(r2r.find("5.0"), 3, "1e999");
-  EXPECT_NE(refusal([&] { parse_r2r(r2r, "big_r2r.json"); }).find("big_r2r.json"), std::string::npos);
-  Manifest m;
-  const std::string d = make_dataset(dir, "ds", 4, &m);
-  write_manifest(d, m);
-  std::string text = read_file(manifest_path(d));
-  text.replace(text.find("\"seed\": 0"), 9, "\"seed\": 1e999");
-  write_file_atomic(manifest_path(d), text);
-  const auto r = test::run(test::tool("shard-info") + " --dataset " + d);
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("manifest.json"), std::string::npos) << r.output;
+  EXPECT_NE(test::input_error_of([&] { parse_r2r(r2r, "big_r2r.json"); }).find("big_r2r.json"), std::string::npos);
+  expect_edited_manifest_refused(dir, "\"seed\": 0", "\"seed\": 1e999");
 }
 
 // 5. Record counts whose sum overflows are refused, not wrapped.
@@ -143,7 +133,7 @@ TEST(HostileInput, RecordSumOverflowIsRefused) {
             std::to_string(int64_t(1) << 62) + ", \"bytes\": 8, \"sha256\": \"" + std::string(64, '0') + "\"}";
   text += "], \"provenance\": {\"tool\": \"t\", \"version\": \"0\", \"arguments\": {}, \"seed\": 0, \"inputs\": []}}";
   write_file_atomic(manifest_path(d), text);
-  const std::string msg = refusal([&] { read_manifest(d); });
+  const std::string msg = test::input_error_of([&] { read_manifest(d); });
   EXPECT_NE(msg.find("records"), std::string::npos) << msg;
   const auto r = test::run(test::tool("shard-info") + " --dataset " + d + " --hash");
   EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -157,11 +147,11 @@ TEST(HostileInput, NulBytesAreRefused) {
   write_raw_shard(f, header, ' ', "abcd");
   EXPECT_NO_THROW(ShardReader s(f));  // space padding is the format's
   write_raw_shard(f, header + std::string(1, '\0') + "garbage", ' ', "abcd");
-  EXPECT_NE(refusal([&] { ShardReader s(f); }).find("NUL"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { ShardReader s(f); }).find("NUL"), std::string::npos);
   write_raw_shard(f, header + std::string(1, '\0'), '\0', "abcd");
-  EXPECT_NE(refusal([&] { ShardReader s(f); }).find("NUL"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { ShardReader s(f); }).find("NUL"), std::string::npos);
   const std::string r2r = std::string(kR2R) + std::string(1, '\0') + "garbage";
-  EXPECT_NE(refusal([&] { parse_r2r(r2r, "nul_r2r.json"); }).find("NUL"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { parse_r2r(r2r, "nul_r2r.json"); }).find("NUL"), std::string::npos);
 }
 
 // 7. A duplicate key means what it means to Python's json (the last value), on both of the
@@ -206,23 +196,23 @@ TEST(HostileInput, NumbersAreCheckedNotNarrowed) {
     ASSERT_NE(text.find(from), std::string::npos) << from << " in " << text;
     text.replace(text.find(from), from.size(), to);
     write_file_atomic(manifest_path(d), text);
-    const std::string msg = refusal([&] { FeatureStore s(d); });
+    const std::string msg = test::input_error_of([&] { FeatureStore s(d); });
     EXPECT_NE(msg.find("manifest.json"), std::string::npos) << to << ": " << msg;
     EXPECT_NE(msg.find(from.substr(1, from.find('"', 1) - 1)), std::string::npos) << to << ": " << msg;
   }
   // Found by fuzz_tsv: a TSV row's image size past int (6e40) was narrowed.
   const std::string tsv = dir.file("big.tsv");
   write_file_atomic(tsv, "s\ta\t6e40\t480\t60\tAAAAAAAAAAA=\r\n");
-  const std::string tsv_msg = refusal([&] { import_r2r_tsv(tsv, dir.file("tsv_store"), DType::F32, "x", 2); });
+  const std::string tsv_msg = test::input_error_of([&] { import_r2r_tsv(tsv, dir.file("tsv_store"), DType::F32, "x", 2); });
   EXPECT_NE(tsv_msg.find("line 1"), std::string::npos) << tsv_msg;
   EXPECT_NE(tsv_msg.find("image_w"), std::string::npos) << tsv_msg;
   EXPECT_FALSE(fs::exists(dir.file("tsv_store")));
   std::string r2r = kR2R;
   r2r.replace(r2r.find("\"path_id\": 7"), 12, "\"path_id\": 9223372036854775808");
-  EXPECT_NE(refusal([&] { parse_r2r(r2r, "id.json"); }).find("path_id"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { parse_r2r(r2r, "id.json"); }).find("path_id"), std::string::npos);
   std::string c = connectivity_json("");
   c.replace(c.find("[1,0,0,0"), 8, "[1e308,0,0,0");
-  EXPECT_NE(refusal([&] { parse_connectivity(c, "pose.json", "s"); }).find("pose"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { parse_connectivity(c, "pose.json", "s"); }).find("pose"), std::string::npos);
 }
 
 // 9. Dataset verification covers every file the manifest names, rows against records,

@@ -9,14 +9,6 @@ using namespace navforge;
 using navforge::test::TempDir;
 
 namespace {
-template <class F> std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 #define EXPECT_CONTAINS(hay, needle) EXPECT_NE(std::string(hay).find(needle), std::string::npos) << (hay)
 }  // namespace
 
@@ -60,7 +52,7 @@ TEST(R2R, ExtraFieldsAreKept) {
 }
 
 TEST(R2R, BadRecordsNameFileRecordAndField) {
-  auto err = [](const std::string& text) { return error_of([&] { parse_r2r(text, "bad.json"); }); };
+  auto err = [](const std::string& text) { return test::input_error_of([&] { parse_r2r(text, "bad.json"); }); };
   const std::string ok = R"({"distance":1.5,"scan":"s","path_id":7,"path":["a","b"],"heading":0.5,"instructions":["x"]})";
   EXPECT_EQ(err("[" + ok + "]"), "(no error)");
   EXPECT_CONTAINS(err("[" + ok + ", " + ok.substr(0, 30)), "bad.json: byte");
@@ -78,7 +70,7 @@ TEST(R2R, BadRecordsNameFileRecordAndField) {
   std::string float_id = R"({"distance":1,"scan":"s","path_id":9.5,"path":["a"],"heading":0,"instructions":[]})";
   EXPECT_CONTAINS(err("[" + float_id + "]"), "'path_id' must be an integer");
   EXPECT_CONTAINS(err("[" + ok + "," + ok + "]"), "record 1 (path_id 7): duplicate path_id, first used by record 0");
-  EXPECT_CONTAINS(error_of([] { read_r2r("/nonexistent/R2R.json"); }), "/nonexistent/R2R.json: cannot open");
+  EXPECT_CONTAINS(test::input_error_of([] { read_r2r("/nonexistent/R2R.json"); }), "/nonexistent/R2R.json: cannot open");
 }
 
 TEST(Connectivity, TheNinetyGraphsHaveTheReleasedCounts) {
@@ -124,7 +116,7 @@ std::string vp(const std::string& id, const std::string& unob, const std::string
 }  // namespace
 
 TEST(Connectivity, BadGraphsNameFileAndViewpoint) {
-  auto err = [](const std::string& text) { return error_of([&] { parse_connectivity(text, "g.json", "g"); }); };
+  auto err = [](const std::string& text) { return test::input_error_of([&] { parse_connectivity(text, "g.json", "g"); }); };
   EXPECT_EQ(err("[" + vp("a", "[false,true]") + "," + vp("b", "[true,false]") + "]"), "(no error)");
   EXPECT_CONTAINS(err("[" + vp("a", "[false,true]") + "," + vp("b", "[false,false]") + "]"),
                   "g.json: viewpoint 0 (a): unobstructed is not symmetric: [0][1] = true but [1][0] (b) = false");

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <string>
 
+#include "navforge/formats/error.h"
+
 namespace navforge::test {
 
 // NAVFORGE_SHARED, else ../shared beside the source tree. Empty when the data is absent.
@@ -80,6 +82,16 @@ inline int count_files(const std::filesystem::path& dir) {
   int n = 0;
   for (auto& e : std::filesystem::directory_iterator(dir)) (void)e, ++n;
   return n;
+}
+
+// The message of the InputError f throws, "(no error)" when it accepts its input.
+template <class F> std::string input_error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace navforge::test
