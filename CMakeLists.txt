@@ -22,6 +22,8 @@ if(NAVFORGE_FUZZ)
   add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Where the fuzz build is (the Makefile sets it): the tests then fuzz each target a few seconds.
+set(NAVFORGE_FUZZ_BUILD "" CACHE PATH "a fuzz build (NAVFORGE_FUZZ=ON) whose targets ctest's fuzz_smoke runs")
 # All executables in one place: build/bin/sample-paths, build/bin/navforge_tests, ...
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

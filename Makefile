@@ -1,11 +1,13 @@
 # navforge: the two commands a user needs are `make demo` and `make test`.
 # Both install what is missing (scripts/setup.sh), configure and build (Release), then run.
 BUILD ?= build
+# The sanitized fuzz build (tests/fuzz, clang): `make test` builds it too and fuzzes each target briefly.
+FUZZ_BUILD ?= build-fuzz
 JOBS ?= $(shell nproc)
 NAVFORGE_SHARED ?= $(abspath ../shared)
 export NAVFORGE_SHARED
 
-.PHONY: all setup configure build test demo bench fuzz clean
+.PHONY: all setup configure build fuzz-build test demo bench fuzz clean
 
 all: build
 
@@ -13,26 +15,29 @@ setup:
 	@bash scripts/setup.sh
 
 configure: setup
-	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DNAVFORGE_FUZZ_BUILD=$(abspath $(FUZZ_BUILD)) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-test: build
+# Every library again with AddressSanitizer, UBSan and libFuzzer's coverage; only the fuzz targets.
+fuzz-build: setup
+	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DNAVFORGE_FUZZ=ON >/dev/null
+	@cmake --build $(FUZZ_BUILD) --target fuzz -j $(JOBS)
+
+# ctest's fuzz_smoke runs each fuzz target of $(FUZZ_BUILD) for a few seconds.
+test: build fuzz-build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
 demo: build
 	bash examples/demo.sh $(BUILD)/bin demo-out
 
-# Fuzzing (tests/fuzz, docs/robustness.md): libFuzzer + ASan + UBSan with clang in build-fuzz/;
-# every target runs FUZZ_SECONDS on its checked-in seeds and a corpus kept in build-fuzz/corpus.
+# Fuzzing (tests/fuzz, docs/robustness.md): every target runs FUZZ_SECONDS on its checked-in
+# seeds and a corpus kept in $(FUZZ_BUILD)/corpus.
 FUZZ_SECONDS ?= 60
-fuzz:
-	@bash scripts/setup.sh --fuzz
-	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
-	  -DCMAKE_CXX_COMPILER=clang++ -DNAVFORGE_FUZZ=ON >/dev/null
-	@cmake --build build-fuzz --target fuzz -j $(JOBS)
-	bash tests/fuzz/run.sh build-fuzz $(FUZZ_SECONDS)
+fuzz: fuzz-build
+	bash tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 # Benchmarks are not tests: they take minutes and print throughput and ratios.
 bench: build

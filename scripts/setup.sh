@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The one place packages arrive from. Idempotent: installs only what is missing.
 # Debian 12 packages only (see DESIGN.md's dependency table). Run as root, or with sudo available.
-#   scripts/setup.sh          what `make demo` and `make test` need
-#   scripts/setup.sh --fuzz   and clang with libFuzzer and the sanitizers (`make fuzz`)
+#   scripts/setup.sh          what `make demo`, `make test` and `make fuzz` need
 set -euo pipefail
 
 packages=(
@@ -27,10 +26,9 @@ packages=(
   chromium
   # navforge_sim, the MatterSim-compatible Python module
   pybind11-dev python3-dev
+  # the fuzz targets (tests/fuzz): clang with libFuzzer, ASan and UBSan; `make test` fuzzes briefly
+  clang libclang-rt-14-dev
 )
-if [[ ${1:-} == --fuzz ]]; then
-  packages+=(clang libclang-rt-14-dev)  # libFuzzer, ASan, UBSan (tests/fuzz)
-fi
 
 missing=()
 for p in "${packages[@]}"; do

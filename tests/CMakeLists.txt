@@ -88,6 +88,11 @@ set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 add_test(NAME follower_demo
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scaleout/follower_demo.py ${CMAKE_BINARY_DIR}/demo-test-out)
 set_tests_properties(follower_demo PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
+# The demo's pre-training: both accuracies far above chance on the held-out houses; the action
+# loss is what teaches actions (the MLM-only run's action accuracy stays below).
+add_test(NAME pretrain_demo
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scaleout/pretrain_demo.py ${CMAKE_BINARY_DIR}/demo-test-out)
+set_tests_properties(pretrain_demo PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder)
 # make-triplets and pretrain-shards killed with SIGKILL while writing, rerun: the same bytes; a full disk.
 add_test(NAME kill_resume
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/kill_resume.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
@@ -99,3 +104,10 @@ add_test(NAME report_chromium
           ${CMAKE_BINARY_DIR}/demo-test-out)
 set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output
                      RESOURCE_LOCK demo_output_folder)
+# A few seconds of libFuzzer per fuzz target (tests/fuzz) in the sanitized build `make test` makes
+# beside this one (the Makefile names it); a fresh working corpus each time, from the seeds.
+if(NAVFORGE_FUZZ_BUILD)
+  add_test(NAME fuzz_smoke
+    COMMAND bash -c "rm -rf '${CMAKE_BINARY_DIR}/fuzz-smoke' && FUZZ_WORK='${CMAKE_BINARY_DIR}/fuzz-smoke' bash '${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh' '${NAVFORGE_FUZZ_BUILD}' 5")
+  set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 300)
+endif()
