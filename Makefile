@@ -41,6 +41,7 @@ fuzz: fuzz-build
 
 # Benchmarks are not tests: they take minutes and print throughput and ratios.
 bench: build
+	@cmake --build $(BUILD) --target benchmarks -j $(JOBS)
 	/usr/bin/python3 benchmarks/bench_sample_paths.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	/usr/bin/python3 benchmarks/bench_featurize.py --bin $(BUILD)/bin
 	$(BUILD)/bin/bench-speaker --shared $(NAVFORGE_SHARED)

@@ -234,12 +234,12 @@ TEST_F(PretrainCorpus, TheUntrainedModelIsAtChance) {
 }
 
 TEST_F(PretrainCorpus, SameSeedSameBytesAndResumeIsTheStraightRun) {
-  PretrainOptions a = options("a", 20), b = options("b", 20);
-  a.eval_every = b.eval_every = 10;
+  PretrainOptions a = options("a", 20);
+  a.eval_every = 10;
   pretrain(a);
-  pretrain(b);
-  EXPECT_EQ(read_file(file("a/last.safetensors")), read_file(file("b/last.safetensors")));
-  // Stopped at step 10 of a 20-step schedule (as a killed or time-limited job stops), then resumed.
+  // A second run of the same seed, stopped at step 10 of the 20-step schedule (as a killed or
+  // time-limited job stops), then resumed: the straight run's bytes (so both halves are
+  // deterministic and resuming loses nothing).
   PretrainOptions c = options("c", 20);
   c.eval_every = 10;
   c.stop_after = 10;
