@@ -157,6 +157,15 @@ void SampleResult::stream_json(const std::vector<HouseGraph>& graphs, int thread
   const size_t batch = size_t(std::max(1, threads));
   std::vector<std::string> buffers(batch);
   const std::vector<std::string> no_instructions;
+  // Every viewpoint id quoted once (a few thousand), copied into the records (~1.3M ids).
+  std::vector<std::vector<std::string>> quoted_ids(graphs.size());
+  std::vector<char> used(graphs.size(), 0);
+  for (const SampledPath& p : paths) used[size_t(p.scan)] = 1;
+  for (size_t s = 0; s < graphs.size(); ++s) {
+    if (!used[s]) continue;
+    quoted_ids[s].resize(size_t(graphs[s].size()));
+    for (int v = 0; v < graphs[s].size(); ++v) append_json_string(quoted_ids[s][size_t(v)], graphs[s].id(v));
+  }
   sink(kR2RFileStart);
   for (size_t first = 0; first < blocks; first += batch) {
     const size_t count = std::min(batch, blocks - first);
@@ -170,7 +179,8 @@ void SampleResult::stream_json(const std::vector<HouseGraph>& graphs, int thread
         std::span<const int32_t> w = walk(i);
         out += r2r_separator(i);
         append_r2r_record(out, p.distance, g.scan(), p.path_id, w.size(),
-                          [&](size_t k) -> std::string_view { return g.id(w[k]); }, p.heading, no_instructions);
+                          [&](size_t k) { return JsonText{quoted_ids[size_t(p.scan)][size_t(w[k])]}; }, p.heading,
+                          no_instructions);
       }
     });
     for (size_t slot = 0; slot < count; ++slot) sink(buffers[slot]);

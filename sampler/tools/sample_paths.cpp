@@ -51,8 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--stats-reference", stats_ref, "R2R file to show beside them (implies --stats)");
 
   std::vector<HouseGraph> graphs;
+  const auto want_stats = [&] { return stats || !stats_ref.empty(); };
   auto print_stats = [&](const std::vector<R2RPath>& paths) {
-    if (!stats && stats_ref.empty()) return;
     std::vector<R2RPath> ref;
     if (!stats_ref.empty()) ref = read_r2r(stats_ref);
     std::string name = stats_ref.empty() ? "" : stats_ref.substr(stats_ref.find_last_of('/') + 1);
@@ -85,11 +85,12 @@ int main(int argc, char** argv) {
                  "(load %.2f s, sample %.2f s, write %.2f s)\n",
                  graphs.size(), (long long)r.qualifying_pairs, (long long)r.selected, r.paths.size(), file.c_str(),
                  t1 - t0, t2 - t1, now_seconds() - t2);
-    if (ranks.size == 1) print_stats(r.to_r2r(graphs));
+    // Only with --stats: 178,300 paths as R2RPath strings cost as much as writing them did.
+    if (ranks.size == 1 && want_stats()) print_stats(r.to_r2r(graphs));
   }, [&](const Ranks& ranks) {
     if (ranks.size == 1) return;
     join_rank_parts(output, ranks);
     std::fprintf(stderr, "sample-paths: rank 0 joined the %d ranks' parts -> %s\n", ranks.size, output.c_str());
-    print_stats(read_r2r(output));
+    if (want_stats()) print_stats(read_r2r(output));
   });
 }

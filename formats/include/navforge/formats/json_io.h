@@ -57,6 +57,12 @@ class RecordReader {
 void append_json_string(std::string& out, std::string_view s);
 void append_json_double(std::string& out, double x);
 void append_json_int(std::string& out, int64_t x);
+// A value already written as JSON (a string quoted and escaped by append_json_string once, then
+// copied into many records): the writers below take it where they take a string, and copy it.
+struct JsonText {
+  std::string_view json;
+};
+inline void append_json_string(std::string& out, JsonText already) { out += already.json; }
 
 // "object", "array", "string", ... for messages.
 std::string json_type_name(const nlohmann::json& j);

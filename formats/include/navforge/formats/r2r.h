@@ -27,7 +27,7 @@ std::vector<R2RPath> read_r2r(const std::string& file);
 std::vector<R2RPath> parse_r2r(const std::string& text, const std::string& file_for_errors);
 // One record of an R2R file as r2r_to_json writes it (no separators around it). path_at(k)
 // gives the k-th viewpoint id as a string_view, so callers holding viewpoint indices need not
-// build strings first.
+// build strings first, or as JsonText, already quoted (sample-paths quotes each id once).
 template <class PathAt>
 void append_r2r_record(std::string& out, double distance, std::string_view scan, int64_t path_id, size_t path_len,
                        PathAt&& path_at, double heading, const std::vector<std::string>& instructions,
