@@ -15,6 +15,7 @@
 #include "navforge/formats/cli.h"
 #include "navforge/mesh/navgraph.h"
 #include "navforge/mesh/render.h"
+#include "navforge/sampler/geometry.h"
 #include "navforge/world/house.h"
 
 using namespace navforge;
@@ -137,14 +138,14 @@ int main(int argc, char** argv) {
     double t0 = now_seconds();
     std::vector<int> brute(size_t(sample), -1);
     for (int i = 0; i < sample; ++i) {
-      const double a = 2 * M_PI * i / sample, e = std::asin(2.0 * ((i * 7919) % sample) / sample - 1);
+      const double a = 2 * kPi * i / sample, e = std::asin(2.0 * ((i * 7919) % sample) / sample - 1);
       const Vec3f d = {float(std::cos(e) * std::sin(a)), float(std::cos(e) * std::cos(a)), float(std::sin(e))};
       brute[size_t(i)] = brute_force_hit(m0, origin, d);
     }
     const double brute_rate = sample / (now_seconds() - t0);
     t0 = now_seconds();
     for (int i = 0; i < sample; ++i) {
-      const double a = 2 * M_PI * i / sample, e = std::asin(2.0 * ((i * 7919) % sample) / sample - 1);
+      const double a = 2 * kPi * i / sample, e = std::asin(2.0 * ((i * 7919) % sample) / sample - 1);
       const Vec3f d = {float(std::cos(e) * std::sin(a)), float(std::cos(e) * std::cos(a)), float(std::sin(e))};
       agree += s0.intersect(origin, d).triangle == brute[size_t(i)];
     }
@@ -167,13 +168,13 @@ int main(int argc, char** argv) {
       const double tb = now_seconds();
       long checksum = 0;  // consumed below, so the compiler keeps the work
       for (int i = 0; i < few; ++i) {
-        const double a = 2 * M_PI * i / few;
+        const double a = 2 * kPi * i / few;
         checksum += brute_force_hit(big, origin, {float(std::sin(a)), float(std::cos(a)), 0.1f});
       }
       const double brute_big = few / (now_seconds() - tb);
       const double te = now_seconds();
       for (int i = 0; i < few * 100; ++i) {
-        const double a = 2 * M_PI * i / (few * 100);
+        const double a = 2 * kPi * i / (few * 100);
         checksum -= scene.intersect(origin, {float(std::sin(a)), float(std::cos(a)), 0.1f}).triangle;
       }
       if (checksum == 42) std::printf(" ");

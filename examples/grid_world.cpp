@@ -22,6 +22,7 @@
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"
+#include "navforge/sampler/geometry.h"
 
 using namespace navforge;
 
@@ -135,7 +136,7 @@ int main(int argc, char** argv) {
           v.image_id = id;
           // A Matterport-like pose: a random yaw about world z, composed with the axis change of
           // Matterport's camera frame (y up) so that skybox face 0 looks up, as in real scans.
-          const double yaw = 2 * M_PI * rng.uniform(), cy = std::cos(yaw), sy = std::sin(yaw);
+          const double yaw = 2 * kPi * rng.uniform(), cy = std::cos(yaw), sy = std::sin(yaw);
           v.pose = {cy, 0, -sy, k * spacing, sy, 0, cy, r * spacing, 0, -1, 0, 1.5, 0, 0, 0, 1};
           v.included = rng.uniform() >= exclude_fraction;
           v.height = 1.5;

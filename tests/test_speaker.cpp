@@ -238,6 +238,10 @@ TEST_F(SpeakerTraining, BadInputsAreNamed) {
                 "--word-embedding 64 --resume " + dir_.file("m/last.safetensors"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("another vocabulary"), std::string::npos) << r.output;
+  // A model size the speaker cannot have: named, exit 1 (it was an internal error, exit 2).
+  r = test::run(train_cmd(train_, dir_.file("odd"), 10, "--hidden 7"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--hidden"), std::string::npos) << r.output;
   // A store whose features the checkpoint was not trained with; and paths without features.
   FeatureStoreInfo fi;
   fi.dim = 8;

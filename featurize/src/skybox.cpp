@@ -9,6 +9,7 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
@@ -135,7 +136,7 @@ CubeHit cube_lookup(double x, double y, double z) {
 
 std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double heading, double elevation) {
   // M = Rx(a) · Rz(b) · R, a = −π/2 + elevation, b = π + heading; we return Mᵀ = Rᵀ · Rz(b)ᵀ · Rx(a)ᵀ.
-  const double a = -M_PI / 2 + elevation, b = M_PI + heading;
+  const double a = -kPi / 2 + elevation, b = kPi + heading;
   const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
   const double rx[9] = {1, 0, 0, 0, ca, -sa, 0, sa, ca};
   const double rz[9] = {cb, -sb, 0, sb, cb, 0, 0, 0, 1};
@@ -159,7 +160,7 @@ std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double hea
 ViewRenderer::ViewRenderer(ViewGeometry g) : g_(g) {
   if (g_.width <= 0 || g_.height <= 0 || !(g_.vfov_deg > 0 && g_.vfov_deg < 180))
     throw InputError("", "options", "view width and height must be positive and the vertical FOV in (0, 180) degrees");
-  const double tan_v = std::tan(g_.vfov_deg * M_PI / 360), tan_h = tan_v * g_.width / g_.height;
+  const double tan_v = std::tan(g_.vfov_deg * kPi / 360), tan_h = tan_v * g_.width / g_.height;
   rays_.resize(size_t(g_.width) * g_.height * 3);
   // Row r of the image is row r of the OpenGL viewport as glReadPixels stores it (bottom first):
   // MatterSim returns that buffer unflipped, and its views come out upright that way.
@@ -233,8 +234,7 @@ std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::ar
   const int n = sky.faces[0].rows;
   std::vector<cv::Mat> views(36);
   parallel_for(36, threads, [&](size_t ix) {
-    const double heading = double(ix % 12) * M_PI / 6, elevation = (double(ix / 12) - 1) * M_PI / 6;
-    views[ix] = render(atlas, n, pose, heading, elevation);
+    views[ix] = render(atlas, n, pose, view_heading(int(ix)), view_elevation(int(ix)));
   });
   return views;
 }

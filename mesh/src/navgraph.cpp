@@ -10,11 +10,11 @@
 #include "navforge/formats/cli.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 struct UnionFind {
   std::vector<int> parent;

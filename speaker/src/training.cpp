@@ -405,6 +405,8 @@ double train_speaker(const TrainOptions& o) {
   const torch::Device device = parse_device(o.device);
   if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0))
     throw InputError("", "options", "batch, iterations, --val-every, --log-every and --lr must be positive");
+  if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
+  if (o.model.word_embedding < 1) throw InputError("", "--word-embedding", "must be positive");
   std::vector<R2RPath> train_records = read_r2r(o.train_file);
   std::vector<std::string> scans = scans_of(train_records);
   std::vector<R2RPath> val_records;
