@@ -1,10 +1,12 @@
 // The PREVALENT encoder and its training: gradients of the layers against finite differences,
-// padding that does not leak, and on a small grid-world corpus: training lifts the accuracies,
-// the action loss is what teaches actions, a seed gives the same checkpoint bytes, and a resumed
-// run is the straight run; `encode` writes the language stream's outputs.
+// padding that does not leak, and on a small grid-world corpus: the untrained model is at
+// chance, a seed gives the same checkpoint bytes, a resumed run is the straight run, hostile
+// checkpoint sizes are named; `encode` writes the language stream's outputs. (That training lifts
+// the accuracies is checked on the demo's runs: tests/scaleout/pretrain_demo.py.)
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -258,6 +260,40 @@ TEST_F(PretrainCorpus, SameSeedSameBytesAndResumeIsTheStraightRun) {
     return out;
   };
   EXPECT_EQ(without_seconds(file("c/train_log.tsv")), without_seconds(file("a/train_log.tsv")));
+}
+
+// A checkpoint's configuration is read with checked integers: a width of 64.5 or 1e300 is named
+// (it was narrowed to 64, or undefined behaviour), as is a fractional optimizer step count.
+TEST_F(PretrainCorpus, CheckpointSizesAreCheckedNotNarrowed) {
+  PretrainOptions o = options("cfg", 2);
+  pretrain(o);
+  const std::string good = read_file(file("cfg/last.safetensors"));
+  // The header holds the config as a JSON string inside the JSON header: edit it, fix the length.
+  auto edited = [&](const std::string& name, const std::string& from, const std::string& to) {
+    uint64_t n;
+    std::memcpy(&n, good.data(), 8);
+    std::string header = good.substr(8, n);
+    const size_t at = header.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) header.replace(at, from.size(), to);
+    header.append((8 - header.size() % 8) % 8, ' ');  // the format's space padding keeps tensors aligned
+    const uint64_t m = header.size();
+    std::string bytes(reinterpret_cast<const char*>(&m), 8);
+    bytes += header;
+    bytes += good.substr(8 + n);
+    const std::string f = file(name + ".safetensors");
+    write_file_atomic(f, bytes);
+    return f;
+  };
+  for (const std::string& bad : {std::string("64.5"), std::string("1e300")}) {
+    const std::string f = edited("hidden", "\\\"hidden\\\":64,", "\\\"hidden\\\":" + bad + ",");
+    const std::string msg = test::input_error_of([&] { load_prevalent(f, nullptr); });
+    EXPECT_NE(msg.find("hidden"), std::string::npos) << msg;
+  }
+  PretrainOptions resumed = options("cfg2", 4);
+  resumed.resume = edited("steps", "\\\"action.bias\\\":2,", "\\\"action.bias\\\":2.5,");
+  const std::string msg = test::input_error_of([&] { pretrain(resumed); });
+  EXPECT_NE(msg.find("action.bias"), std::string::npos) << msg;
 }
 
 TEST_F(PretrainCorpus, EncodeWritesTheLanguageStream) {

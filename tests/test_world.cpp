@@ -523,6 +523,35 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
   EXPECT_THROW(read_house(dir.file("bad_house.json")), InputError);
 }
 
+// Every number of a house file is typed and range-checked: the old reader narrowed with
+// nlohmann's get<int>/get<float> (a float index or a colour of 2 accepted, 8.9e121 as a version
+// undefined behaviour; fuzz_house found the last).
+TEST(HouseFile, FieldsAreTypedAndRangeChecked) {
+  TempDir dir;
+  write_house(dir.path().string(), generate_house("h", 3));
+  const std::string good = house_file(dir.path().string(), "h");
+  const nlohmann::json j = nlohmann::json::parse(read_file(good));
+  ASSERT_NO_THROW(read_house(good));
+  auto refused = [&](const std::string& name, const std::function<void(nlohmann::json&)>& edit, const std::string& field) {
+    nlohmann::json k = j;
+    edit(k);
+    const std::string f = dir.file(name + ".json");
+    write_file_atomic(f, k.dump());
+    const std::string msg = test::input_error_of([&] { read_house(f); });
+    EXPECT_NE(msg.find(f), std::string::npos) << name << ": " << msg;
+    EXPECT_NE(msg.find(field), std::string::npos) << name << ": " << msg;
+  };
+  refused("version", [](nlohmann::json& k) { k["version"] = 8.88889e121; }, "version");
+  refused("rgb", [](nlohmann::json& k) { k["rooms"][0]["wall_rgb"][1] = 2.0; }, "wall_rgb");
+  refused("rgb_type", [](nlohmann::json& k) { k["rooms"][0]["floor_rgb"][0] = "red"; }, "floor_rgb");
+  refused("door_room", [](nlohmann::json& k) { k["doors"][0]["rooms"][1] = 0.5; }, "door 0");
+  refused("door_wall", [](nlohmann::json& k) { k["doors"][0]["wall"] = 1e30; }, "wall");
+  refused("object_room", [](nlohmann::json& k) { k["objects"][0]["room"] = -1; }, "object 0");
+  refused("corner", [](nlohmann::json& k) { k["rooms"][0]["polygon"][2][0] = 1e300; }, "polygon");
+  refused("ceiling", [](nlohmann::json& k) { k["ceiling"] = -2.7; }, "ceiling");
+  refused("exterior", [](nlohmann::json& k) { k["walls"][0]["exterior"] = 1; }, "exterior");
+}
+
 TEST(MeshGraph, AGlbWithYUpGivesTheSameGraphAndRendersAsTheObj) {
   // HM3D ships y-up glb files: export our OBJ as one (turned to y up) through assimp's glTF 2
   // exporter, read it back with --up y, and expect the same graph and the same skyboxes.

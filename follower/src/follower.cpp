@@ -1,4 +1,6 @@
 #include "navforge/follower/follower.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
 
 #include <limits>
 
@@ -34,20 +36,21 @@ nlohmann::ordered_json FollowerConfig::to_json() const {
 FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
   if (j.at("architecture").get<std::string>() != "envdrop-follower") throw std::invalid_argument("architecture");
   FollowerConfig c;
+  const RecordReader r("", "config", j);  // every size an integer in range: no narrowing of a hostile value
   if (!follower_language_from_name(j.at("language").get<std::string>(), &c.language)) throw std::invalid_argument("language");
-  c.vocab = j.at("vocab").get<int>();
-  c.language_dim = j.at("language_dim").get<int>();
+  c.vocab = int(r.integer_in("vocab", 0, kMaxModelSize));
+  c.language_dim = int(r.integer_in("language_dim", 0, kMaxModelSize));
   if (c.language == FollowerLanguage::kPrevalent) {
     c.prevalent = j.at("prevalent");
     c.language_dim = PrevalentConfig::from_json(c.prevalent).hidden;
   }
-  c.feature_dim = j.at("feature_dim").get<int>();
-  c.store_dim = j.at("store_dim").get<int>();
-  c.word_embedding = j.at("word_embedding").get<int>();
-  c.hidden = j.at("hidden").get<int>();
-  c.action_embedding = j.at("action_embedding").get<int>();
-  c.dropout = j.at("dropout").get<double>();
-  c.feature_dropout = j.at("feature_dropout").get<double>();
+  c.feature_dim = int(r.integer_in("feature_dim", 0, kMaxModelSize));
+  c.store_dim = int(r.integer_in("store_dim", 0, kMaxModelSize));
+  c.word_embedding = int(r.integer_in("word_embedding", 0, kMaxModelSize));
+  c.hidden = int(r.integer_in("hidden", 0, kMaxModelSize));
+  c.action_embedding = int(r.integer_in("action_embedding", 0, kMaxModelSize));
+  c.dropout = r.number_in("dropout", 0, 1);
+  c.feature_dropout = r.number_in("feature_dropout", 0, 1);
   if (c.vocab < 4 || c.feature_dim < 128 || c.store_dim != c.feature_dim - 128 || c.hidden < 2 || c.hidden % 2 ||
       c.word_embedding < 1 || c.action_embedding < 1 || (c.language != FollowerLanguage::kEmbedding && c.language_dim < 1))
     throw std::invalid_argument("sizes");

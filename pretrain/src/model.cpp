@@ -1,4 +1,6 @@
 #include "navforge/pretrain/model.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
 
 #include <cmath>
 
@@ -29,18 +31,19 @@ nlohmann::ordered_json PrevalentConfig::to_json() const {
 PrevalentConfig PrevalentConfig::from_json(const nlohmann::json& j) {
   if (j.at("architecture").get<std::string>() != "prevalent") throw std::invalid_argument("architecture is not prevalent");
   PrevalentConfig c;
-  c.vocab = j.at("vocab");
-  c.hidden = j.at("hidden");
-  c.heads = j.at("heads");
-  c.ffn = j.at("ffn");
-  c.language_layers = j.at("language_layers");
-  c.cross_layers = j.at("cross_layers");
-  c.max_positions = j.at("max_positions");
-  c.type_vocab = j.at("type_vocab");
-  c.visual_dim = j.at("visual_dim");
-  c.actions = j.at("actions");
-  c.dropout = j.at("dropout");
-  c.layer_norm_eps = j.at("layer_norm_eps");
+  const RecordReader r("", "config", j);  // every size an integer in range: no narrowing of a hostile value
+  c.vocab = int(r.integer_in("vocab", 0, kMaxModelSize));
+  c.hidden = int(r.integer_in("hidden", 0, kMaxModelSize));
+  c.heads = int(r.integer_in("heads", 0, kMaxModelSize));
+  c.ffn = int(r.integer_in("ffn", 0, kMaxModelSize));
+  c.language_layers = int(r.integer_in("language_layers", 0, kMaxModelSize));
+  c.cross_layers = int(r.integer_in("cross_layers", 0, kMaxModelSize));
+  c.max_positions = int(r.integer_in("max_positions", 0, kMaxModelSize));
+  c.type_vocab = int(r.integer_in("type_vocab", 0, kMaxModelSize));
+  c.visual_dim = int(r.integer_in("visual_dim", 0, kMaxModelSize));
+  c.actions = int(r.integer_in("actions", 0, kMaxModelSize));
+  c.dropout = r.number_in("dropout", 0, 1);
+  c.layer_norm_eps = r.number_in("layer_norm_eps", 0, 1);
   return c;
 }
 

@@ -156,10 +156,12 @@ void restore_adamw(const std::string& path, Prevalent& model, torch::optim::Adam
   ShardReader r(path);
   if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
   const auto steps = parse_json_text(r.metadata("adamw_steps"), r.path());
+  if (!steps.is_object()) throw InputError(path, "adamw_steps", "is not an object of step counts");
+  const RecordReader step_counts(path, "adamw_steps", steps);
   for (auto& p : model->named_parameters()) {
     if (!steps.contains(p.key())) continue;
     auto s = std::make_unique<torch::optim::AdamWParamState>();
-    s->step(steps[p.key()].get<int64_t>());
+    s->step(step_counts.integer_in(p.key().c_str(), 0, int64_t(1) << 62));
     auto m = torch::zeros_like(p.value()), v = torch::zeros_like(p.value());
     copy_into(r, "adamw." + p.key() + ".exp_avg", m);
     copy_into(r, "adamw." + p.key() + ".exp_avg_sq", v);
@@ -215,7 +217,8 @@ PretrainMetrics pretrain(const PretrainOptions& o) {
 
   PrevalentCheckpoint info;
   info.config = o.model;
-  info.config.vocab = int(reader.manifest().extra.at("vocab_size").get<int64_t>());
+  info.config.vocab =
+      int(RecordReader(manifest_path(o.data), "extra", reader.manifest().extra).integer_in("vocab_size", 1, kMaxModelSize));
   {
     PretrainBatch probe;
     const int64_t first = 0;

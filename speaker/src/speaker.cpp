@@ -1,4 +1,6 @@
 #include "navforge/speaker/speaker.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
 
 #include <limits>
 
@@ -15,13 +17,14 @@ nlohmann::ordered_json SpeakerConfig::to_json() const {
 SpeakerConfig SpeakerConfig::from_json(const nlohmann::json& j) {
   SpeakerConfig c;
   if (j.at("architecture").get<std::string>() != "envdrop") throw std::invalid_argument("architecture");
-  c.feature_dim = j.at("feature_dim").get<int>();
-  c.store_dim = j.at("store_dim").get<int>();
-  c.vocab = j.at("vocab").get<int>();
-  c.word_embedding = j.at("word_embedding").get<int>();
-  c.hidden = j.at("hidden").get<int>();
-  c.dropout = j.at("dropout").get<double>();
-  c.feature_dropout = j.at("feature_dropout").get<double>();
+  const RecordReader r("", "config", j);  // every size an integer in range: no narrowing of a hostile value
+  c.feature_dim = int(r.integer_in("feature_dim", 0, kMaxModelSize));
+  c.store_dim = int(r.integer_in("store_dim", 0, kMaxModelSize));
+  c.vocab = int(r.integer_in("vocab", 0, kMaxModelSize));
+  c.word_embedding = int(r.integer_in("word_embedding", 0, kMaxModelSize));
+  c.hidden = int(r.integer_in("hidden", 0, kMaxModelSize));
+  c.dropout = r.number_in("dropout", 0, 1);
+  c.feature_dropout = r.number_in("feature_dropout", 0, 1);
   return c;
 }
 

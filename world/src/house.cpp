@@ -383,69 +383,106 @@ nlohmann::ordered_json house_to_json(const House& h) {
           {"rooms", rooms},              {"walls", walls},  {"doors", doors},   {"objects", objects}};
 }
 
+namespace {
+// Coordinates and sizes of a house, metres: generous, but finite and far from the int and float
+// limits the mesh and the rasterizer convert to.
+constexpr double kMaxCoordinate = 1e5;
+
+// N numbers in [lo, hi] at `key` of a record (an RGB triple, a point).
+template <size_t N>
+std::array<double, N> numbers_in(const RecordReader& r, const nlohmann::json& v, const std::string& key, double lo,
+                                 double hi) {
+  if (!v.is_array() || v.size() != N)
+    r.fail("field '" + key + "' must be an array of " + std::to_string(N) + " numbers, found " + json_excerpt(v));
+  std::array<double, N> out;
+  for (size_t k = 0; k < N; ++k) {
+    if (!v[k].is_number() || !(v[k].get<double>() >= lo && v[k].get<double>() <= hi))
+      r.fail("field '" + key + "'[" + std::to_string(k) + "] = " + json_excerpt(v[k]) + " is not a number in [" +
+             json_excerpt(lo) + ", " + json_excerpt(hi) + "]");
+    out[k] = v[k].get<double>();
+  }
+  return out;
+}
+std::array<float, 3> rgb(const RecordReader& r, const char* key) {
+  const auto c = numbers_in<3>(r, r.field(key), key, 0.0, 1.0);
+  return {float(c[0]), float(c[1]), float(c[2])};
+}
+std::array<double, 2> point2(const RecordReader& r, const nlohmann::json& v, const std::string& key) {
+  return numbers_in<2>(r, v, key, -kMaxCoordinate, kMaxCoordinate);
+}
+std::vector<std::array<double, 2>> points2(const RecordReader& r, const char* key) {
+  std::vector<std::array<double, 2>> out;
+  const auto& a = r.array(key);
+  for (size_t k = 0; k < a.size(); ++k) out.push_back(point2(r, a[k], std::string(key) + "[" + std::to_string(k) + "]"));
+  return out;
+}
+}  // namespace
+
+// Every field is typed and range-checked (RecordReader): a room, wall or door index names one
+// that exists, colours are in [0, 1], coordinates within ±kMaxCoordinate.
 House read_house(const std::string& file) {
   const nlohmann::json j = parse_json_file(file);
-  std::string record;
-  try {
-    if (j.value("schema", "") != "navforge.house") throw InputError(file, "", "not a navforge.house file (schema)");
-    if (j.value("version", 0) != 1) throw InputError(file, "", "unsupported navforge.house version");
-    House h;
-    h.scan = j.at("scan").get<std::string>();
-    h.ceiling = j.at("ceiling").get<double>();
-    h.wall_thickness = j.at("wall_thickness").get<double>();
-    h.door_height = j.at("door_height").get<double>();
-    for (size_t i = 0; i < j.at("rooms").size(); ++i) {
-      record = "room " + std::to_string(i);
-      const auto& r = j["rooms"][i];
-      HouseRoom room;
-      room.type = r.at("type").get<std::string>();
-      room.colour = r.at("colour").get<std::string>();
-      room.wall_rgb = r.at("wall_rgb").get<std::array<float, 3>>();
-      room.floor = r.at("floor").get<std::string>();
-      room.floor_rgb = r.at("floor_rgb").get<std::array<float, 3>>();
-      const auto poly = r.at("polygon").get<std::vector<std::array<double, 2>>>();
-      if (poly.size() != 4) throw InputError(file, record, "the polygon is not a rectangle of 4 corners");
-      room.box = {poly[0][0], poly[2][0], poly[0][1], poly[2][1]};
-      if (!(room.box[0] < room.box[1] && room.box[2] < room.box[3]))
-        throw InputError(file, record, "the polygon is not an axis-aligned rectangle listed counter-clockwise");
-      h.rooms.push_back(room);
-    }
-    for (size_t i = 0; i < j.at("walls").size(); ++i) {
-      record = "wall " + std::to_string(i);
-      const auto& w = j["walls"][i];
-      HouseWall wall{w.at("from").get<std::array<double, 2>>(), w.at("to").get<std::array<double, 2>>(),
-                     w.at("openings").get<std::vector<std::array<double, 2>>>(), w.at("exterior").get<bool>()};
-      if (wall.from[0] != wall.to[0] && wall.from[1] != wall.to[1]) throw InputError(file, record, "not axis-aligned");
-      h.walls.push_back(wall);
-    }
-    for (size_t i = 0; i < j.at("doors").size(); ++i) {
-      record = "door " + std::to_string(i);
-      const auto& d = j["doors"][i];
-      HouseDoor door;
-      door.room_a = d.at("rooms").at(0).get<int>();
-      door.room_b = d.at("rooms").at(1).get<int>();
-      door.centre = d.at("centre").get<std::array<double, 2>>();
-      door.width = d.at("width").get<double>();
-      door.wall = d.at("wall").get<int>();
-      const int n = int(h.rooms.size());
-      if (door.room_a < 0 || door.room_a >= n || door.room_b < 0 || door.room_b >= n || door.wall < 0 ||
-          door.wall >= int(h.walls.size()))
-        throw InputError(file, record, "names a room or wall that does not exist");
-      h.doors.push_back(door);
-    }
-    for (size_t i = 0; i < j.at("objects").size(); ++i) {
-      record = "object " + std::to_string(i);
-      const auto& o = j["objects"][i];
-      HouseObject obj{o.at("category").get<std::string>(), o.at("colour").get<std::string>(),
-                      o.at("rgb").get<std::array<float, 3>>(), o.at("room").get<int>(),
-                      o.at("min").get<std::array<double, 3>>(), o.at("max").get<std::array<double, 3>>()};
-      if (obj.room < 0 || obj.room >= int(h.rooms.size())) throw InputError(file, record, "names a room that does not exist");
-      h.objects.push_back(obj);
-    }
-    return h;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file, record, std::string("malformed: ") + e.what());
+  if (!j.is_object()) throw InputError(file, "", "not a navforge.house file (not a JSON object)");
+  const RecordReader top(file, "", j);
+  if (!j.contains("schema") || !j["schema"].is_string() || j["schema"] != "navforge.house")
+    throw InputError(file, "", "not a navforge.house file (schema)");
+  if (top.integer_in("version", 0, 1 << 30) != 1) throw InputError(file, "", "unsupported navforge.house version");
+  House h;
+  h.scan = top.string("scan");
+  h.ceiling = top.number_in("ceiling", 0, kMaxCoordinate);
+  h.wall_thickness = top.number_in("wall_thickness", 0, kMaxCoordinate);
+  h.door_height = top.number_in("door_height", 0, kMaxCoordinate);
+  const auto& rooms = top.array("rooms");
+  for (size_t i = 0; i < rooms.size(); ++i) {
+    const RecordReader r(file, "room " + std::to_string(i), rooms[i]);
+    HouseRoom room;
+    room.type = r.string("type");
+    room.colour = r.string("colour");
+    room.wall_rgb = rgb(r, "wall_rgb");
+    room.floor = r.string("floor");
+    room.floor_rgb = rgb(r, "floor_rgb");
+    const auto poly = points2(r, "polygon");
+    if (poly.size() != 4) r.fail("the polygon is not a rectangle of 4 corners");
+    room.box = {poly[0][0], poly[2][0], poly[0][1], poly[2][1]};
+    if (!(room.box[0] < room.box[1] && room.box[2] < room.box[3]))
+      r.fail("the polygon is not an axis-aligned rectangle listed counter-clockwise");
+    h.rooms.push_back(room);
   }
+  const auto& walls = top.array("walls");
+  for (size_t i = 0; i < walls.size(); ++i) {
+    const RecordReader r(file, "wall " + std::to_string(i), walls[i]);
+    HouseWall wall{point2(r, r.field("from"), "from"), point2(r, r.field("to"), "to"), points2(r, "openings"),
+                   r.boolean("exterior")};
+    if (wall.from[0] != wall.to[0] && wall.from[1] != wall.to[1]) r.fail("not axis-aligned");
+    h.walls.push_back(wall);
+  }
+  const int num_rooms = int(h.rooms.size()), num_walls = int(h.walls.size());
+  const auto& doors = top.array("doors");
+  for (size_t i = 0; i < doors.size(); ++i) {
+    const RecordReader r(file, "door " + std::to_string(i), doors[i]);
+    const auto& ab = r.array("rooms");
+    if (ab.size() != 2) r.fail("field 'rooms' must name the door's 2 rooms");
+    nlohmann::json named = nlohmann::json::object();  // the pair as fields, for RecordReader's checks
+    named["rooms[0]"] = ab[0];
+    named["rooms[1]"] = ab[1];
+    const RecordReader pair(file, r.record(), named);
+    HouseDoor door;
+    door.room_a = int(pair.integer_in("rooms[0]", 0, num_rooms - 1));
+    door.room_b = int(pair.integer_in("rooms[1]", 0, num_rooms - 1));
+    door.centre = point2(r, r.field("centre"), "centre");
+    door.width = r.number_in("width", 0, kMaxCoordinate);
+    door.wall = int(r.integer_in("wall", 0, num_walls - 1));
+    h.doors.push_back(door);
+  }
+  const auto& objects = top.array("objects");
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const RecordReader r(file, "object " + std::to_string(i), objects[i]);
+    HouseObject obj{r.string("category"), r.string("colour"), rgb(r, "rgb"), int(r.integer_in("room", 0, num_rooms - 1)),
+                    numbers_in<3>(r, r.field("min"), "min", -kMaxCoordinate, kMaxCoordinate),
+                    numbers_in<3>(r, r.field("max"), "max", -kMaxCoordinate, kMaxCoordinate)};
+    h.objects.push_back(obj);
+  }
+  return h;
 }
 
 std::string house_file(const std::string& dir, const std::string& scan) { return dir + "/" + scan + "/" + scan + "_house.json"; }

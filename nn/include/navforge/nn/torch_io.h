@@ -11,6 +11,10 @@
 
 namespace navforge {
 
+// The largest size a model configuration read from a checkpoint may give (a vocabulary, a layer
+// width, a count of layers): far above every model navforge trains, far below int's limit.
+constexpr int64_t kMaxModelSize = 1 << 20;
+
 // CPU threads for training: `threads` for the BLAS (OpenBLAS keeps its own pool) and one for
 // libtorch's OpenMP elementwise work. Two pools on the same cores spin against each other: with
 // both at 2 on this 2-core machine speaker decoding ran at 90 instructions/s, with this split at
