@@ -39,7 +39,7 @@ def run(cmd):
     return out
 
 
-# ---- the torch peer of the renderer (REFERENCE.md's mapping) ----
+# ---- the torch peer of the renderer (docs/featurize.md's mapping) ----
 def eye_to_cube(pose, heading, elevation):
     a, b = -math.pi / 2 + elevation, math.pi + heading
     rx = torch.tensor([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]], dtype=torch.float64)

@@ -71,7 +71,7 @@ cv::Vec3b room_colour(const Room& room, const double* p, const double* w) {
 }
 
 // The six faces of viewpoint v's skybox; the world direction of a cube direction u is −R·u
-// (REFERENCE.md's mapping inverted), so the skybox follows whatever pose the viewpoint has.
+// (docs/featurize.md's mapping inverted), so the skybox follows whatever pose the viewpoint has.
 Skybox paint_skybox(const Room& room, const Viewpoint& v, int n) {
   Skybox sky;
   const double p[3] = {v.pose[3], v.pose[7], v.pose[11]};

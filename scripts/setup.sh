@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The one place packages arrive from. Idempotent: installs only what is missing.
-# Debian 12 packages only (see DESIGN.md's dependency table). Run as root, or with sudo available.
+# Debian 12 packages only (the README's "Build by hand" lists what they are for). Run as root, or with sudo available.
 #   scripts/setup.sh          what `make demo`, `make test` and `make fuzz` need
 set -euo pipefail
 

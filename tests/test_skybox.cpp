@@ -1,7 +1,7 @@
 // Skybox → 36 views. The predictions here come from an independent derivation: a camera basis
 // (forward, right, up) built from heading and elevation in the world frame, and the world → cube
 // map v = −R_poseᵀ·w, with a per-face table of the OpenGL cube-map axes. The renderer instead
-// composes REFERENCE.md's matrices Rx(−π/2 + e)·Rz(π + h)·R_pose and does its own face rule.
+// composes docs/featurize.md's matrices Rx(−π/2 + e)·Rz(π + h)·R_pose and does its own face rule.
 #include <cmath>
 #include <filesystem>
 #include <set>

@@ -38,7 +38,7 @@ cv::Mat read_image(const std::string& path) {
 }
 
 // Matterport face number → the OpenGL cube face it is bound to, as (axis, sign).
-// +X = 2, −X = 4, +Y = 0, −Y = 5, +Z = 1, −Z = 3 (REFERENCE.md).
+// +X = 2, −X = 4, +Y = 0, −Y = 5, +Z = 1, −Z = 3 (docs/featurize.md).
 constexpr int kFaceAxis[6] = {1, 2, 0, 2, 0, 1};
 constexpr int kFaceSign[6] = {+1, +1, +1, -1, -1, -1};
 

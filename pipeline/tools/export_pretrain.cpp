@@ -1,4 +1,4 @@
-// export-pretrain: a triplet set -> the file PREVALENT, HAMT, DUET or ScaleVLN reads (REFERENCE.md):
+// export-pretrain: a triplet set -> the file PREVALENT, HAMT, DUET or ScaleVLN reads (docs/formats.md, "Exports"):
 // PREVALENT's pre-training JSON, the *_enc.json fine-tuning file, DUET's or HAMT's pre-training
 // jsonl. (scanvp_candview_relangles.json comes from export-candviews.)
 #include <cstdio>

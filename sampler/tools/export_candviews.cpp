@@ -1,6 +1,6 @@
 // export-candviews: scanvp_candview_relangles.json, the file HAMT, DUET and ScaleVLN read to find,
 // for every navigable neighbour of every viewpoint, the one of the 36 views it is seen best in
-// (REFERENCE.md): {"<scan>_<vp>": {"<neighbour>": [view_index, angular_distance, rel_heading,
+// (docs/formats.md): {"<scan>_<vp>": {"<neighbour>": [view_index, angular_distance, rel_heading,
 // rel_elevation]}}. Their repositories ship the file for Matterport3D but not the script.
 #include <cstdio>
 #include <thread>

@@ -2,7 +2,7 @@
 """A randomly initialised torchvision ResNet, exported to ONNX, and its features on images.
 
 No weights can be downloaded here, so tests (and the demo) use random networks. Two Debian
-facts shape the export (REFERENCE.md): OpenCV 4.6 reads torch 1.13's opset-13 ResNets cut at
+facts shape the export (docs/featurize.md): OpenCV 4.6 reads torch 1.13's opset-13 ResNets cut at
 the global pool plus a Flatten, but rejects the Identity nodes the exporter writes when
 parameters are identical, as freshly initialised BatchNorms are: so every BatchNorm gets random
 weights, biases and running statistics before export.

@@ -1,5 +1,5 @@
 #pragma once
-// The 128-d orientation feature of a view (REFERENCE.md): sin and cos of its heading relative
+// The 128-d orientation feature of a view (docs/conventions.md): sin and cos of its heading relative
 // to a reference heading and of its absolute elevation, each repeated 32 times.
 #include <vector>
 

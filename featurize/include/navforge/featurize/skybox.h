@@ -1,5 +1,5 @@
 #pragma once
-// Matterport skyboxes → the 36 discretized MatterSim views (REFERENCE.md, "Views and headings").
+// Matterport skyboxes → the 36 discretized MatterSim views (docs/featurize.md, docs/conventions.md).
 //
 // A skybox is six square BGR faces numbered as Matterport numbers its files (0..5). The renderer
 // does what MatterSim's OpenGL cube map does, on the CPU: for every output pixel an eye ray,
@@ -42,7 +42,7 @@ void write_skybox(const std::string& dir, const std::string& pano, const Skybox&
                   int quality = 95);
 
 // Where a cube-frame direction lands: Matterport face number and (s, t) in [0, 1], t = 0 at the
-// face image's top row (OpenGL's cube-map rule, REFERENCE.md).
+// face image's top row (OpenGL's cube-map rule, docs/featurize.md).
 struct CubeHit {
   int face;
   double s, t;

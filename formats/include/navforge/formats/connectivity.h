@@ -1,5 +1,5 @@
 #pragma once
-// Matterport3D connectivity JSON (REFERENCE.md): one object per viewpoint with image_id,
+// Matterport3D connectivity JSON (docs/formats.md): one object per viewpoint with image_id,
 // pose (row-major 4x4, skybox frame -> world, z up), included, visible[N], unobstructed[N],
 // height. Graphs built from meshes are written in the same format.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// R2R JSON (REFERENCE.md): a JSON array of {distance, scan, path_id, path, heading, instructions}.
+// R2R JSON (docs/formats.md): a JSON array of {distance, scan, path_id, path, heading, instructions}.
 // Fields other tools add (instr_encodings, ...) are kept in `extra` and written back.
 #include <cstdint>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Navigation graphs from any mesh, written as Matterport connectivity (REFERENCE.md), so
+// Navigation graphs from any mesh, written as Matterport connectivity (docs/formats.md), so
 // `sample-paths` and every later stage use them unchanged. The steps (docs/mesh.md):
 //  1. floor points: on a `grid` in x and y, rays cast straight down find every up-facing
 //     surface with |n_z| ≥ min_floor_normal (several per column in a house with floors above);

@@ -1,6 +1,6 @@
 #pragma once
 // Skyboxes rendered from a mesh by ray casting, in Matterport's layout and conventions
-// (REFERENCE.md, "Views and headings"), so `featurize` treats a rendered house exactly like a
+// (docs/featurize.md, docs/conventions.md), so `featurize` treats a rendered house exactly like a
 // Matterport scan. Every face texel's ray leaves the camera position along the world direction
 // w = −R·u of its cube direction u (R = the pose's rotation) and takes the colour of the first
 // surface it hits, shaded by a fixed rule (docs/mesh.md):

@@ -1,5 +1,5 @@
 #pragma once
-// The pre-training and fine-tuning files other tools read (REFERENCE.md, "Files other tools
+// The pre-training and fine-tuning files other tools read (docs/formats.md, "Exports"; the files other tools
 // read"), made from a triplet set, so every file describes the same trajectories and teacher
 // actions as the pre-training shards:
 //

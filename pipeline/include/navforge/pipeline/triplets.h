@@ -1,5 +1,5 @@
 #pragma once
-// make-triplets: PREVALENT's image-text-action triplets (REFERENCE.md, "PREVALENT pre-training
+// make-triplets: PREVALENT's image-text-action triplets (docs/formats.md, "Triplet set"; PREVALENT pre-training
 // data"), one per (instruction, step of its trajectory), in a triplet set (schema
 // navforge.triplets, docs/formats.md):
 //

@@ -1,5 +1,5 @@
 #pragma once
-// PREVALENT's encoder as released (REFERENCE.md, "PREVALENT pre-training data and model"), in
+// PREVALENT's encoder as released (docs/pretrain.md), in
 // libtorch, device-agnostic:
 //
 //   text:   BERT embeddings (word + position + token type, LayerNorm) -> N language layers

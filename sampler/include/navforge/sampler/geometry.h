@@ -1,5 +1,5 @@
 #pragma once
-// MatterSim's geometry conventions (REFERENCE.md): world z up, heading from +y with right
+// MatterSim's geometry conventions (docs/conventions.md): world z up, heading from +y with right
 // positive, elevation up positive; 36 discretized views ix = heading_step + 12 * level with
 // heading (ix % 12) * 30 deg and elevation (ix / 12 - 1) * 30 deg.
 #include <functional>

@@ -1,5 +1,5 @@
 #pragma once
-// The EnvDrop speaker (REFERENCE.md, "Speakers") in libtorch, device-agnostic.
+// The EnvDrop speaker (docs/speaker.md) in libtorch, device-agnostic.
 //
 // Encoder: feature dropout on the visual dims; a bi-LSTM over the action features of the steps;
 // soft-dot attention of each step's state over that step's 36 view features, tanh(W[ctx; h]);

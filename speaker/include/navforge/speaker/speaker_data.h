@@ -1,5 +1,5 @@
 #pragma once
-// What the speaker sees of a path (REFERENCE.md, "Speakers"): per step, the 36 view features
+// What the speaker sees of a path (docs/speaker.md): per step, the 36 view features
 // (a feature store's [36, D] plus the 128-d orientation relative to the agent's heading, EnvDrop's
 // interleaved layout) and the feature of the action taken (the chosen view's D features plus the
 // orientation of the next viewpoint relative to the heading; zeros for the final STOP).
