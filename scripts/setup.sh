@@ -7,8 +7,9 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build ccache pkg-config git
-  # linear algebra, images/CNN, sparse graphs, meshes
-  libeigen3-dev libopencv-dev libsuitesparse-dev libgraphblas-dev libassimp-dev
+  # linear algebra, images/CNN, meshes (no SuiteSparse/GraphBLAS: slower than per-source Dijkstra
+  # on navigation graphs, measured in docs/mesh.md, "Shortest paths")
+  libeigen3-dev libopencv-dev libassimp-dev
   # trained models; without OpenBLAS Debian's libtorch uses a ~30x slower reference BLAS
   libtorch-dev libopenblas0-pthread
   # JSON, CLI, compression, interchange, scale-out, ray casting
