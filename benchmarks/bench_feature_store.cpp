@@ -11,7 +11,7 @@
 
 #include "navforge/featurize/feature_store.h"
 #include "navforge/sampler/house_graph.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/random.h"
 
 using namespace navforge;

@@ -11,7 +11,7 @@
 
 #include "navforge/featurize/backbone.h"
 #include "navforge/featurize/skybox.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/random.h"
 
 using namespace navforge;

@@ -10,7 +10,7 @@
 #include <set>
 
 #include "navforge/follower/training.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/random.h"
 #include "navforge/nn/torch_io.h"

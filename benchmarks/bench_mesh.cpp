@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/mesh/navgraph.h"
 #include "navforge/mesh/render.h"
 #include "navforge/sampler/geometry.h"

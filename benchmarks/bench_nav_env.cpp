@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <random>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/nav/env.h"

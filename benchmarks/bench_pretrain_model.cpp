@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/pretrain/model.h"
 #include "navforge/nn/torch_io.h"
 

@@ -9,7 +9,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/sim/simulator.h"
 

@@ -10,7 +10,7 @@
 #include <set>
 
 #include "navforge/featurize/feature_store.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/random.h"
 #include "navforge/speaker/training.h"
 

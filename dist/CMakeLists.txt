@@ -6,7 +6,7 @@ endif()
 
 add_library(navforge_dist src/dist.cpp)
 target_include_directories(navforge_dist PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_dist PUBLIC navforge_formats)
+target_link_libraries(navforge_dist PUBLIC navforge_formats navforge_common)
 if(NAVFORGE_WITH_MPI AND MPI_C_FOUND)
   target_compile_definitions(navforge_dist PRIVATE NAVFORGE_WITH_MPI=1)
   target_link_libraries(navforge_dist PRIVATE MPI::MPI_C)

@@ -18,7 +18,7 @@
 #include "navforge/featurize/skybox.h"
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"

@@ -16,7 +16,7 @@ target_include_directories(navforge_featurize SYSTEM PRIVATE ${HDF5_C_INCLUDE_DI
 target_link_libraries(navforge_featurize PUBLIC navforge_formats navforge_sampler ${OpenCV_LIBS} PRIVATE ${HDF5_C_LIBRARIES})
 
 add_executable(feature-store tools/feature_store.cpp)
-target_link_libraries(feature-store PRIVATE navforge_featurize)
+target_link_libraries(feature-store PRIVATE navforge_featurize navforge_common)
 
 add_executable(featurize tools/featurize.cpp)
 target_link_libraries(featurize PRIVATE navforge_featurize navforge_dist)

@@ -5,8 +5,8 @@ target_link_libraries(navforge_follower PUBLIC navforge_nav navforge_nn navforge
 navforge_use_torch_pch(navforge_follower)
 
 add_executable(train-follower tools/train_follower.cpp)
-target_link_libraries(train-follower PRIVATE navforge_follower)
+target_link_libraries(train-follower PRIVATE navforge_follower navforge_common)
 navforge_use_torch_pch(train-follower)
 add_executable(run-follower tools/run_follower.cpp)
-target_link_libraries(run-follower PRIVATE navforge_follower)
+target_link_libraries(run-follower PRIVATE navforge_follower navforge_common)
 navforge_use_torch_pch(run-follower)

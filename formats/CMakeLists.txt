@@ -13,7 +13,7 @@ add_library(navforge_formats
   src/r2r_tokenizer.cpp
   src/unicode.cpp
   src/wordpiece.cpp
-  src/cli.cpp
+  src/parallel.cpp
   src/base64.cpp
   src/half.cpp
   src/partial_dataset.cpp
@@ -21,8 +21,8 @@ add_library(navforge_formats
 target_include_directories(navforge_formats PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
+target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json Threads::Threads
                                         PRIVATE simdjson::simdjson)
 
 add_executable(shard-info tools/shard_info.cpp)
-target_link_libraries(shard-info PRIVATE navforge_formats)
+target_link_libraries(shard-info PRIVATE navforge_formats navforge_common)

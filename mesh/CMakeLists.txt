@@ -11,7 +11,7 @@ target_include_directories(navforge_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(navforge_mesh PUBLIC navforge_featurize PRIVATE assimp::assimp embree)
 
 add_executable(mesh-graph tools/mesh_graph.cpp)
-target_link_libraries(mesh-graph PRIVATE navforge_mesh)
+target_link_libraries(mesh-graph PRIVATE navforge_mesh navforge_common)
 
 add_executable(render-skyboxes tools/render_skyboxes.cpp)
-target_link_libraries(render-skyboxes PRIVATE navforge_mesh)
+target_link_libraries(render-skyboxes PRIVATE navforge_mesh navforge_common)

@@ -4,4 +4,4 @@ target_include_directories(navforge_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(navforge_nav PUBLIC navforge_sampler navforge_featurize)
 
 add_executable(eval-nav tools/eval_nav.cpp)
-target_link_libraries(eval-nav PRIVATE navforge_nav)
+target_link_libraries(eval-nav PRIVATE navforge_nav navforge_common)

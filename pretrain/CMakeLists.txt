@@ -8,6 +8,6 @@ navforge_use_torch_pch(navforge_pretrain)
 
 foreach(tool pretrain encode)
   add_executable(${tool} tools/${tool}.cpp)
-  target_link_libraries(${tool} PRIVATE navforge_pretrain)
+  target_link_libraries(${tool} PRIVATE navforge_pretrain navforge_common)
   navforge_use_torch_pch(${tool})
 endforeach()

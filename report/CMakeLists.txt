@@ -3,4 +3,4 @@ target_include_directories(navforge_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(navforge_report PUBLIC navforge_pipeline)
 
 add_executable(navforge tools/navforge.cpp)
-target_link_libraries(navforge PRIVATE navforge_report)
+target_link_libraries(navforge PRIVATE navforge_report navforge_common)

@@ -10,4 +10,4 @@ add_executable(sample-paths tools/sample_paths.cpp)
 target_link_libraries(sample-paths PRIVATE navforge_sampler navforge_dist)
 
 add_executable(export-candviews tools/export_candviews.cpp)
-target_link_libraries(export-candviews PRIVATE navforge_sampler)
+target_link_libraries(export-candviews PRIVATE navforge_sampler navforge_common)

@@ -6,7 +6,7 @@ target_include_directories(navforge_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(navforge_world PUBLIC navforge_mesh navforge_sampler)
 
 add_executable(make-houses tools/make_houses.cpp)
-target_link_libraries(make-houses PRIVATE navforge_world)
+target_link_libraries(make-houses PRIVATE navforge_world navforge_common)
 
 add_executable(make-house-instructions tools/make_house_instructions.cpp)
-target_link_libraries(make-house-instructions PRIVATE navforge_world)
+target_link_libraries(make-house-instructions PRIVATE navforge_world navforge_common)

@@ -8,7 +8,7 @@
 
 #include "navforge/featurize/feature_store.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/sha256.h"

@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/sampler/geometry.h"
 

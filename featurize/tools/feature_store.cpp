@@ -4,7 +4,7 @@
 #include "navforge/featurize/feature_store.h"
 #include "navforge/featurize/hdf5_features.h"
 #include "navforge/featurize/r2r_tsv.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 
 using namespace navforge;

@@ -7,7 +7,7 @@
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/half.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/r2r.h"

@@ -4,7 +4,7 @@
 
 #include "navforge/follower/training.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/nn/torch_io.h"
 

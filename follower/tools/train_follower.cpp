@@ -2,7 +2,7 @@
 #include <thread>
 
 #include "navforge/follower/training.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 
 using namespace navforge;

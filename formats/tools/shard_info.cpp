@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"

@@ -7,7 +7,7 @@
 #include <queue>
 #include <unordered_map>
 
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"
 #include "navforge/sampler/geometry.h"

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/mesh/mesh.h"

@@ -8,7 +8,7 @@
 
 #include "navforge/featurize/featurize.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/mesh/mesh.h"

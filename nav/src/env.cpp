@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 
 namespace navforge {

@@ -6,7 +6,7 @@
 #include <set>
 #include <unordered_map>
 
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 

@@ -5,7 +5,7 @@
 #include <thread>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/nav/metrics.h"
 

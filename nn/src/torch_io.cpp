@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));

@@ -15,7 +15,7 @@
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/partial_dataset.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/version.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/random.h"

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/pipeline/exporters.h"
 
 using namespace navforge;

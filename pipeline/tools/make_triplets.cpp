@@ -5,9 +5,9 @@
 #include <thread>
 
 #include "navforge/dist/dist.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/pipeline/triplets.h"
-#include "navforge/sampler/agent_option.h"
+#include "navforge/common/agent_option.h"
 
 using namespace navforge;
 

@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "navforge/dist/dist.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/pipeline/pretrain.h"
 
 using namespace navforge;

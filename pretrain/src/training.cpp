@@ -9,7 +9,7 @@
 #include <map>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
 #include "navforge/formats/r2r.h"

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/pretrain/training.h"
 

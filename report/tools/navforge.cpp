@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/report/report.h"
 
 using namespace navforge;

@@ -4,7 +4,7 @@
 #include <optional>
 #include <queue>
 
-#include "navforge/formats/cli.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 
 namespace navforge {

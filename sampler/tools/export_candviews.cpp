@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/sampler/geometry.h"

@@ -6,7 +6,7 @@
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/dist/dist.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"

@@ -2,7 +2,7 @@
 // generated instructions against the references of an R2R-format file, matched by path_id.
 #include <map>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/tokenizer.h"

@@ -2,7 +2,7 @@
 #include <thread>
 
 #include "navforge/dist/dist.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/error.h"

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <map>
 
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/world/instructions.h"

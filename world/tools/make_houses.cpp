@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/cli.h"
+#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/world/house.h"
 
