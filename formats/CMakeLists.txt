@@ -8,6 +8,7 @@ add_library(navforge_formats
   src/json_io.cpp
   src/shard.cpp
   src/manifest.cpp
+  src/dataset.cpp
   src/r2r.cpp
   src/connectivity.cpp
   src/r2r_tokenizer.cpp

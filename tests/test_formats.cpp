@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "navforge/formats/atomic_file.h"
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/partial_dataset.h"
@@ -225,6 +226,49 @@ TEST(Manifest, RoundTripsAndVerifiesShards) {
   text.replace(pos, 18, "\"total_records\": 4");
   test::write_text(manifest_path(dir.path().string()), text);
   EXPECT_THROW(read_manifest(dir.path().string()), InputError);
+}
+
+// The core every typed dataset reader stands on: schema and version checked, shards verified,
+// rows of all shards indexed as one sequence (an empty shard holds no row).
+TEST(DatasetReader, ChecksSchemaAndVersionAndIndexesRowsAcrossShards) {
+  TempDir dir;
+  Manifest m;
+  m.schema = "navforge.test";
+  m.schema_version = 2;
+  m.provenance.tool = "test";
+  m.provenance.version = "0";
+  for (int64_t rows : {2, 0, 3}) {
+    ShardWriter w;
+    w.add<int32_t>("x", {rows}, std::vector<int32_t>(size_t(rows), int32_t(rows)));
+    const std::string name = "shard-" + std::to_string(m.shards.size()) + ".safetensors";
+    w.write(dir.file(name));
+    m.shards.push_back(describe_shard(dir.path().string(), name, rows));
+  }
+  write_manifest(dir.path().string(), m);
+  const std::string d = dir.path().string();
+  const DatasetReader r(d, DatasetKind{"navforge.test", 1, 2, "a test set"}, true);
+  EXPECT_EQ(r.size(), 5);
+  EXPECT_EQ(r.shard_count(), 3u);
+  EXPECT_EQ(r.locate(0), (std::pair<size_t, int64_t>{0, 0}));
+  EXPECT_EQ(r.locate(1), (std::pair<size_t, int64_t>{0, 1}));
+  EXPECT_EQ(r.locate(2), (std::pair<size_t, int64_t>{2, 0}));  // past the empty shard
+  EXPECT_EQ(r.locate(4), (std::pair<size_t, int64_t>{2, 2}));
+  EXPECT_THROW(r.locate(5), std::out_of_range);
+  EXPECT_THROW(r.locate(-1), std::out_of_range);
+  EXPECT_EQ(r.shard(2).tensor("x").shape, (std::vector<int64_t>{3}));
+  EXPECT_EQ(r.file("a.bin"), d + "/a.bin");
+  std::string msg = test::input_error_of([&] { DatasetReader(d, DatasetKind{"navforge.other", 1, 2, "another set"}); });
+  EXPECT_NE(msg.find("'navforge.test' is not another set"), std::string::npos) << msg;
+  msg = test::input_error_of([&] { DatasetReader(d, DatasetKind{"navforge.test", 3, 4, "a test set"}); });
+  EXPECT_NE(msg.find("version 2 is not supported"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(manifest_path(d)), std::string::npos) << msg;
+  // A shard changed after the manifest was written: named when hashes are checked.
+  std::string bytes = read_file(dir.file("shard-2.safetensors"));
+  bytes.back() ^= 1;
+  test::write_text(dir.file("shard-2.safetensors"), bytes);
+  EXPECT_NO_THROW(DatasetReader(d, DatasetKind{"navforge.test", 1, 2, "a test set"}, false));
+  msg = test::input_error_of([&] { DatasetReader(d, DatasetKind{"navforge.test", 1, 2, "a test set"}, true); });
+  EXPECT_NE(msg.find("shard-2.safetensors"), std::string::npos) << msg;
 }
 
 TEST(AtomicFile, StaleTemporariesOfKilledWritersAreRemoved) {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
@@ -149,12 +150,12 @@ void FeatureStoreWriter::finish(Provenance provenance) {
   finished_ = true;
 }
 
-FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(dir) {
-  Manifest m = read_manifest(dir);
-  const std::string mpath = manifest_path(dir);
-  if (m.schema != kSchema) throw InputError(mpath, "schema", "'" + m.schema + "' is not a feature store");
-  if (m.schema_version < 1 || m.schema_version > kFeatureStoreSchemaVersion)
-    throw InputError(mpath, "schema_version", "version " + std::to_string(m.schema_version) + " is not supported");
+FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes)
+    : dir_(dir),
+      data_(std::make_unique<DatasetReader>(dir, DatasetKind{kSchema, 1, kFeatureStoreSchemaVersion, "a feature store"},
+                                            verify_hashes)) {
+  const Manifest& m = data_->manifest();
+  const std::string& mpath = data_->manifest_path();
   try {
     // Every number checked for its type and range: no silent narrowing (4294967332 views read as 36).
     const nlohmann::json extra = m.extra;
@@ -174,32 +175,30 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes) : dir_(di
   } catch (const std::exception& e) {
     throw InputError(mpath, "extra", std::string("feature store description is incomplete or wrong: ") + e.what());
   }
-  for (uint32_t s = 0; s < m.shards.size(); ++s) {
-    verify_shard(dir, m.shards[s], verify_hashes);
-    auto r = std::make_unique<ShardReader>((fs::path(dir) / m.shards[s].file).string());
-    const TensorView& f = r->tensor("features");
-    const TensorView& k = r->tensor("keys");
-    const int64_t n = m.shards[s].records;
+  for (uint32_t s = 0; s < data_->shard_count(); ++s) {
+    const ShardReader& r = data_->shard(s);
+    const TensorView& f = r.tensor("features");
+    const TensorView& k = r.tensor("keys");
+    const int64_t n = data_->shard_records(s);
     if (f.dtype != info_.dtype || f.shape != std::vector<int64_t>{n, info_.views, info_.dim} || k.dtype != DType::U8 ||
         k.shape.size() != 2 || k.shape[0] != n)
-      throw InputError(r->path(), "features", "shape or dtype disagrees with the manifest");
+      throw InputError(r.path(), "features", "shape or dtype disagrees with the manifest");
     const TensorView* l = nullptr;
     if (info_.logits > 0) {
-      l = &r->tensor("logits");
+      l = &r.tensor("logits");
       if (l->dtype != info_.dtype || l->shape != std::vector<int64_t>{n, info_.views, info_.logits})
-        throw InputError(r->path(), "logits", "shape or dtype disagrees with the manifest");
+        throw InputError(r.path(), "logits", "shape or dtype disagrees with the manifest");
     }
     for (int64_t i = 0; i < n; ++i) {
       std::string key = shard_key(k, i);
       if (!index_.emplace(key, uint32_t(keys_.size())).second)
-        throw InputError(r->path(), key, "key appears twice in the store");
+        throw InputError(r.path(), key, "key appears twice in the store");
       keys_.push_back(std::move(key));
       location_.emplace_back(s, uint32_t(i));
     }
-    r->advise_random();
+    r.advise_random();
     features_.push_back(&f);
     logits_.push_back(l);
-    shards_.push_back(std::move(r));
   }
 }
 

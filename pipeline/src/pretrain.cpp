@@ -12,6 +12,7 @@
 
 
 #include "columns.h"
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/partial_dataset.h"
@@ -263,7 +264,7 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
 // ---- the reader ------------------------------------------------------------------------------
 
 struct PretrainReader::Shard {
-  std::unique_ptr<ShardReader> reader;
+  const ShardReader* reader = nullptr;  // data_'s
   std::unique_ptr<TripletColumnsView> view;
   const uint16_t* ids16 = nullptr;
   const int32_t* ids32 = nullptr;
@@ -274,15 +275,14 @@ PretrainReader::~PretrainReader() = default;
 
 PretrainReader::PretrainReader(const std::string& dir, const std::string& feature_store, ReaderOptions options,
                                bool verify_hashes)
-    : dir_(dir), manifest_(read_manifest(dir)), options_(options) {
-  const std::string mpath = manifest_path(dir);
-  if (manifest_.schema != kPretrainSchema)
-    throw InputError(mpath, "schema", "'" + manifest_.schema + "' is not a set of pre-training shards");
-  if (manifest_.schema_version != kPretrainSchemaVersion)
-    throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
+    : data_(std::make_unique<DatasetReader>(
+          dir, DatasetKind{kPretrainSchema, kPretrainSchemaVersion, kPretrainSchemaVersion, "a set of pre-training shards"},
+          verify_hashes)),
+      options_(options) {
+  const std::string& mpath = data_->manifest_path();
   std::string token_dtype;
   try {
-    const nlohmann::json extra = manifest_.extra;
+    const nlohmann::json extra = data_->manifest().extra;
     RecordReader r(mpath, "extra", extra);
     length_ = int(r.integer_in("max_length", 1, 1 << 16));
     max_candidates_ = int(r.integer_in("max_candidates", 1, 1 << 16));
@@ -298,22 +298,20 @@ PretrainReader::PretrainReader(const std::string& dir, const std::string& featur
   }
   if (options_.masking.probability < 0 || options_.masking.probability > 1)
     throw InputError("", "--mask-probability", "must be in [0, 1]");
-  instructions_ = std::make_unique<InstructionTable>((fs::path(dir) / "instructions.safetensors").string());
-  for (const ShardEntry& e : manifest_.shards) {
-    verify_shard(dir, e, verify_hashes);
+  instructions_ = std::make_unique<InstructionTable>(data_->file("instructions.safetensors"));
+  for (size_t k = 0; k < data_->shard_count(); ++k) {
+    const int64_t records = data_->shard_records(k);
     auto s = std::make_unique<Shard>();
-    s->reader = std::make_unique<ShardReader>((fs::path(dir) / e.file).string());
-    s->view = std::make_unique<TripletColumnsView>(*s->reader, e.records, max_candidates_);
+    s->reader = &data_->shard(k);
+    s->view = std::make_unique<TripletColumnsView>(*s->reader, records, max_candidates_);
     const TensorView& ids = s->reader->tensor("input_ids");
     const TensorView& nt = s->reader->tensor("num_tokens");
-    if (ids.shape != std::vector<int64_t>{e.records, length_} || nt.shape != std::vector<int64_t>{e.records} ||
+    if (ids.shape != std::vector<int64_t>{records, length_} || nt.shape != std::vector<int64_t>{records} ||
         nt.dtype != DType::I16 || std::string(dtype_name(ids.dtype)) != token_dtype)
       throw InputError(s->reader->path(), "input_ids", "shape or dtype disagrees with the manifest");
     if (ids.dtype == DType::U16) s->ids16 = ids.as<uint16_t>().data();
     else s->ids32 = ids.as<int32_t>().data();
     s->num_tokens = nt.as<int16_t>().data();
-    starts_.push_back(total_);
-    total_ += e.records;
     shards_.push_back(std::move(s));
   }
   if (!feature_store.empty()) {
@@ -330,9 +328,7 @@ PretrainReader::PretrainReader(const std::string& dir, const std::string& featur
 }
 
 std::pair<size_t, int64_t> PretrainReader::locate(int64_t i) const {
-  if (i < 0 || i >= total_) throw std::out_of_range("pre-training record index");
-  const size_t s = size_t(std::upper_bound(starts_.begin(), starts_.end(), i) - starts_.begin()) - 1;
-  return {s, i - starts_[s]};
+  return data_->locate(i);
 }
 
 Triplet PretrainReader::triplet(int64_t i) const {
@@ -354,7 +350,7 @@ void PretrainReader::tokens(int64_t i, int32_t* out) const {
 }
 
 std::vector<int64_t> PretrainReader::epoch_order(int epoch) const {
-  std::vector<int64_t> order(static_cast<size_t>(total_));
+  std::vector<int64_t> order(static_cast<size_t>(data_->size()));
   std::iota(order.begin(), order.end(), 0);
   if (!options_.shuffle_epochs || epoch == 0) return order;
   // Shards in the order of their keys, and each shard's rows in the order of theirs (ties by
@@ -368,10 +364,10 @@ std::vector<int64_t> PretrainReader::epoch_order(int epoch) const {
   };
   size_t at = 0;
   for (auto [shard_key, s] : sorted(shards_.size(), [&](size_t s) { return hash_combine(epoch_key, s); })) {
-    const int64_t rows = manifest_.shards[s].records;
+    const int64_t rows = data_->shard_records(s);
     const uint64_t key = shard_key;  // a structured binding cannot be captured before C++20 in clang 14
     for (auto [k, r] : sorted(size_t(rows), [&](size_t r) { return hash_combine(key, r); }))
-      order[at++] = starts_[s] + int64_t(r);
+      order[at++] = data_->shard_start(s) + int64_t(r);
   }
   return order;
 }

@@ -12,6 +12,7 @@
 
 
 #include "columns.h"
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/featurize/feature_store.h"
 #include "navforge/formats/atomic_file.h"
@@ -201,46 +202,33 @@ std::string triplet_shard_name(size_t index) {
 }
 }  // namespace
 
-struct TripletSet::Shard {
-  std::unique_ptr<ShardReader> reader;
-  std::unique_ptr<TripletColumnsView> view;
-};
-
 TripletSet::~TripletSet() = default;
 
-TripletSet::TripletSet(const std::string& dir, bool verify_hashes) : dir_(dir), manifest_(read_manifest(dir)) {
-  const std::string mpath = manifest_path(dir);
-  if (manifest_.schema != kTripletSchema) throw InputError(mpath, "schema", "'" + manifest_.schema + "' is not a triplet set");
-  if (manifest_.schema_version != kTripletSchemaVersion)
-    throw InputError(mpath, "schema_version", "version " + std::to_string(manifest_.schema_version) + " is not supported");
+TripletSet::TripletSet(const std::string& dir, bool verify_hashes)
+    : data_(std::make_unique<DatasetReader>(dir, DatasetKind{kTripletSchema, kTripletSchemaVersion, kTripletSchemaVersion,
+                                                             "a triplet set"},
+                                            verify_hashes)) {
+  const std::string& mpath = data_->manifest_path();
   try {
-    const nlohmann::json extra = manifest_.extra;
+    const nlohmann::json extra = data_->manifest().extra;
     max_candidates_ = int(RecordReader(mpath, "extra", extra).integer_in("max_candidates", 1, 1 << 16));
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
     throw InputError(mpath, "extra.max_candidates", e.what());
   }
-  instructions_ = std::make_unique<InstructionTable>((fs::path(dir) / "instructions.safetensors").string());
-  for (const ShardEntry& e : manifest_.shards) {
-    verify_shard(dir, e, verify_hashes);
-    auto s = std::make_unique<Shard>();
-    s->reader = std::make_unique<ShardReader>((fs::path(dir) / e.file).string());
-    s->view = std::make_unique<TripletColumnsView>(*s->reader, e.records, max_candidates_);
-    starts_.push_back(total_);
-    total_ += e.records;
-    shards_.push_back(std::move(s));
-  }
+  instructions_ = std::make_unique<InstructionTable>(data_->file("instructions.safetensors"));
+  for (size_t s = 0; s < data_->shard_count(); ++s)
+    views_.push_back(std::make_unique<TripletColumnsView>(data_->shard(s), data_->shard_records(s), max_candidates_));
 }
 
 void TripletSet::copy_to(size_t shard, int64_t row, TripletColumns& dst, int64_t to) const {
-  shards_.at(shard)->view->copy_to(row, dst, to);
+  views_.at(shard)->copy_to(row, dst, to);
 }
 
 Triplet TripletSet::get(int64_t i) const {
-  if (i < 0 || i >= total_) throw std::out_of_range("triplet index");
-  const size_t s = size_t(std::upper_bound(starts_.begin(), starts_.end(), i) - starts_.begin()) - 1;
-  return shards_[s]->view->get(i - starts_[s]);
+  const auto [s, row] = data_->locate(i);
+  return views_[s]->get(row);
 }
 
 // ---- make-triplets ---------------------------------------------------------------------------

@@ -12,6 +12,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"
 
@@ -115,8 +116,8 @@ class FeatureStore {
 
  private:
   std::string dir_;
+  std::unique_ptr<DatasetReader> data_;  // the manifest, the mapped shards
   FeatureStoreInfo info_;
-  std::vector<std::unique_ptr<ShardReader>> shards_;
   std::vector<const TensorView*> features_, logits_;  // each shard's `features` (`logits`), looked up once at open
   std::vector<std::string> keys_;
   std::unordered_map<std::string, uint32_t> index_;     // key -> position in keys_

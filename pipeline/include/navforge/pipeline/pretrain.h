@@ -14,6 +14,7 @@
 
 #include "navforge/featurize/feature_store.h"
 #include "navforge/featurize/orientation.h"
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/tokenizer.h"
 #include "navforge/pipeline/triplets.h"
@@ -85,11 +86,11 @@ class PretrainReader {
   PretrainReader(const std::string& dir, const std::string& feature_store, ReaderOptions options,
                  bool verify_hashes = false);
   ~PretrainReader();
-  int64_t size() const { return total_; }
+  int64_t size() const { return data_->size(); }
   int max_length() const { return length_; }
   int max_candidates() const { return max_candidates_; }
   const InstructionTable& instructions() const { return *instructions_; }
-  const Manifest& manifest() const { return manifest_; }
+  const Manifest& manifest() const { return data_->manifest(); }
 
   // Random access: the triplet and the (unmasked) token ids of record i.
   Triplet triplet(int64_t i) const;
@@ -106,14 +107,11 @@ class PretrainReader {
  private:
   struct Shard;
   std::pair<size_t, int64_t> locate(int64_t i) const;
-  std::string dir_;
-  Manifest manifest_;
+  std::unique_ptr<DatasetReader> data_;  // the manifest, the mapped shards, the row index
   ReaderOptions options_;
   std::unique_ptr<InstructionTable> instructions_;
   std::unique_ptr<FeatureStore> store_;
-  std::vector<std::unique_ptr<Shard>> shards_;
-  std::vector<int64_t> starts_;
-  int64_t total_ = 0;
+  std::vector<std::unique_ptr<Shard>> shards_;  // the columns of data_'s shards
   int length_ = 0, max_candidates_ = 0;
   int64_t vocab_size_ = 0;
   int32_t mask_id_ = 0;

@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"
 #include "navforge/sampler/geometry.h"
@@ -117,31 +118,29 @@ struct InstructionRows {
 void write_instruction_table(const std::string& file, const InstructionRows& rows, const std::string& schema);
 
 // A triplet set opened for reading: shards mapped, triplets reached in O(1) by global index.
+class TripletColumnsView;  // a shard's columns (src/columns.h)
+
 class TripletSet {
  public:
   explicit TripletSet(const std::string& dir, bool verify_hashes = false);
   ~TripletSet();
-  int64_t size() const { return total_; }
+  int64_t size() const { return data_->size(); }
   int max_candidates() const { return max_candidates_; }
   Triplet get(int64_t i) const;
   // Shard by shard, for passes that read every row in order (pretrain-shards' shuffle).
-  size_t shard_count() const { return shards_.size(); }
-  int64_t shard_start(size_t shard) const { return starts_[shard]; }
-  int64_t shard_records(size_t shard) const { return manifest_.shards[shard].records; }
+  size_t shard_count() const { return data_->shard_count(); }
+  int64_t shard_start(size_t shard) const { return data_->shard_start(shard); }
+  int64_t shard_records(size_t shard) const { return data_->shard_records(shard); }
   // Copies row `row` of a shard into row `to` of dst.
   void copy_to(size_t shard, int64_t row, TripletColumns& dst, int64_t to) const;
   const InstructionTable& instructions() const { return *instructions_; }
-  const Manifest& manifest() const { return manifest_; }
-  const std::string& dir() const { return dir_; }
+  const Manifest& manifest() const { return data_->manifest(); }
+  const std::string& dir() const { return data_->dir(); }
 
  private:
-  struct Shard;
-  std::string dir_;
-  Manifest manifest_;
+  std::unique_ptr<DatasetReader> data_;  // the manifest, the mapped shards, the row index
   std::unique_ptr<InstructionTable> instructions_;
-  std::vector<std::unique_ptr<Shard>> shards_;
-  std::vector<int64_t> starts_;  // first global index of each shard
-  int64_t total_ = 0;
+  std::vector<std::unique_ptr<TripletColumnsView>> views_;  // one per shard
   int max_candidates_ = 0;
 };
 
