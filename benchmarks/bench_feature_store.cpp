@@ -9,10 +9,10 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/sampler/house_graph.h"
 #include "navforge/common/tool.h"
+#include "navforge/featurize/feature_store.h"
 #include "navforge/formats/random.h"
+#include "navforge/sampler/house_graph.h"
 
 using namespace navforge;
 

@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "navforge/common/tool.h"
 #include "navforge/featurize/backbone.h"
 #include "navforge/featurize/skybox.h"
-#include "navforge/common/tool.h"
 #include "navforge/formats/random.h"
 
 using namespace navforge;

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <set>
 
-#include "navforge/follower/training.h"
 #include "navforge/common/tool.h"
+#include "navforge/follower/training.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/random.h"
 #include "navforge/nn/torch_io.h"

@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "navforge/common/tool.h"
-#include "navforge/pretrain/model.h"
 #include "navforge/nn/torch_io.h"
+#include "navforge/pretrain/model.h"
 
 using namespace navforge;
 

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <set>
 
-#include "navforge/featurize/feature_store.h"
 #include "navforge/common/tool.h"
+#include "navforge/featurize/feature_store.h"
 #include "navforge/formats/random.h"
 #include "navforge/speaker/training.h"
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "navforge/formats/atomic_file.h"
 #include "navforge/common/tool.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/r2r.h"

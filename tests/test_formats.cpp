@@ -10,6 +10,7 @@
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"
+
 #include "test_util.h"
 
 using namespace navforge;

@@ -17,6 +17,7 @@
 #include "navforge/formats/random.h"
 #include "navforge/pretrain/training.h"
 #include "navforge/sampler/house_graph.h"
+
 #include "test_util.h"
 
 using namespace navforge;

@@ -10,6 +10,7 @@
 
 #include "navforge/featurize/skybox.h"
 #include "navforge/formats/error.h"
+
 #include "test_util.h"
 
 namespace navforge {

@@ -8,6 +8,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/speaker/training.h"
+
 #include "test_util.h"
 
 namespace navforge {

@@ -27,6 +27,7 @@
 #include "navforge/sampler/house_graph.h"
 #include "navforge/world/house.h"
 #include "navforge/world/instructions.h"
+
 #include "test_util.h"
 
 using namespace navforge;

@@ -4,8 +4,8 @@
 #include <exception>
 #include <filesystem>
 
-#include "navforge/formats/atomic_file.h"
 #include "navforge/common/tool.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 
 #if NAVFORGE_WITH_MPI

@@ -7,9 +7,9 @@
 #include <filesystem>
 
 #include "navforge/formats/dataset.h"
-#include "navforge/formats/json_io.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
+#include "navforge/formats/json_io.h"
 #include "navforge/formats/version.h"
 
 namespace navforge {

@@ -1,5 +1,4 @@
 #include "navforge/featurize/featurize.h"
-#include "navforge/formats/json_io.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -8,10 +7,12 @@
 
 #include "navforge/featurize/feature_store.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/sha256.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
@@ -132,7 +133,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   bo.threads = o.threads;
   Backbone net(bo, o.view.width, o.view.height);
   FeatureStoreInfo info;
-  info.views = 36;
+  info.views = kNumViews;
   info.dim = net.dim();
   info.dtype = o.dtype;
   info.image_w = o.view.width;
@@ -140,14 +141,14 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   info.vfov = o.view.vfov_deg;
   info.model = o.model_name;
   info.logits = net.logits_dim();
-  const size_t per_vp = size_t(36) * size_t(info.dim);
+  const size_t per_vp = size_t(kNumViews) * size_t(info.dim);
 
   // Store shard c holds viewpoints [begin, end) of jobs.
   auto slice = [&](int c) {
     const size_t begin = size_t(c) * size_t(o.per_shard);
     return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
   };
-  std::vector<float> features(per_vp), logits(size_t(36) * size_t(info.logits));
+  std::vector<float> features(per_vp), logits(size_t(kNumViews) * size_t(info.logits));
   FeatureShardBuffer data(info, size_t(o.per_shard));
   for (int c = o.shard; c < rep.shards; c += o.num_shards) {
     const auto [begin, end] = slice(c);
@@ -192,8 +193,8 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     ++rep.shards_written;
     const double dt = now_seconds() - t0;
     std::fprintf(stderr, "featurize: %s: %zu viewpoints (%zu views) in %.1f s, %.1f views/s\n",
-                 feature_shard_name(size_t(c)).c_str(), end - begin, keys.size() * 36, dt,
-                 double(keys.size() * 36) / std::max(dt, 1e-9));
+                 feature_shard_name(size_t(c)).c_str(), end - begin, keys.size() * kNumViews, dt,
+                 double(keys.size() * kNumViews) / std::max(dt, 1e-9));
   }
 
   // Whoever sees every shard present writes the manifest (the same bytes whoever it is); under

@@ -7,8 +7,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/sampler/geometry.h"
 
 namespace navforge {
@@ -232,18 +232,18 @@ std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::ar
                                                 int threads) const {
   const cv::Mat atlas = make_atlas(sky);
   const int n = sky.faces[0].rows;
-  std::vector<cv::Mat> views(36);
-  parallel_for(36, threads, [&](size_t ix) {
+  std::vector<cv::Mat> views(kNumViews);
+  parallel_for(kNumViews, threads, [&](size_t ix) {
     views[ix] = render(atlas, n, pose, view_heading(int(ix)), view_elevation(int(ix)));
   });
   return views;
 }
 
 cv::Mat contact_sheet(const std::vector<cv::Mat>& views, int cell_width) {
-  if (views.size() != 36 || views[0].empty()) throw InputError("", "views", "a contact sheet needs the 36 views");
+  if (views.size() != size_t(kNumViews) || views[0].empty()) throw InputError("", "views", "a contact sheet needs the 36 views");
   const int cw = std::max(16, cell_width), ch = std::max(12, cw * views[0].rows / views[0].cols), pad = 2;
   cv::Mat sheet(3 * (ch + pad) + pad, 12 * (cw + pad) + pad, CV_8UC3, cv::Scalar::all(32));
-  for (int ix = 0; ix < 36; ++ix) {
+  for (int ix = 0; ix < kNumViews; ++ix) {
     const int col = ix % 12, row = 2 - ix / 12;  // elevation +30° on the top row
     cv::Mat cell = sheet(cv::Rect(pad + col * (cw + pad), pad + row * (ch + pad), cw, ch));
     cv::resize(views[ix], cell, cell.size(), 0, 0, cv::INTER_AREA);

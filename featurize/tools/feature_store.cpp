@@ -1,10 +1,10 @@
 // feature-store: import, export and inspect navforge feature stores.
 #include <cstdio>
 
+#include "navforge/common/tool.h"
 #include "navforge/featurize/feature_store.h"
 #include "navforge/featurize/hdf5_features.h"
 #include "navforge/featurize/r2r_tsv.h"
-#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 
 using namespace navforge;

@@ -5,10 +5,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/featurize/featurize.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 

@@ -1,8 +1,10 @@
 #include "navforge/follower/follower.h"
-#include "navforge/formats/json_io.h"
-#include "navforge/nn/torch_io.h"
 
 #include <limits>
+
+#include "navforge/featurize/orientation.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
 
 namespace navforge {
 
@@ -51,7 +53,7 @@ FollowerConfig FollowerConfig::from_json(const nlohmann::json& j) {
   c.action_embedding = int(r.integer_in("action_embedding", 0, kMaxModelSize));
   c.dropout = r.number_in("dropout", 0, 1);
   c.feature_dropout = r.number_in("feature_dropout", 0, 1);
-  if (c.vocab < 4 || c.feature_dim < 128 || c.store_dim != c.feature_dim - 128 || c.hidden < 2 || c.hidden % 2 ||
+  if (c.vocab < 4 || c.feature_dim < kOrientationDim || c.store_dim != c.feature_dim - kOrientationDim || c.hidden < 2 || c.hidden % 2 ||
       c.word_embedding < 1 || c.action_embedding < 1 || (c.language != FollowerLanguage::kEmbedding && c.language_dim < 1))
     throw std::invalid_argument("sizes");
   return c;
@@ -73,7 +75,7 @@ FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
   }
   encoder_ = register_module("encoder", nn::LSTM(nn::LSTMOptions(input, H / 2).batch_first(true).bidirectional(true)));
   encoder_to_decoder_ = register_module("encoder_to_decoder", nn::Linear(H, H));
-  action_in_ = register_module("action_in", nn::Linear(128, c.action_embedding));
+  action_in_ = register_module("action_in", nn::Linear(kOrientationDim, c.action_embedding));
   view_query_ = register_module("view_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
   cell_ = register_module("cell", nn::LSTMCell(c.action_embedding + F, H));
   word_query_ = register_module("word_query", nn::Linear(nn::LinearOptions(H, H).bias(false)));
@@ -88,7 +90,7 @@ torch::Tensor FollowerImpl::value(const FollowerState& state) { return critic_->
 
 torch::Tensor FollowerImpl::feature_drop(torch::Tensor x) {
   if (c_.store_dim == 0) return x;
-  auto parts = x.split_with_sizes({c_.store_dim, 128}, -1);
+  auto parts = x.split_with_sizes({c_.store_dim, kOrientationDim}, -1);
   return torch::cat({feat_drop_(parts[0]), parts[1]}, -1);
 }
 

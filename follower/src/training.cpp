@@ -5,17 +5,19 @@
 #include <filesystem>
 #include <set>
 
+#include "navforge/featurize/orientation.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/half.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/half.h"
 #include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/random.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/nn/torch_io.h"
 #include "navforge/pipeline/pretrain.h"
 #include "navforge/pretrain/training.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
@@ -171,28 +173,29 @@ struct StepInputs {
   torch::Tensor views_t, cands_t, valid_t;
   void fill(const NavEnv& env, torch::Device device) {
     const int64_t B = int64_t(env.size()), F = env.feature_dim(), K = env.max_candidates();
-    views.resize(size_t(B * 36 * F));
+    views.resize(size_t(B * kNumViews * F));
     cands.assign(size_t(B * (K + 1) * F), 0.0f);
     valid.assign(size_t(B * (K + 1)), 0);
     for (int64_t b = 0; b < B; ++b) {
-      env.observe(size_t(b), &views[size_t(b * 36 * F)], &cands[size_t((b * (K + 1) + 1) * F)]);
+      env.observe(size_t(b), &views[size_t(b * kNumViews * F)], &cands[size_t((b * (K + 1) + 1) * F)]);
       valid[size_t(b * (K + 1))] = 1;  // STOP
       const int n = env.done(size_t(b)) ? int(K) : env.num_candidates(size_t(b));
       for (int k = 1; k <= n; ++k) valid[size_t(b * (K + 1) + k)] = 1;
     }
     // Copies: autograd keeps them for the backward pass, and the buffers are refilled next step.
-    views_t = torch::from_blob(views.data(), {B, 36, F}, torch::kFloat).to(device, /*non_blocking=*/false, /*copy=*/true);
+    views_t = torch::from_blob(views.data(), {B, kNumViews, F}, torch::kFloat).to(device, /*non_blocking=*/false, /*copy=*/true);
     cands_t = torch::from_blob(cands.data(), {B, K + 1, F}, torch::kFloat).to(device, false, true);
     valid_t = torch::from_blob(valid.data(), {B, K + 1}, torch::kUInt8).to(torch::kBool).to(device);
   }
   // The angle feature (last 128 dims) of each environment's chosen candidate; zeros for STOP.
   torch::Tensor chosen_angles(const std::vector<int>& actions, int64_t F, int64_t K, torch::Device device) const {
     const int64_t B = int64_t(actions.size());
-    torch::Tensor out = torch::zeros({B, 128});
+    torch::Tensor out = torch::zeros({B, kOrientationDim});
     float* o = out.data_ptr<float>();
     for (int64_t b = 0; b < B; ++b)
       if (actions[size_t(b)] > 0)
-        std::memcpy(o + b * 128, &cands[size_t((b * (K + 1) + actions[size_t(b)]) * F + (F - 128))], 128 * 4);
+        std::memcpy(o + b * kOrientationDim, &cands[size_t((b * (K + 1) + actions[size_t(b)]) * F + (F - kOrientationDim))],
+                  kOrientationDim * sizeof(float));
     return out.to(device);
   }
 };
@@ -254,7 +257,7 @@ std::vector<std::vector<RolloutPoint>> rollout(Follower* model, NavEnv& env, con
     torch::Tensor angles;
     if (model) {
       ctx = encode_batch(*model, part, device, &state);
-      angles = torch::zeros({int64_t(part.size()), 128}, torch::TensorOptions().device(device));
+      angles = torch::zeros({int64_t(part.size()), kOrientationDim}, torch::TensorOptions().device(device));
     }
     std::vector<int> actions(part.size(), 0);
     for (int t = 0; !env.all_done(); ++t) {
@@ -348,7 +351,7 @@ torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bo
   env.reset(nav_of(part));
   FollowerState state;
   FollowerContext ctx = encode_batch(model, part, device, &state);
-  torch::Tensor angles = torch::zeros({int64_t(part.size()), 128}, torch::TensorOptions().device(device));
+  torch::Tensor angles = torch::zeros({int64_t(part.size()), kOrientationDim}, torch::TensorOptions().device(device));
   torch::Tensor loss = torch::zeros({}, torch::TensorOptions().device(device));
   int64_t counted = 0;
   std::vector<int> actions(part.size());
@@ -386,7 +389,7 @@ torch::Tensor a2c_loss(Follower& model, NavEnv& env, const Batch& part, const Fo
   env.reset(nav_of(part));
   FollowerState state;
   FollowerContext ctx = encode_batch(model, part, device, &state);
-  torch::Tensor angles = torch::zeros({int64_t(B), 128}, torch::TensorOptions().device(device));
+  torch::Tensor angles = torch::zeros({int64_t(B), kOrientationDim}, torch::TensorOptions().device(device));
   std::vector<torch::Tensor> log_probs, entropies, values;
   std::vector<std::vector<float>> rewards, masks;
   std::vector<double> last_distance(B);
@@ -514,7 +517,7 @@ double train_follower(const FollowerTrainOptions& o) {
   FollowerConfig cfg = o.model;
   cfg.vocab = int(words.size());
   cfg.feature_dim = env.feature_dim();
-  cfg.store_dim = env.feature_dim() - 128;
+  cfg.store_dim = env.feature_dim() - kOrientationDim;
   if (featured) cfg.language_dim = word_features.front()->dim();
   std::unique_ptr<Prevalent> pretrained;
   std::string prevalent_sha;

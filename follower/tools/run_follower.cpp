@@ -2,9 +2,9 @@
 // submission format (score it with eval-nav).
 #include <thread>
 
+#include "navforge/common/tool.h"
 #include "navforge/follower/training.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/nn/torch_io.h"
 

@@ -1,8 +1,8 @@
 // train-follower: R2R-format instructions + house graphs + a feature store -> the EnvDrop follower.
 #include <thread>
 
-#include "navforge/follower/training.h"
 #include "navforge/common/tool.h"
+#include "navforge/follower/training.h"
 #include "navforge/formats/error.h"
 
 using namespace navforge;

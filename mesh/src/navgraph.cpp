@@ -7,8 +7,8 @@
 #include <queue>
 #include <unordered_map>
 
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
 #include "navforge/sampler/geometry.h"
 

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "navforge/formats/atomic_file.h"
 #include "navforge/common/tool.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/mesh/mesh.h"

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 
 namespace navforge {
 

@@ -6,9 +6,9 @@
 #include <set>
 #include <unordered_map>
 
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 
 namespace navforge {
 

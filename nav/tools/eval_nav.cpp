@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "navforge/formats/atomic_file.h"
 #include "navforge/common/tool.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/nav/metrics.h"
 

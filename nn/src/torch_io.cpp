@@ -1,5 +1,4 @@
 #include "navforge/nn/torch_io.h"
-#include "navforge/formats/json_io.h"
 
 #include <algorithm>
 #include <cctype>
@@ -9,8 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 extern "C" int openblas_get_num_threads() __attribute__((weak));

@@ -3,9 +3,9 @@
 #include <algorithm>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/pipeline/pretrain.h"
 

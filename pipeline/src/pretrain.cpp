@@ -10,17 +10,17 @@
 #include <mutex>
 #include <numeric>
 
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/dataset.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
+#include "navforge/formats/partial_dataset.h"
+#include "navforge/formats/random.h"
+#include "navforge/formats/version.h"
+#include "navforge/sampler/geometry.h"
 
 #include "columns.h"
-#include "navforge/formats/dataset.h"
-#include "navforge/formats/json_io.h"
-#include "navforge/formats/atomic_file.h"
-#include "navforge/formats/partial_dataset.h"
-#include "navforge/formats/parallel.h"
-#include "navforge/formats/version.h"
-#include "navforge/formats/error.h"
-#include "navforge/formats/random.h"
-#include "navforge/sampler/geometry.h"
 
 namespace fs = std::filesystem;
 

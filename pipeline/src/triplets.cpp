@@ -10,18 +10,18 @@
 #include <unordered_map>
 #include <unordered_set>
 
-
-#include "columns.h"
-#include "navforge/formats/dataset.h"
-#include "navforge/formats/json_io.h"
 #include "navforge/featurize/feature_store.h"
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
-#include "navforge/formats/version.h"
 #include "navforge/formats/connectivity.h"
+#include "navforge/formats/dataset.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/r2r.h"
+#include "navforge/formats/version.h"
 #include "navforge/sampler/geometry.h"
+
+#include "columns.h"
 
 namespace fs = std::filesystem;
 

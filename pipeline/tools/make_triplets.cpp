@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/dist/dist.h"
-#include "navforge/common/tool.h"
-#include "navforge/pipeline/triplets.h"
 #include "navforge/common/agent_option.h"
+#include "navforge/common/tool.h"
+#include "navforge/dist/dist.h"
+#include "navforge/pipeline/triplets.h"
 
 using namespace navforge;
 

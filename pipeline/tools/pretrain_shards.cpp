@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/dist/dist.h"
 #include "navforge/common/tool.h"
+#include "navforge/dist/dist.h"
 #include "navforge/pipeline/pretrain.h"
 
 using namespace navforge;

@@ -1,8 +1,9 @@
 #include "navforge/pretrain/model.h"
-#include "navforge/formats/json_io.h"
-#include "navforge/nn/torch_io.h"
 
 #include <cmath>
+
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
 
 namespace navforge {
 

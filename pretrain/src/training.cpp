@@ -1,5 +1,4 @@
 #include "navforge/pretrain/training.h"
-#include "navforge/formats/json_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +8,10 @@
 #include <map>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
+#include "navforge/formats/json_io.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"

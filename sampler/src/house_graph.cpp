@@ -4,8 +4,8 @@
 #include <optional>
 #include <queue>
 
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 
 namespace navforge {
 

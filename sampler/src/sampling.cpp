@@ -6,8 +6,8 @@
 #include <map>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
 #include "navforge/sampler/geometry.h"
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <thread>
 
-#include "navforge/formats/atomic_file.h"
 #include "navforge/common/tool.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/sampler/geometry.h"

@@ -4,9 +4,9 @@
 #include <sstream>
 #include <thread>
 
-#include "navforge/formats/atomic_file.h"
-#include "navforge/dist/dist.h"
 #include "navforge/common/tool.h"
+#include "navforge/dist/dist.h"
+#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"

@@ -1,8 +1,10 @@
 #include "navforge/speaker/speaker.h"
-#include "navforge/formats/json_io.h"
-#include "navforge/nn/torch_io.h"
 
 #include <limits>
+
+#include "navforge/formats/json_io.h"
+#include "navforge/nn/torch_io.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 namespace F = torch::nn::functional;
@@ -69,7 +71,7 @@ SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, t
   // Each step's state attends over its 36 views.
   // As batched matrix products over the B·T steps: no [B, T, 36, F] temporaries.
   const int64_t f = views.size(3);
-  auto v = views.reshape({b * t, 36, f});
+  auto v = views.reshape({b * t, kNumViews, f});
   auto q = view_in_(ctx).reshape({b * t, f, 1});                      // [B·T, F, 1]
   auto attn = torch::softmax(torch::bmm(v, q).squeeze(-1), -1);       // [B·T, 36]
   auto seen = torch::bmm(attn.unsqueeze(1), v).reshape({b, t, f});    // [B, T, F]

@@ -61,7 +61,7 @@ void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) cons
     const std::vector<float> orient = view_orientation_features(s.heading, AngleLayout::kInterleaved);
     for (int ix = 0; ix < kNumViews; ++ix) {
       if (d > 0) std::memcpy(v + size_t(ix) * f, stored.data() + size_t(ix) * d, size_t(d) * 4);
-      std::memcpy(v + size_t(ix) * f + d, orient.data() + size_t(ix) * 128, 128 * 4);
+      std::memcpy(v + size_t(ix) * f + d, orient.data() + size_t(ix) * kOrientationDim, kOrientationDim * sizeof(float));
     }
     if (s.action == 0) {
       std::fill(a, a + f, 0.0f);  // STOP

@@ -7,10 +7,11 @@
 #include <numeric>
 
 #include "navforge/formats/atomic_file.h"
-#include "navforge/formats/parallel.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
 #include "navforge/formats/shard.h"
+#include "navforge/sampler/geometry.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
@@ -46,7 +47,7 @@ SpeakerBatch make_batch(const SpeakerWorld& world, const std::vector<const Speak
   const int64_t b = int64_t(paths.size()), f = world.feature_dim();
   int64_t t = 0;
   for (auto* p : paths) t = std::max<int64_t>(t, int64_t(p->steps.size()));
-  auto views = torch::zeros({b, t, 36, f});
+  auto views = torch::zeros({b, t, kNumViews, f});
   auto actions = torch::zeros({b, t, f});
   auto lengths = torch::empty({b}, torch::kLong);
   for (int64_t i = 0; i < b; ++i) {

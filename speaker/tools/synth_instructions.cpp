@@ -1,11 +1,11 @@
 // synth-instructions --speaker: paths (R2R format) -> the same records with instructions written by a speaker.
 #include <thread>
 
-#include "navforge/dist/dist.h"
 #include "navforge/common/tool.h"
+#include "navforge/dist/dist.h"
+#include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/partial_dataset.h"
-#include "navforge/formats/error.h"
 #include "navforge/speaker/training.h"
 
 using namespace navforge;

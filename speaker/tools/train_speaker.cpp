@@ -1,8 +1,8 @@
 // train-speaker: R2R-format training file(s) + house graphs (+ a feature store) -> speaker checkpoints.
 #include <thread>
 
-#include "navforge/common/tool.h"
 #include "navforge/common/agent_option.h"
+#include "navforge/common/tool.h"
 #include "navforge/speaker/training.h"
 
 using namespace navforge;
