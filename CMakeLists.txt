@@ -33,6 +33,10 @@ find_package(CLI11 REQUIRED)
 find_package(simdjson REQUIRED)
 # libtorch (speaker, pre-training); found here so its imported targets are seen by tests too.
 find_package(Torch REQUIRED)
+# OpenCV: core/imgproc/imgcodecs for images (views, report), dnn for featurize's network only;
+# HDF5 for the feature-store's HDF5 format only (features/). Found here for the same reason.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 enable_testing()
 
@@ -46,6 +50,8 @@ add_subdirectory(formats)
 add_subdirectory(dist)
 add_subdirectory(sampler)
 add_subdirectory(common)
+add_subdirectory(features)
+add_subdirectory(views)
 add_subdirectory(featurize)
 add_subdirectory(sim)
 add_subdirectory(nav)

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "navforge/common/tool.h"
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/random.h"
 #include "navforge/sampler/house_graph.h"
 

@@ -11,8 +11,8 @@
 
 #include "navforge/common/tool.h"
 #include "navforge/featurize/backbone.h"
-#include "navforge/featurize/skybox.h"
 #include "navforge/formats/random.h"
+#include "navforge/views/skybox.h"
 
 using namespace navforge;
 

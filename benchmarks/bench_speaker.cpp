@@ -10,7 +10,7 @@
 #include <set>
 
 #include "navforge/common/tool.h"
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/random.h"
 #include "navforge/speaker/training.h"
 

@@ -15,13 +15,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/common/tool.h"
-#include "navforge/featurize/featurize.h"
-#include "navforge/featurize/skybox.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/json_io.h"
 #include "navforge/formats/random.h"
 #include "navforge/sampler/geometry.h"
+#include "navforge/views/skybox.h"
 
 using namespace navforge;
 

@@ -8,7 +8,7 @@ add_library(navforge_mesh
   src/navgraph.cpp
 )
 target_include_directories(navforge_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_mesh PUBLIC navforge_featurize PRIVATE assimp::assimp embree)
+target_link_libraries(navforge_mesh PUBLIC navforge_views PRIVATE assimp::assimp embree)
 
 add_executable(mesh-graph tools/mesh_graph.cpp)
 target_link_libraries(mesh-graph PRIVATE navforge_mesh navforge_common)

@@ -1,7 +1,7 @@
 # Navigation: the environment, R2R's metrics and eval-nav (the follower builds on them).
 add_library(navforge_nav src/metrics.cpp src/env.cpp)
 target_include_directories(navforge_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_nav PUBLIC navforge_sampler navforge_featurize)
+target_link_libraries(navforge_nav PUBLIC navforge_sampler navforge_features)
 
 add_executable(eval-nav tools/eval_nav.cpp)
 target_link_libraries(eval-nav PRIVATE navforge_nav navforge_common)

@@ -4,7 +4,7 @@ add_library(navforge_pipeline
   src/exporters.cpp
 )
 target_include_directories(navforge_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_pipeline PUBLIC navforge_featurize navforge_sampler navforge_formats)
+target_link_libraries(navforge_pipeline PUBLIC navforge_features navforge_sampler navforge_formats)
 
 foreach(tool make-triplets pretrain-shards pretrain-batches export-pretrain)
   string(REPLACE "-" "_" source ${tool})

@@ -1,10 +1,10 @@
 # The simulator core (C++) and navforge_sim, its MatterSim-compatible Python module.
 add_library(navforge_sim_core src/simulator.cpp)
 target_include_directories(navforge_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_sim_core PUBLIC navforge_featurize navforge_sampler)
+target_link_libraries(navforge_sim_core PUBLIC navforge_views navforge_features navforge_sampler)
 
 # The Python module links these static libraries into a shared object.
-set_target_properties(navforge_sim_core navforge_featurize navforge_sampler navforge_formats
+set_target_properties(navforge_sim_core navforge_views navforge_features navforge_sampler navforge_formats
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Debian's python3 (the interpreter the tests and users run), not another one on PATH.

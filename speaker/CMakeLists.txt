@@ -6,7 +6,7 @@ add_library(navforge_speaker_data
   src/metrics.cpp
 )
 target_include_directories(navforge_speaker_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_speaker_data PUBLIC navforge_featurize navforge_sampler navforge_formats)
+target_link_libraries(navforge_speaker_data PUBLIC navforge_features navforge_sampler navforge_formats)
 
 add_library(navforge_speaker
   src/speaker.cpp

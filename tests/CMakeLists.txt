@@ -23,7 +23,7 @@ add_executable(navforge_tests
   test_follower.cpp
   test_hostile_input.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_features_hdf5 navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
@@ -57,6 +57,12 @@ add_test(NAME python_eval_nav
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_eval_nav.py)
 set_tests_properties(python_eval_nav PROPERTIES TIMEOUT 600
   ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
+# The library layers seen in the link lines: only featurize links OpenCV DNN, only the HDF5 format
+# links libhdf5, the corpus and model stages link no OpenCV.
+add_test(NAME link_dependencies
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_link_dependencies.py ${CMAKE_BINARY_DIR})
+set_tests_properties(link_dependencies PROPERTIES TIMEOUT 60)
 
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
 add_test(NAME demo_runs

@@ -10,9 +10,9 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "navforge/features/feature_store.h"
+#include "navforge/features/hdf5_features.h"
 #include "navforge/featurize/backbone.h"
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/hdf5_features.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "test_util.h"

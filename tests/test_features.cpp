@@ -2,9 +2,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/orientation.h"
-#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/orientation.h"
+#include "navforge/features/r2r_tsv.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/base64.h"
 #include "navforge/formats/error.h"

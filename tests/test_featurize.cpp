@@ -7,7 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/featurize/featurize.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"

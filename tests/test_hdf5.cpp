@@ -4,8 +4,8 @@
 // with the same keys, shapes, attributes and values.
 #include <filesystem>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/hdf5_features.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/hdf5_features.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "test_util.h"

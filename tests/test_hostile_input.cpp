@@ -2,8 +2,8 @@
 // named InputError (tools: exit 1, the file named) instead of crashing, wrapping or accepting.
 #include <filesystem>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/r2r_tsv.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"

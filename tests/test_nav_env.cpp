@@ -4,7 +4,7 @@
 #include <random>
 #include <set>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/nav/env.h"

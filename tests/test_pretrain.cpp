@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/r2r.h"

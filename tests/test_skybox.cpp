@@ -8,8 +8,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "navforge/featurize/skybox.h"
 #include "navforge/formats/error.h"
+#include "navforge/views/skybox.h"
 
 #include "test_util.h"
 

@@ -17,7 +17,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "navforge/featurize/skybox.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -25,6 +24,7 @@
 #include "navforge/mesh/navgraph.h"
 #include "navforge/mesh/render.h"
 #include "navforge/sampler/house_graph.h"
+#include "navforge/views/skybox.h"
 #include "navforge/world/house.h"
 #include "navforge/world/instructions.h"
 

@@ -5,7 +5,7 @@
 #include <future>
 #include <set>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -16,10 +16,6 @@
 
 namespace navforge {
 namespace fs = std::filesystem;
-
-std::string skybox_dir(const std::string& images_dir, const std::string& scan) {
-  return (fs::path(images_dir) / scan / "matterport_skybox_images").string();
-}
 
 namespace {
 struct Job {

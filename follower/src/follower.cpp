@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/orientation.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/nn/torch_io.h"
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <set>
 
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/orientation.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"

@@ -7,12 +7,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/common/tool.h"
-#include "navforge/featurize/featurize.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/mesh/mesh.h"
 #include "navforge/mesh/render.h"
+#include "navforge/views/skybox.h"
 
 using namespace navforge;
 

@@ -10,7 +10,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/dataset.h"

@@ -7,9 +7,9 @@
 #include <iterator>
 #include <sstream>
 
-#include "navforge/featurize/featurize.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
+#include "navforge/views/skybox.h"
 
 namespace navforge {
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <set>
 
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/orientation.h"
 #include "navforge/formats/error.h"
 
 namespace navforge {

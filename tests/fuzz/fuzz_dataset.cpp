@@ -2,7 +2,7 @@
 // the others are written under the names a feature store, a triplet set and pre-training shards
 // use. Each kind of reader opens the folder and, when it accepts it, reads every record.
 #include "fuzz_util.h"
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/pipeline/pretrain.h"
 #include "navforge/pipeline/triplets.h"

@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "fuzz_util.h"
-#include "navforge/featurize/hdf5_features.h"
+#include "navforge/features/hdf5_features.h"
 
 namespace {
 void string_attribute(hid_t obj, const char* name, const std::string& value) {

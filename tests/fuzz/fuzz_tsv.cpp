@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "fuzz_util.h"
-#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/features/r2r_tsv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace navforge;

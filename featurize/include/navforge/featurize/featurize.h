@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "navforge/featurize/backbone.h"
-#include "navforge/featurize/skybox.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"
+#include "navforge/views/skybox.h"
 
 namespace navforge {
 
@@ -45,8 +45,6 @@ struct FeaturizeReport {
   bool complete = false;  // the manifest is written
   double render_seconds = 0, cnn_seconds = 0, seconds = 0;
 };
-
-std::string skybox_dir(const std::string& images_dir, const std::string& scan);
 
 // provenance: tool name and the options that determine the output; inputs are added here.
 FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance);

@@ -10,8 +10,8 @@
 #include <array>
 #include <cstdint>
 
-#include "navforge/featurize/skybox.h"
 #include "navforge/mesh/raycast.h"
+#include "navforge/views/skybox.h"
 
 namespace navforge {
 

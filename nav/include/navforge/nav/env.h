@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/orientation.h"
 #include "navforge/sampler/geometry.h"
 #include "navforge/sampler/house_graph.h"
 

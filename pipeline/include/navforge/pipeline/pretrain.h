@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/orientation.h"
 #include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/tokenizer.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/orientation.h"
 #include "navforge/nn/torch_io.h"
 #include "navforge/pipeline/pretrain.h"
 #include "navforge/pretrain/model.h"

@@ -16,10 +16,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/skybox.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/sampler/geometry.h"
 #include "navforge/sampler/house_graph.h"
+#include "navforge/views/skybox.h"
 
 namespace navforge {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/sampler/geometry.h"
 

@@ -1,4 +1,4 @@
-#include "navforge/featurize/skybox.h"
+#include "navforge/views/skybox.h"
 
 #include <cmath>
 #include <filesystem>
@@ -13,6 +13,10 @@
 
 namespace navforge {
 namespace fs = std::filesystem;
+
+std::string skybox_dir(const std::string& images_dir, const std::string& scan) {
+  return (fs::path(images_dir) / scan / "matterport_skybox_images").string();
+}
 
 bool skybox_layout_from_name(const std::string& name, SkyboxLayout* out) {
   if (name == "auto") *out = SkyboxLayout::kAuto;

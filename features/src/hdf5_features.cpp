@@ -1,4 +1,4 @@
-#include "navforge/featurize/hdf5_features.h"
+#include "navforge/features/hdf5_features.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "navforge/featurize/orientation.h"
+#include "navforge/features/orientation.h"
 
 #include <cmath>
 

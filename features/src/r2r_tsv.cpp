@@ -1,4 +1,4 @@
-#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/features/r2r_tsv.h"
 
 #include <cerrno>
 #include <cmath>

@@ -31,6 +31,8 @@ struct Skybox {
   std::array<cv::Mat, 6> faces;  // CV_8UC3, all N×N, Matterport numbering
 };
 
+// A scan's skybox folder in MatterSim's layout: <images_dir>/<scan>/matterport_skybox_images.
+std::string skybox_dir(const std::string& images_dir, const std::string& scan);
 // The files a panorama's skybox is read from under `layout` (for kAuto: the layout present).
 std::vector<std::string> skybox_files(const std::string& dir, const std::string& pano, SkyboxLayout layout);
 // InputError naming the file when it is missing, not an image, or not square faces of one size.

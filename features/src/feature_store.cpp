@@ -1,4 +1,4 @@
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 
 #include <unistd.h>
 

@@ -4,7 +4,7 @@
 // [views, dim], one row per viewpoint, rows ending "\r\n" as Python's csv module writes them.
 #include <string>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 
 namespace navforge {
 

@@ -5,7 +5,7 @@
 // integers as 64-bit; dtype 'float' there is float64, and readers cast to float32).
 #include <string>
 
-#include "navforge/featurize/feature_store.h"
+#include "navforge/features/feature_store.h"
 
 namespace navforge {
 

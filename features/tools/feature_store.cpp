@@ -2,9 +2,9 @@
 #include <cstdio>
 
 #include "navforge/common/tool.h"
-#include "navforge/featurize/feature_store.h"
-#include "navforge/featurize/hdf5_features.h"
-#include "navforge/featurize/r2r_tsv.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/hdf5_features.h"
+#include "navforge/features/r2r_tsv.h"
 #include "navforge/formats/error.h"
 
 using namespace navforge;
