@@ -1,10 +1,16 @@
 // The pipeline library's pure parts: sentence splitting, the PREVALENT encoding, the reader's
-// masking rule. (The stages end to end, their files and the Python reader are checked by
+// masking rule, the triplet column table against its documentation. (The stages end to end, their files and the Python reader are checked by
 // tests/python/test_pipeline.py.)
 #include <gtest/gtest.h>
 
-#include "navforge/pipeline/pretrain.h"
+#include <fstream>
+#include <map>
+#include <regex>
+
 #include "navforge/formats/random.h"
+#include "navforge/formats/shard.h"
+#include "navforge/pipeline/pretrain.h"
+#include "navforge/pipeline/triplet_columns.h"
 #include "test_util.h"
 
 using namespace navforge;
@@ -42,4 +48,36 @@ TEST(Pipeline, MaskDrawsAreCounterBased) {
   int masked = 0;
   for (uint64_t j = 0; j < 100000; ++j) masked += unit_double(splitmix64(base + 3 * j)) < 0.15;
   EXPECT_NEAR(masked / 100000.0, 0.15, 0.005);
+}
+
+// docs/formats.md's table of the triplet shard's tensors names exactly the columns of
+// NAVFORGE_TRIPLET_COLUMNS, with their dtypes and shapes: the documentation cannot drift from the
+// one description the writer and the readers are generated from.
+TEST(Pipeline, TripletColumnsAreTheDocumentedOnes) {
+  std::map<std::string, std::string> table;  // name -> "I32 [n, K]"
+#define NAVFORGE_DESCRIBE(name, type, per_candidate, padding) \
+  table[#name] = std::string(dtype_name(dtype_of<type>())) + (per_candidate ? " [n, K]" : " [n]");
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_DESCRIBE)
+#undef NAVFORGE_DESCRIBE
+  std::ifstream in(std::string(NAVFORGE_SOURCE_DIR) + "/docs/formats.md");
+  ASSERT_TRUE(in) << "docs/formats.md";
+  std::string line;
+  while (std::getline(in, line) && line.find("`triplets-NNNNN.safetensors`") == std::string::npos) {
+  }
+  ASSERT_TRUE(in) << "docs/formats.md has no triplet shard section";
+  std::map<std::string, std::string> documented;
+  const std::regex row(R"(^\| ([^|]+) \| (\w+) \| (\[[^\]]+\]) \|)"), name("`(\\w+)`");
+  bool in_table = false;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (!std::regex_search(line, m, row)) {
+      if (in_table && line.rfind("|", 0) != 0) break;  // the table ended
+      continue;
+    }
+    in_table = true;
+    const std::string names = m[1], described = m[2].str() + " " + m[3].str();
+    for (std::sregex_iterator it(names.begin(), names.end(), name), end; it != end; ++it)
+      documented[(*it)[1]] = described;
+  }
+  EXPECT_EQ(documented, table);
 }

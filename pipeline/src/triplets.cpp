@@ -14,6 +14,7 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/dataset.h"
+#include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
 #include "navforge/formats/partial_dataset.h"
@@ -29,30 +30,24 @@ namespace navforge {
 
 // ---- columns ---------------------------------------------------------------------------------
 
-void TripletColumns::add_to(ShardWriter& w) const {
-  const int64_t n = n_, K = k_;
-  auto add = [&](const char* name, DType t, std::vector<int64_t> shape, const auto& v) {
-    w.add_borrowed(name, t, std::move(shape), v.data(), v.size() * sizeof(v[0]));
-  };
-  add("instruction", DType::I32, {n}, instruction);
-  add("feature_index", DType::I32, {n}, feature_index);
-  add("heading", DType::F32, {n}, heading);
-  add("elevation", DType::F32, {n}, elevation);
-  add("teacher_rel_heading", DType::F32, {n}, teacher_rel_heading);
-  add("teacher_rel_elevation", DType::F32, {n}, teacher_rel_elevation);
-  add("cand_feature_index", DType::I32, {n, K}, cand_feature_index);
-  add("cand_rel_heading", DType::F32, {n, K}, cand_rel_heading);
-  add("cand_rel_elevation", DType::F32, {n, K}, cand_rel_elevation);
-  add("step", DType::I16, {n}, step);
-  add("num_steps", DType::I16, {n}, num_steps);
-  add("num_candidates", DType::I16, {n}, num_candidates);
-  add("teacher_action", DType::I16, {n}, teacher_action);
-  add("view_index", DType::I8, {n}, view_index);
-  add("teacher_view", DType::I8, {n}, teacher_view);
-  add("cand_view_index", DType::I8, {n, K}, cand_view_index);
-}
-
 namespace {
+// A row's cell of a column: one value, or the K candidate slots starting at row * K.
+template <bool per_candidate, class T>
+void set_cell(std::vector<T>& col, size_t row, size_t K, const StepField<T, per_candidate>& v) {
+  if constexpr (per_candidate) std::copy(v.begin(), v.end(), col.begin() + ptrdiff_t(row * K));
+  else col[row] = v;
+}
+template <bool per_candidate, class T>
+TripletField<T, per_candidate> get_cell(std::span<const T> col, size_t row, size_t K) {
+  if constexpr (per_candidate) return &col[row * K];
+  else return col[row];
+}
+template <bool per_candidate, class T>
+void copy_cell(std::span<const T> src, size_t row, std::vector<T>& dst, size_t to, size_t K) {
+  if constexpr (per_candidate) std::memcpy(&dst[to * K], &src[row * K], K * sizeof(T));
+  else dst[to] = src[row];
+}
+// A column of a shard, checked for dtype and shape.
 template <class T>
 std::span<const T> column(const ShardReader& r, const char* name, int64_t rows, int width) {
   const TensorView& t = r.tensor(name);
@@ -66,55 +61,49 @@ std::span<const T> column(const ShardReader& r, const char* name, int64_t rows, 
 }
 }  // namespace
 
-TripletColumnsView::TripletColumnsView(const ShardReader& r, int64_t n, int K)
-    : k_(K),
-      instruction_(column<int32_t>(r, "instruction", n, 0)),
-      feature_index_(column<int32_t>(r, "feature_index", n, 0)),
-      cand_feature_index_(column<int32_t>(r, "cand_feature_index", n, K)),
-      step_(column<int16_t>(r, "step", n, 0)),
-      num_steps_(column<int16_t>(r, "num_steps", n, 0)),
-      num_candidates_(column<int16_t>(r, "num_candidates", n, 0)),
-      teacher_action_(column<int16_t>(r, "teacher_action", n, 0)),
-      view_index_(column<int8_t>(r, "view_index", n, 0)),
-      teacher_view_(column<int8_t>(r, "teacher_view", n, 0)),
-      cand_view_index_(column<int8_t>(r, "cand_view_index", n, K)),
-      heading_(column<float>(r, "heading", n, 0)),
-      elevation_(column<float>(r, "elevation", n, 0)),
-      teacher_rel_heading_(column<float>(r, "teacher_rel_heading", n, 0)),
-      teacher_rel_elevation_(column<float>(r, "teacher_rel_elevation", n, 0)),
-      cand_rel_heading_(column<float>(r, "cand_rel_heading", n, K)),
-      cand_rel_elevation_(column<float>(r, "cand_rel_elevation", n, K)) {}
+TripletColumns::TripletColumns(int64_t n, int K) : n_(n), k_(K) {
+#define NAVFORGE_ALLOCATE(name, type, per_candidate, padding) \
+  name.assign(size_t(per_candidate ? n * K : n), type(padding));
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_ALLOCATE)
+#undef NAVFORGE_ALLOCATE
+}
+
+void TripletColumns::set(int64_t row, const StepRecord& s) {
+  const size_t r = size_t(row), K = size_t(k_);
+#define NAVFORGE_SET(name, type, per_candidate, padding) set_cell<per_candidate>(name, r, K, s.name);
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_SET)
+#undef NAVFORGE_SET
+}
+
+void TripletColumns::add_to(ShardWriter& w) const {
+#define NAVFORGE_ADD(name, type, per_candidate, padding)                                              \
+  w.add_borrowed(#name, dtype_of<type>(),                                                             \
+                 per_candidate ? std::vector<int64_t>{n_, k_} : std::vector<int64_t>{n_}, name.data(), \
+                 name.size() * sizeof(type));
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_ADD)
+#undef NAVFORGE_ADD
+}
+
+TripletColumnsView::TripletColumnsView(const ShardReader& r, int64_t n, int K) : k_(K) {
+#define NAVFORGE_MAP(name, type, per_candidate, padding) name = column<type>(r, #name, n, per_candidate ? K : 0);
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_MAP)
+#undef NAVFORGE_MAP
+}
 
 Triplet TripletColumnsView::get(int64_t row) const {
-  const size_t r = size_t(row), c = r * size_t(k_);
-  return Triplet{instruction_[r],          step_[r],
-                 num_steps_[r],            feature_index_[r],
-                 view_index_[r],           heading_[r],
-                 elevation_[r],            num_candidates_[r],
-                 &cand_feature_index_[c],  &cand_view_index_[c],
-                 &cand_rel_heading_[c],    &cand_rel_elevation_[c],
-                 teacher_action_[r],       teacher_view_[r],
-                 teacher_rel_heading_[r],  teacher_rel_elevation_[r]};
+  const size_t r = size_t(row), K = size_t(k_);
+  Triplet t;
+#define NAVFORGE_GET(name, type, per_candidate, padding) t.name = get_cell<per_candidate>(name, r, K);
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_GET)
+#undef NAVFORGE_GET
+  return t;
 }
 
 void TripletColumnsView::copy_to(int64_t row, TripletColumns& dst, int64_t to) const {
   const size_t r = size_t(row), t = size_t(to), K = size_t(k_);
-  dst.instruction[t] = instruction_[r];
-  dst.feature_index[t] = feature_index_[r];
-  dst.step[t] = step_[r];
-  dst.num_steps[t] = num_steps_[r];
-  dst.num_candidates[t] = num_candidates_[r];
-  dst.teacher_action[t] = teacher_action_[r];
-  dst.view_index[t] = view_index_[r];
-  dst.teacher_view[t] = teacher_view_[r];
-  dst.heading[t] = heading_[r];
-  dst.elevation[t] = elevation_[r];
-  dst.teacher_rel_heading[t] = teacher_rel_heading_[r];
-  dst.teacher_rel_elevation[t] = teacher_rel_elevation_[r];
-  std::memcpy(&dst.cand_feature_index[t * K], &cand_feature_index_[r * K], K * 4);
-  std::memcpy(&dst.cand_view_index[t * K], &cand_view_index_[r * K], K);
-  std::memcpy(&dst.cand_rel_heading[t * K], &cand_rel_heading_[r * K], K * 4);
-  std::memcpy(&dst.cand_rel_elevation[t * K], &cand_rel_elevation_[r * K], K * 4);
+#define NAVFORGE_COPY(name, type, per_candidate, padding) copy_cell<per_candidate>(name, r, dst.name, t, K);
+  NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_COPY)
+#undef NAVFORGE_COPY
 }
 
 // ---- instruction table -----------------------------------------------------------------------
@@ -487,6 +476,7 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
         r.cand_rel_heading.push_back(float(c.rel_heading));
         r.cand_rel_elevation.push_back(float(c.rel_elevation));
       }
+      r.num_candidates = int16_t(cands[t].size());
       steps[i].push_back(std::move(r));
     }
   });
@@ -506,7 +496,9 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
       const auto& st = steps[size_t(path_of[ins])];
       for (size_t t = 0; t < st.size(); ++t) {
         const int64_t row = rows.first_triplet[ins] + int64_t(t) - begin;
-        if (row >= 0 && row < n) cols.set(row, int32_t(ins), st[t]);
+        if (row < 0 || row >= n) continue;
+        cols.set(row, st[t]);
+        cols.instruction[size_t(row)] = int32_t(ins);  // a path's steps are shared by its instructions
       }
     });
     ShardWriter w;

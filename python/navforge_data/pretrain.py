@@ -44,6 +44,8 @@ def orientation_features(reference_heading, layout="blocked"):
 
 
 class PretrainReader(ColumnShards):
+    OWN_TENSORS = ("input_ids", "num_tokens")  # the encoded instruction, beside the triplet columns
+
     def __init__(self, folder, feature_store=None, seed=0, mask_probability=0.15, layout="blocked",
                  shuffle_epochs=False):
         super().__init__(folder, "navforge.pretrain")

@@ -5,11 +5,6 @@ import numpy as np
 
 from .safetensors import open_safetensors, read_manifest, string_table
 
-# Per-triplet columns, shared with the pre-training shards.
-COLUMNS = ["instruction", "feature_index", "heading", "elevation", "teacher_rel_heading", "teacher_rel_elevation",
-           "cand_feature_index", "cand_rel_heading", "cand_rel_elevation", "step", "num_steps", "num_candidates",
-           "teacher_action", "view_index", "teacher_view", "cand_view_index"]
-
 
 class InstructionTable:
     def __init__(self, path):
@@ -39,7 +34,12 @@ class InstructionTable:
 
 
 class ColumnShards:
-    """Dataset shards whose rows are triplets: global row i -> (shard, row), columns as arrays."""
+    """Dataset shards whose rows are triplets: global row i -> (shard, row), columns as arrays.
+
+    The per-triplet columns are the shards' own tensors (the writer's table,
+    NAVFORGE_TRIPLET_COLUMNS, less the tensors a subclass adds: OWN_TENSORS), so a new column
+    needs no edit here."""
+    OWN_TENSORS = ()
 
     def __init__(self, folder, schema):
         self.folder = folder
@@ -51,6 +51,10 @@ class ColumnShards:
             self.shards.append(open_safetensors(os.path.join(folder, s["file"]))[1])
             starts.append(starts[-1] + s["records"])
         self.starts = np.array(starts, dtype=np.int64)
+        self.columns = [n for n in self.shards[0] if n not in self.OWN_TENSORS] if self.shards else []
+        for s, t in zip(self.manifest["shards"], self.shards):
+            if sorted(t) != sorted(self.shards[0]):
+                raise ValueError(f"{os.path.join(folder, s['file'])}: its tensors differ from the first shard's")
 
     def __len__(self):
         return int(self.starts[-1])
@@ -65,7 +69,7 @@ class ColumnShards:
 
     def row(self, i):
         s, r = self.locate(i)
-        return {name: np.asarray(self.shards[s][name][r]) for name in COLUMNS}
+        return {name: np.asarray(self.shards[s][name][r]) for name in self.columns}
 
 
 class TripletSet(ColumnShards):

@@ -52,7 +52,7 @@ class DiscretizedAgentOnR2RTrain(unittest.TestCase):
         # The reference, once per path: PREVALENT's writer and HAMT's fields on the triplets' walk.
         cls.ts = nd.TripletSet(cls.triplets)
         cls.table = cls.ts.instructions
-        cls.cols = {name: cls.ts.column(name) for name in nd.triplets.COLUMNS}
+        cls.cols = {name: cls.ts.column(name) for name in cls.ts.columns}
         sim = ms.Simulator(CONN)
         cand_cache = {}
         cls.walk, cls.ref, cls.hamt_ref = {}, {}, {}

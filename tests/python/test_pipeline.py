@@ -151,7 +151,7 @@ class GridCorpus(unittest.TestCase):
         run("make-triplets", "--instructions", *self.instr_files, "--connectivity", self.world,
             "--features", self.store, "--per-shard", 100000, "-o", big)
         a, b = nd.TripletSet(big), nd.TripletSet(self.triplets)
-        for name in nd.triplets.COLUMNS:
+        for name in a.columns:
             self.assertTrue(np.array_equal(a.column(name), b.column(name)), name)
 
     def test_cpp_and_python_readers_give_identical_batches(self):
@@ -215,7 +215,8 @@ class GridCorpus(unittest.TestCase):
         # every column travels with its row
         pos = {int(k): i for i, k in enumerate(a)}
         rows = [pos[int(k)] for k in b]
-        for name in nd.triplets.COLUMNS:
+        self.assertEqual(sorted(pr.columns), sorted(ts.columns))
+        for name in ts.columns:
             self.assertTrue(np.array_equal(ts.column(name)[rows], pr.column(name)), name)
         # a tiny memory budget (many passes) and more threads give the same bytes; another seed does not
         small = os.path.join(self.tmp, "pretrain-small-memory")
@@ -250,7 +251,7 @@ class GridCorpus(unittest.TestCase):
     def test_exporters_describe_the_same_trajectories(self):
         ts = nd.TripletSet(self.triplets)
         table = ts.instructions
-        cols = {name: ts.column(name) for name in nd.triplets.COLUMNS}
+        cols = {name: ts.column(name) for name in ts.columns}
         pr = nd.PretrainReader(self.pretrain)
         pr_instr, pr_ids = pr.column("instruction"), pr.column("input_ids")
         enc_of = {int(i): pr_ids[r].astype(int).tolist() for r, i in enumerate(pr_instr)}
@@ -397,7 +398,7 @@ class R2RTrain(unittest.TestCase):
         table = ts.instructions
         self.assertEqual(len(table), 14039)
         self.assertEqual(len(ts), int(table.num_steps.sum()))
-        c = {name: ts.column(name) for name in nd.triplets.COLUMNS}
+        c = {name: ts.column(name) for name in ts.columns}
         by_id = {p["path_id"]: p for p in self.r2r}
         dist_cache = {}
         checked = 0

@@ -21,6 +21,7 @@
 #include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/shard.h"
+#include "navforge/pipeline/triplet_columns.h"
 #include "navforge/sampler/geometry.h"
 
 namespace navforge {
@@ -60,23 +61,6 @@ struct TripletStats {
 TripletStats make_triplets(const std::vector<std::string>& instruction_files, const std::string& connectivity_dir,
                            const std::string& feature_store, const std::string& out_dir, const TripletOptions& options,
                            Provenance provenance);
-
-// One triplet as stored (candidate k of the arrays is PREVALENT's candidate index k + 1).
-struct Triplet {
-  int32_t instruction;       // row of the instruction table
-  int16_t step, num_steps;
-  int32_t feature_index;     // the viewpoint: row of the feature store's keys()
-  int8_t view_index;         // the discretized view the agent faces
-  float heading, elevation;  // radians: the agent's pose (a view's, for the discretized agent)
-  int16_t num_candidates;
-  const int32_t* cand_feature_index;  // [K]: -1 past num_candidates
-  const int8_t* cand_view_index;      // [K]
-  const float* cand_rel_heading;      // [K], from the agent's heading
-  const float* cand_rel_elevation;    // [K], absolute
-  int16_t teacher_action;             // candidate index, STOP = 0
-  int8_t teacher_view;                // 36-view index of the next viewpoint, STOP = -1
-  float teacher_rel_heading, teacher_rel_elevation;  // of the next viewpoint (0, 0 for STOP)
-};
 
 // The instruction table and the viewpoint key table of a triplet or pre-training set.
 class InstructionTable {
