@@ -83,16 +83,16 @@ int main(int argc, char** argv) {
                 paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, batch, threads);
     std::printf("  GEMM (1024^2 float32, torch): %.1f GFLOP/s\n", gemm);
     for (int beam : {1, 5}) {
-      DecodeOptions d;
-      d.mode = beam == 1 ? DecodeOptions::Mode::kArgmax : DecodeOptions::Mode::kBeam;
+      SpeakerDecodeOptions d;
+      d.mode = beam == 1 ? SpeakerDecodeOptions::Mode::kArgmax : SpeakerDecodeOptions::Mode::kBeam;
       d.beam = beam;
       d.batch = beam == 1 ? batch : std::max(1, batch / beam);
       d.max_length = words;  // a random model rarely says EOS: every instruction runs to this length
       d.length_penalty = 0;
       d.threads = threads;
-      generate(model, world, {paths.begin(), paths.begin() + std::min<long>(long(paths.size()), 16)}, ids, vocab, d);  // warm-up
+      generate_instructions(model, world, {paths.begin(), paths.begin() + std::min<long>(long(paths.size()), 16)}, ids, vocab, d);  // warm-up
       const double t0 = now_seconds();
-      auto gen = generate(model, world, paths, ids, vocab, d);
+      auto gen = generate_instructions(model, world, paths, ids, vocab, d);
       const double dt = now_seconds() - t0;
       double len = 0;
       for (auto& g : gen) len += double(g[0].words.size()) + 1;

@@ -9,8 +9,11 @@ target_include_directories(navforge_speaker_data PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(navforge_speaker_data PUBLIC navforge_features navforge_sampler navforge_formats)
 
 add_library(navforge_speaker
-  src/speaker.cpp
-  src/training.cpp
+  src/speaker.cpp      # the model
+  src/corpus.cpp       # paths with encoded instructions, batches
+  src/checkpoint.cpp   # checkpoints (nn/'s helpers)
+  src/decoding.cpp     # argmax, sampling, beam search
+  src/training.cpp     # train_speaker
 )
 target_include_directories(navforge_speaker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(navforge_speaker SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

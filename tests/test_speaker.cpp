@@ -121,15 +121,15 @@ TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
   const size_t c1 = log[1].find('\t'), c2 = log[1].find('\t', c1 + 1);
   EXPECT_LT(std::stod(log[1].substr(c2 + 1)), 0.05) << log[1];
 
-  CheckpointInfo info;
-  Speaker model = load_checkpoint(out + "/best.safetensors", &info);
+  SpeakerCheckpoint info;
+  Speaker model = load_speaker(out + "/best.safetensors", &info);
   R2RVocab vocab(info.vocab);
   SpeakerWorld world(test::connectivity_dir(), scans_of(read_r2r(train_)), "", AgentModel::kDiscretized);
-  SpeakerCorpus corpus = load_corpus(world, train_, vocab, true);
+  SpeakerCorpus corpus = load_speaker_corpus(world, train_, vocab, true);
   std::vector<int64_t> ids;
   for (auto& p : corpus.records) ids.push_back(p.path_id);
-  DecodeOptions d;
-  auto gen = generate(model, world, corpus.paths, ids, vocab, d);
+  SpeakerDecodeOptions d;
+  auto gen = generate_instructions(model, world, corpus.paths, ids, vocab, d);
   // Decoding never emits <UNK>, so instructions with out-of-vocabulary words cannot come back.
   int same = 0, reproducible = 0;
   for (size_t i = 0; i < gen.size(); ++i) {
@@ -149,18 +149,18 @@ TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
   // overfit model and on one trained for 30 iterations only.
   auto r30 = test::run(train_cmd(train_, dir_.file("early"), 30, "--dropout 0 --lr 3e-3"));
   ASSERT_EQ(r30.exit_code, 0) << r30.output;
-  CheckpointInfo early_info;
-  Speaker early = load_checkpoint(dir_.file("early/best.safetensors"), &early_info);
+  SpeakerCheckpoint early_info;
+  Speaker early = load_speaker(dir_.file("early/best.safetensors"), &early_info);
   for (Speaker* m : {&model, &early}) {
-    DecodeOptions beam;
-    beam.mode = DecodeOptions::Mode::kBeam;
+    SpeakerDecodeOptions beam;
+    beam.mode = SpeakerDecodeOptions::Mode::kBeam;
     beam.beam = 5;
     beam.length_penalty = 0;
     beam.max_length = 40;
-    DecodeOptions greedy;
+    SpeakerDecodeOptions greedy;
     greedy.max_length = 40;
-    auto a = generate(*m, world, corpus.paths, ids, vocab, greedy);
-    auto b = generate(*m, world, corpus.paths, ids, vocab, beam);
+    auto a = generate_instructions(*m, world, corpus.paths, ids, vocab, greedy);
+    auto b = generate_instructions(*m, world, corpus.paths, ids, vocab, beam);
     for (size_t i = 0; i < a.size(); ++i) {
       ASSERT_FALSE(b[i].empty());
       // (the two run in batches of different shapes: float rounding differs in the 6th digit)

@@ -124,4 +124,17 @@ double corpus_cider_d(const std::vector<Tokens>& hyps, const std::vector<std::ve
   return total / double(hyps.size());
 }
 
+
+SpeakerScores score_instructions(const std::vector<Tokens>& hyps, const std::vector<std::vector<Tokens>>& refs) {
+  SpeakerScores s;
+  s.count = hyps.size();
+  s.closest = corpus_bleu(hyps, refs, BleuLength::kClosest);
+  s.shortest = corpus_bleu(hyps, refs, BleuLength::kShortest);
+  s.cider_d = corpus_cider_d(hyps, refs);
+  double len = 0;
+  for (auto& h : hyps) len += double(h.size());
+  s.average_length = hyps.empty() ? 0 : len / double(hyps.size());
+  return s;
+}
+
 }  // namespace navforge

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
                "Each record gets `instructions` and `instruction_logprobs` (the model's log-probability of each).",
                "synth-instructions"};
   std::string ckpt, conn, store, in, out, mode = "argmax", vocab_file, device = "cpu";
-  DecodeOptions d;
+  SpeakerDecodeOptions d;
   int threads = int(std::max(1u, std::thread::hardware_concurrency())), shard = 0, num_shards = 1;
   app.add_option("--speaker", ckpt, "speaker checkpoint (train-speaker's best.safetensors)")->required();
   app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
   return stage_main(app, argc, argv, [&](const Ranks& ranks) {
     apply_ranks(ranks, &shard, &num_shards);
-    if (!decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");
+    if (!speaker_decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");
     if (num_shards < 1 || shard < 0 || shard >= num_shards) throw InputError("", "--shard", "need 0 <= shard < num-shards");
     // Under mpirun each rank writes its batches as a part, kept by a rerun of the same run.
     Provenance run_of;
@@ -59,14 +59,14 @@ int main(int argc, char** argv) {
     set_torch_threads(threads);
     d.threads = threads;
     const torch::Device dev = parse_device(device);
-    CheckpointInfo info;
-    Speaker model = load_checkpoint(ckpt, &info, dev);
+    SpeakerCheckpoint info;
+    Speaker model = load_speaker(ckpt, &info, dev);
     R2RVocab vocab(info.vocab);
     if (!vocab_file.empty() && R2RVocab::read(vocab_file).words() != info.vocab)
       throw InputError(ckpt, "vocab", "the checkpoint's vocabulary is not " + vocab_file + "'s");
     std::vector<R2RPath> records = read_r2r(in);
     if (records.empty()) throw InputError(in, "", "holds no paths");
-    SpeakerWorld world(conn, scans_of(records), store, checkpoint_agent(info, ckpt));
+    SpeakerWorld world(conn, scans_of(records), store, speaker_checkpoint_agent(info, ckpt));
     // Shards are made of whole batches, so every batch is the same whatever the sharding.
     const size_t batches = (records.size() + size_t(d.batch) - 1) / size_t(d.batch);
     const size_t b0 = batches * size_t(shard) / size_t(num_shards), b1 = batches * size_t(shard + 1) / size_t(num_shards);
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
                                            (store.empty() ? std::string("no store was given") : store + " gives " +
                                                             std::to_string(world.feature_dim())));
     const double t0 = now_seconds();
-    auto gen = generate(model, world, paths, ids, vocab, d, dev);
+    auto gen = generate_instructions(model, world, paths, ids, vocab, d, dev);
     const double dt = now_seconds() - t0;
     size_t count = 0;
     for (size_t i = 0; i < mine.size(); ++i) {

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
                "Writes DIR/best.safetensors (best validation BLEU-4), DIR/last.safetensors (for --resume),\n"
                "DIR/vocab.txt and DIR/train_log.tsv.",
                "train-speaker"};
-  TrainOptions o;
+  SpeakerTrainOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files")->required();
   app.add_option("--train", o.train_file, "R2R-format training file")->required();

@@ -28,4 +28,12 @@ BleuScore corpus_bleu(const std::vector<Tokens>& hypotheses, const std::vector<s
 // Gaussian length penalty (sigma 6), times 10, averaged over the corpus.
 double corpus_cider_d(const std::vector<Tokens>& hypotheses, const std::vector<std::vector<Tokens>>& references);
 
+// BLEU (both length rules), CIDEr-D and average length of hypotheses against references.
+struct SpeakerScores {
+  BleuScore closest, shortest;
+  double cider_d = 0, average_length = 0;
+  size_t count = 0;
+};
+SpeakerScores score_instructions(const std::vector<Tokens>& hypotheses, const std::vector<std::vector<Tokens>>& references);
+
 }  // namespace navforge

@@ -1,0 +1,223 @@
+#include "navforge/speaker/decoding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
+#include "navforge/formats/random.h"
+#include "navforge/nn/torch_io.h"
+#include "navforge/speaker/corpus.h"
+
+namespace navforge {
+
+bool speaker_decode_mode_from_name(const std::string& name, SpeakerDecodeOptions::Mode* out) {
+  if (name == "argmax") *out = SpeakerDecodeOptions::Mode::kArgmax;
+  else if (name == "sample") *out = SpeakerDecodeOptions::Mode::kSample;
+  else if (name == "beam") *out = SpeakerDecodeOptions::Mode::kBeam;
+  else return false;
+  return true;
+}
+
+namespace {
+// Words never generated: padding, unknown, and BOS.
+void mask_specials(torch::Tensor& logits, const R2RVocab& vocab) {
+  logits.index_fill_(1, torch::tensor({int64_t(R2RVocab::kPad), int64_t(R2RVocab::kUnk), int64_t(vocab.bos())}, torch::kLong).to(logits.device()),
+                     -std::numeric_limits<float>::infinity());
+}
+
+// Draws one word from a row of probabilities with top-k / top-p filtering.
+int draw(const float* probs, int v, const SpeakerDecodeOptions& o, double u) {
+  std::vector<int> order(static_cast<size_t>(v));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return probs[a] > probs[b]; });
+  size_t keep = o.top_k > 0 ? std::min(size_t(o.top_k), order.size()) : order.size();
+  double mass = 0;
+  for (size_t i = 0; i < keep; ++i) {
+    mass += probs[order[i]];
+    if (mass >= o.top_p) { keep = i + 1; break; }
+  }
+  double total = 0;
+  for (size_t i = 0; i < keep; ++i) total += probs[order[i]];
+  double x = u * total;
+  for (size_t i = 0; i < keep; ++i) {
+    x -= probs[order[i]];
+    if (x <= 0) return order[i];
+  }
+  return order[keep - 1];
+}
+
+// Argmax (k = 1) or k samples per path.
+std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, const SpeakerContext& enc, const R2RVocab& vocab,
+                                                     const std::vector<int64_t>& ids, const SpeakerDecodeOptions& o, int k) {
+  const int64_t n = int64_t(ids.size()), rows = n * k;
+  const bool sample = o.mode == SpeakerDecodeOptions::Mode::kSample;
+  SpeakerContext e = enc.repeat(k);
+  torch::Tensor h = e.h0, c = e.c0;
+  auto words = torch::full({rows}, int64_t(vocab.bos()), torch::kLong).to(e.ctx.device());
+  std::vector<GeneratedInstruction> out(static_cast<size_t>(rows));
+  std::vector<char> done(static_cast<size_t>(rows), 0);
+  int64_t remaining = rows;
+  for (int t = 0; t <= o.max_length && remaining > 0; ++t) {
+    auto logits = model->step(e, words, h, c);
+    mask_specials(logits, vocab);
+    if (t == o.max_length) {  // only EOS is left to say
+      logits.fill_(-std::numeric_limits<float>::infinity());
+      logits.index_fill_(1, torch::tensor({int64_t(R2RVocab::kEos)}).to(logits.device()), 0.0);
+    }
+    auto logp = torch::log_softmax(logits, -1).to(torch::kCPU).contiguous();
+    torch::Tensor chosen;
+    if (!sample) {
+      chosen = logp.argmax(-1);
+    } else {
+      auto probs = torch::softmax(logits.to(torch::kCPU) / o.temperature, -1).contiguous();
+      chosen = torch::empty({rows}, torch::kLong);
+      const int v = int(probs.size(1));
+      for (int64_t r = 0; r < rows; ++r) {
+        if (done[size_t(r)]) { chosen[r] = int64_t(R2RVocab::kPad); continue; }
+        const uint64_t hsh = hash_combine(hash_combine(hash_combine(o.seed, uint64_t(ids[size_t(r / k)])), uint64_t(r % k)), uint64_t(t));
+        chosen[r] = int64_t(draw(probs[r].data_ptr<float>(), v, o, unit_double(hsh)));
+      }
+    }
+    auto acc = chosen.accessor<int64_t, 1>();
+    auto lp = logp.accessor<float, 2>();
+    for (int64_t r = 0; r < rows; ++r) {
+      if (done[size_t(r)]) continue;
+      const int64_t w = acc[r];
+      out[size_t(r)].logprob += lp[r][w];
+      if (w == R2RVocab::kEos) {
+        done[size_t(r)] = 1;
+        --remaining;
+      } else {
+        out[size_t(r)].words.push_back(int32_t(w));
+      }
+    }
+    words = chosen.clamp_min(0).to(e.ctx.device());
+  }
+  std::vector<std::vector<GeneratedInstruction>> res(static_cast<size_t>(n));
+  for (int64_t r = 0; r < rows; ++r) res[size_t(r / k)].push_back(std::move(out[size_t(r)]));
+  return res;
+}
+
+struct Hypothesis {
+  std::vector<int32_t> words;
+  double logprob;
+  double rank;  // logprob / (length + 1)^alpha
+};
+
+std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const SpeakerContext& enc, const R2RVocab& vocab,
+                                                int64_t n, const SpeakerDecodeOptions& o) {
+  const int64_t b = o.beam;
+  const double ninf = -std::numeric_limits<double>::infinity();
+  SpeakerContext e = enc.repeat(b);
+  torch::Tensor h = e.h0, c = e.c0;
+  const auto device = e.ctx.device();
+  auto words = torch::full({n * b}, int64_t(vocab.bos()), torch::kLong).to(device);
+  std::vector<double> score(static_cast<size_t>(n * b), ninf);
+  for (int64_t i = 0; i < n; ++i) score[size_t(i * b)] = 0;  // the first step expands beam 0 only
+  std::vector<std::vector<int32_t>> hist(static_cast<size_t>(n * b));
+  std::vector<std::vector<Hypothesis>> finished(static_cast<size_t>(n));
+  std::vector<char> done(static_cast<size_t>(n), 0);
+  auto rank = [&](double lp, size_t len) { return o.length_penalty == 0 ? lp : lp / std::pow(double(len + 1), o.length_penalty); };
+  for (int t = 0; t <= o.max_length; ++t) {
+    auto logits = model->step(e, words, h, c);
+    mask_specials(logits, vocab);
+    if (t == o.max_length) {
+      logits.fill_(-std::numeric_limits<float>::infinity());
+      logits.index_fill_(1, torch::tensor({int64_t(R2RVocab::kEos)}).to(device), 0.0);
+    }
+    auto logp = torch::log_softmax(logits, -1).to(torch::kCPU).to(torch::kDouble);
+    const int64_t v = logp.size(1);
+    auto total = logp + torch::tensor(score, torch::kDouble).unsqueeze(1);
+    auto top = total.view({n, b * v}).topk(std::min<int64_t>(2 * b, b * v), 1);
+    auto vals = std::get<0>(top).contiguous(), idx = std::get<1>(top).contiguous();
+    auto va = vals.accessor<double, 2>();
+    auto ia = idx.accessor<int64_t, 2>();
+    std::vector<int64_t> src(static_cast<size_t>(n * b), 0), next(size_t(n * b), int64_t(R2RVocab::kEos));
+    std::vector<double> nscore(static_cast<size_t>(n * b), ninf);
+    std::vector<std::vector<int32_t>> nhist(static_cast<size_t>(n * b));
+    for (int64_t i = 0; i < n; ++i) {
+      if (done[size_t(i)]) continue;
+      int64_t filled = 0;
+      for (int64_t j = 0; j < idx.size(1) && filled < b; ++j) {
+        const double s = va[i][j];
+        if (s == ninf) break;
+        const int64_t beam = ia[i][j] / v, w = ia[i][j] % v, row = i * b + beam;
+        if (w == R2RVocab::kEos) {
+          finished[size_t(i)].push_back({hist[size_t(row)], s, rank(s, hist[size_t(row)].size())});
+          continue;
+        }
+        const int64_t dst = i * b + filled++;
+        src[size_t(dst)] = row;
+        next[size_t(dst)] = w;
+        nscore[size_t(dst)] = s;
+        nhist[size_t(dst)] = hist[size_t(row)];
+        nhist[size_t(dst)].push_back(int32_t(w));
+      }
+      // Done when the beam holds enough finished hypotheses and no live one ranks above the best
+      // (exact for length_penalty 0: log-probabilities only fall as words are added).
+      auto& fin = finished[size_t(i)];
+      if (int64_t(fin.size()) >= std::max<int64_t>(b, o.per_path)) {
+        double best_fin = ninf, best_live = ninf;
+        for (auto& hy : fin) best_fin = std::max(best_fin, hy.rank);
+        for (int64_t k = 0; k < filled; ++k) best_live = std::max(best_live, rank(nscore[size_t(i * b + k)], nhist[size_t(i * b + k)].size()));
+        if (best_fin >= best_live) done[size_t(i)] = 1;
+      }
+      if (filled == 0) done[size_t(i)] = 1;
+    }
+    if (std::all_of(done.begin(), done.end(), [](char d) { return d != 0; })) break;
+    auto sel = torch::tensor(src, torch::kLong).to(device);
+    h = h.index_select(1, sel);
+    c = c.index_select(1, sel);
+    words = torch::tensor(next, torch::kLong).to(device);
+    score = std::move(nscore);
+    hist = std::move(nhist);
+  }
+  std::vector<std::vector<GeneratedInstruction>> res(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    auto& fin = finished[size_t(i)];
+    std::stable_sort(fin.begin(), fin.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.rank > b.rank; });
+    for (int k = 0; k < o.per_path && k < int(fin.size()); ++k) res[size_t(i)].push_back({fin[size_t(k)].words, fin[size_t(k)].logprob});
+  }
+  return res;
+}
+}  // namespace
+
+std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& model, const SpeakerWorld& world,
+                                             const std::vector<SpeakerPath>& paths,
+                                             const std::vector<int64_t>& path_ids, const R2RVocab& vocab,
+                                             const SpeakerDecodeOptions& o, torch::Device device) {
+  if (o.per_path < 1 || o.batch < 1 || o.max_length < 1 || o.beam < 1 || !(o.temperature > 0) || !(o.top_p > 0))
+    throw InputError("", "options", "decoding needs positive per-path count, batch, max length, beam, temperature, top-p");
+  if (o.mode == SpeakerDecodeOptions::Mode::kBeam && o.per_path > o.beam)
+    throw InputError("", "options", "beam search gives at most --beam instructions per path");
+  model->eval();
+  // Workers decode whole batches, each with a single-threaded BLAS: a batch's numbers then do
+  // not depend on --threads (a multi-threaded GEMM rounds differently with its thread count),
+  // and small per-step products run without synchronisation.
+  const size_t batches = (paths.size() + size_t(o.batch) - 1) / size_t(o.batch);
+  std::vector<std::vector<std::vector<GeneratedInstruction>>> parts(batches);
+  {
+    ScopedBlasThreads single(1);
+    parallel_for(batches, device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
+      torch::NoGradGuard no_grad;
+      const size_t at = bi * size_t(o.batch), end = std::min(paths.size(), at + size_t(o.batch));
+      std::vector<const SpeakerPath*> ptrs;
+      for (size_t i = at; i < end; ++i) ptrs.push_back(&paths[i]);
+      SpeakerBatch b = make_speaker_batch(world, ptrs, device);
+      SpeakerContext e = model->encode(b.actions, b.views, b.lengths);
+      std::vector<int64_t> ids(path_ids.begin() + long(at), path_ids.begin() + long(end));
+      parts[bi] = o.mode == SpeakerDecodeOptions::Mode::kBeam
+                      ? beam_search(model, e, vocab, int64_t(end - at), o)
+                      : greedy_or_sample(model, e, vocab, ids, o, o.mode == SpeakerDecodeOptions::Mode::kArgmax ? 1 : o.per_path);
+    });
+  }
+  std::vector<std::vector<GeneratedInstruction>> out;
+  out.reserve(paths.size());
+  for (auto& part : parts)
+    for (auto& p : part) out.push_back(std::move(p));
+  return out;
+}
+
+}  // namespace navforge
