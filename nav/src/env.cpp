@@ -147,26 +147,21 @@ double NavEnv::distance_to_goal(size_t b) const {
 void NavEnv::observe(size_t b, float* views, float* candidates) const {
   const Env& e = envs_[b];
   const Scan& sc = scans_[size_t(e.scan)];
-  const size_t F = size_t(feature_dim()), D = size_t(dim_);
+  const size_t F = size_t(feature_dim());
   if (store_ && !o_.blind) {
     const int64_t row = sc.feature_row[size_t(e.vp)];
     if (row < 0) throw InputError(store_->dir(), feature_key(sc.graph->scan(), sc.graph->id(e.vp)), "no features for this viewpoint");
     store_->get(size_t(row), stored_.data());
   }
   const float* orient = &view_orientation_[size_t(e.pose.view_index % kViewsPerLevel) * kNumViews * kOrientationDim];
-  for (int ix = 0; ix < kNumViews; ++ix) {
-    float* v = views + size_t(ix) * F;
-    if (D) std::memcpy(v, &stored_[size_t(ix) * D], D * 4);
-    std::memcpy(v + D, orient + size_t(ix) * kOrientationDim, kOrientationDim * 4);
-  }
+  panorama_input(stored_.data(), dim_, orient, views);
   if (!candidates) return;
   int n;
   const ActionCandidate* c = candidates_of(e, &n);
   std::fill(candidates + size_t(n) * F, candidates + size_t(max_candidates_) * F, 0.0f);
   for (int k = 0; k < n; ++k) {
-    float* out = candidates + size_t(k) * F;
-    if (D) std::memcpy(out, &stored_[size_t(c[k].view_index) * D], D * 4);
-    orientation_feature(c[k].rel_heading, c[k].rel_elevation, o_.layout, out + D);
+    view_input(stored_.data(), dim_, c[k].view_index, c[k].rel_heading, c[k].rel_elevation, o_.layout,
+               candidates + size_t(k) * F);
   }
 }
 

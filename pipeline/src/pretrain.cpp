@@ -422,12 +422,8 @@ void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, Pretr
     // [36, D] from the store, then each view's orientation relative to the step's heading.
     std::vector<float> stored(size_t(kNumViews) * size_t(D));
     store_->get(size_t(t.feature_index), stored.data());
-    const std::vector<float> orient = view_orientation_features(double(t.heading), options_.layout);
-    float* v = &out->visual[b * size_t(kNumViews) * F];
-    for (int ix = 0; ix < kNumViews; ++ix) {
-      std::memcpy(v + size_t(ix) * F, &stored[size_t(ix) * size_t(D)], size_t(D) * 4);
-      std::memcpy(v + size_t(ix) * F + size_t(D), &orient[size_t(ix) * kOrientationDim], kOrientationDim * 4);
-    }
+    panorama_input(stored.data(), int(D), view_orientation_features(double(t.heading), options_.layout).data(),
+                   &out->visual[b * size_t(kNumViews) * F]);
   });
 }
 

@@ -58,17 +58,9 @@ void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) cons
     float* v = views + t * kNumViews * size_t(f);
     float* a = actions + t * size_t(f);
     if (d > 0) store_->get(feature_key(p.scan, g.id(s.viewpoint)), stored.data());
-    const std::vector<float> orient = view_orientation_features(s.heading, AngleLayout::kInterleaved);
-    for (int ix = 0; ix < kNumViews; ++ix) {
-      if (d > 0) std::memcpy(v + size_t(ix) * f, stored.data() + size_t(ix) * d, size_t(d) * 4);
-      std::memcpy(v + size_t(ix) * f + d, orient.data() + size_t(ix) * kOrientationDim, kOrientationDim * sizeof(float));
-    }
-    if (s.action == 0) {
-      std::fill(a, a + f, 0.0f);  // STOP
-    } else {
-      if (d > 0) std::memcpy(a, stored.data() + size_t(s.action_view) * d, size_t(d) * 4);
-      orientation_feature(s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a + d);
-    }
+    panorama_input(stored.data(), d, view_orientation_features(s.heading, AngleLayout::kInterleaved).data(), v);
+    if (s.action == 0) std::fill(a, a + f, 0.0f);  // STOP
+    else view_input(stored.data(), d, s.action_view, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
   }
 }
 
