@@ -155,15 +155,17 @@ TEST(Featurize, ResumesFromTheShardsAlreadyWritten) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto first = folder_bytes(store);
   ASSERT_GE(first.size(), 4u);  // manifest + at least 3 shards
-  // A run killed midway: no manifest, one shard never written, one torn.
-  fs::remove(store + "/manifest.json");
-  fs::remove(store + "/features-00000.safetensors");
-  fs::resize_file(store + "/features-00001.safetensors", 100);
+  // A run killed midway: its shards in <store>.partial, no manifest, one shard never written, one torn.
+  fs::rename(store, store + ".partial");
+  fs::remove(store + ".partial/manifest.json");
+  fs::remove(store + ".partial/features-00000.safetensors");
+  fs::resize_file(store + ".partial/features-00001.safetensors", 100);
   r = test::run(w.featurize(store));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("2 written now"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("damaged or incomplete"), std::string::npos) << r.output;
   EXPECT_EQ(folder_bytes(store), first);
+  EXPECT_FALSE(fs::exists(store + ".partial"));
   // Finished: a rerun does nothing; other options on the same folder are refused.
   r = test::run(w.featurize(store));
   EXPECT_EQ(r.exit_code, 0) << r.output;

@@ -316,3 +316,34 @@ TEST(PartialDataset, KeepsItsRunsShardsRefusesOthersAndAppearsWhole) {
   EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
   EXPECT_THROW(PartialDataset(out, "run-a"), InputError);  // finished: the folder exists
 }
+
+// A finished dataset whose manifest names its run (a feature store) is this run's: nothing to do;
+// another run's is refused by name. A writer without a run (an import) starts from an empty
+// .partial and removes it when it fails.
+TEST(PartialDataset, KnowsItsFinishedRunAndAnEmptyRunStartsFresh) {
+  navforge::test::TempDir dir;
+  const std::string out = dir.file("store");
+  std::filesystem::create_directories(out);
+  Manifest m;
+  m.schema = "navforge.features";
+  m.schema_version = 3;
+  m.extra["run"] = "run-a";
+  write_manifest(out, m);
+  EXPECT_TRUE(PartialDataset(out, "run-a").finished());
+  try {
+    PartialDataset(out, "run-b");
+    ADD_FAILURE() << "another run's finished dataset was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("other options or inputs"), std::string::npos) << e.what();
+  }
+  const std::string import = dir.file("import");
+  std::filesystem::create_directories(import + ".partial");
+  write_file_atomic(import + ".partial/features-00007.safetensors", "a killed import's shard");
+  PartialDataset fresh(import, "");
+  EXPECT_FALSE(fresh.finished());
+  fresh.prepare();
+  EXPECT_TRUE(std::filesystem::is_directory(fresh.tmp()));
+  EXPECT_FALSE(std::filesystem::exists(fresh.tmp() + "/features-00007.safetensors"));
+  fresh.abandon();
+  EXPECT_FALSE(std::filesystem::exists(fresh.tmp()));
+}

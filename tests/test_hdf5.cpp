@@ -107,7 +107,8 @@ TEST(Hdf5, ExportReadsBackInH5pyAndRoundTrips) {
     for (auto& k : s.keys()) EXPECT_EQ(b.get(k), s.get(k)) << k;
   }
   for (auto& e : fs::directory_iterator(dir.path()))
-    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
+    EXPECT_TRUE(e.path().string().find(".tmp-") == std::string::npos && e.path().extension() != ".partial")
+        << "temporary file left: " << e.path();
 }
 
 TEST(Hdf5, BadFilesAreNamedAndLeaveNoStore) {

@@ -1,7 +1,5 @@
 #include "navforge/features/feature_store.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -102,22 +100,14 @@ void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info
 }
 
 FeatureStoreWriter::FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard)
-    : dir_(std::move(dir)), info_(std::move(info)), per_shard_(records_per_shard),
-      data_((check_info(info_), info_), per_shard_ > 0 ? size_t(per_shard_) : 1) {
+    : dir_(std::move(dir)), out_(dir_, /*run: an import does not resume*/ ""), info_(std::move(info)),
+      per_shard_(records_per_shard), data_((check_info(info_), info_), per_shard_ > 0 ? size_t(per_shard_) : 1) {
   if (per_shard_ <= 0) throw InputError("", "options", "records per shard must be positive");
-  if (fs::exists(dir_)) throw InputError(dir_, "", "output already exists; remove it or choose another folder");
-  tmp_dir_ = dir_ + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp_dir_);
-  std::error_code ec;
-  fs::create_directories(tmp_dir_, ec);
-  if (ec) throw InputError(dir_, "", "cannot create the store: " + ec.message());
+  out_.prepare();
 }
 
 FeatureStoreWriter::~FeatureStoreWriter() {
-  if (!finished_) {
-    std::error_code ec;
-    fs::remove_all(tmp_dir_, ec);
-  }
+  if (!finished_) out_.abandon();
 }
 
 void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features,
@@ -135,18 +125,17 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
 void FeatureStoreWriter::flush() {
   if (keys_.empty()) return;
   std::string name = feature_shard_name(shards_.size());
-  write_feature_shard((fs::path(tmp_dir_) / name).string(), info_, keys_, data_);
-  shards_.push_back(describe_shard(tmp_dir_, name, int64_t(keys_.size())));
+  write_feature_shard((fs::path(out_.tmp()) / name).string(), info_, keys_, data_);
+  shards_.push_back(describe_shard(out_.tmp(), name, int64_t(keys_.size())));
   keys_.clear();
   data_.clear();
 }
 
 void FeatureStoreWriter::finish(Provenance provenance) {
   flush();
-  write_feature_manifest(tmp_dir_, info_, shards_, std::move(provenance));
-  std::error_code ec;
-  fs::rename(tmp_dir_, dir_, ec);
-  if (ec) throw InputError(dir_, "", "cannot move the finished store into place: " + ec.message());
+  std::vector<std::string> names;
+  for (auto& s : shards_) names.push_back(s.file);
+  out_.finish(names, [&](const std::string& tmp) { write_feature_manifest(tmp, info_, shards_, std::move(provenance)); });
   finished_ = true;
 }
 

@@ -11,7 +11,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
-#include "navforge/formats/sha256.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/sampler/geometry.h"
 
 namespace navforge {
@@ -43,39 +43,6 @@ Rendered render_job(const FeaturizeOptions& o, const ViewRenderer& renderer, con
   r.seconds = now_seconds() - t0;
   return r;
 }
-
-// Whether a shard already on disk is this run's, with exactly these keys (less its skipped ones).
-// For a reusable one, its record count and skipped list go to *records and *skipped_out.
-enum class Existing { kAbsent, kReusable, kCorrupt, kForeign };
-Existing check_existing(const std::string& path, const std::string& run, const std::vector<Job>& jobs, size_t begin,
-                        size_t end, int64_t* records = nullptr, nlohmann::ordered_json* skipped_out = nullptr) {
-  if (!fs::exists(path)) return Existing::kAbsent;
-  try {
-    ShardReader r(path);
-    if (r.metadata("run") != run) return Existing::kForeign;
-    const auto listed = parse_ordered_json_text(r.metadata("skipped"), r.path(), "skipped");
-    std::set<std::string> skipped;
-    for (auto& s : listed) skipped.insert(s.at("key").get<std::string>());
-    const TensorView& k = r.tensor("keys");
-    int64_t row = 0;
-    for (size_t i = begin; i < end; ++i) {
-      const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
-      if (skipped.count(key)) continue;
-      if (row >= k.rows() || shard_key(k, row++) != key) return Existing::kCorrupt;
-    }
-    if (row != k.rows()) return Existing::kCorrupt;
-    if (records) *records = row;
-    if (skipped_out) *skipped_out = listed;
-    return Existing::kReusable;
-  } catch (const std::exception&) {
-    return Existing::kCorrupt;  // unreadable: a torn or damaged shard
-  }
-}
-
-void refuse_foreign(const std::string& path) {
-  throw InputError(path, "", "was made by a featurize run with other options or inputs; "
-                             "remove the output folder or choose another -o");
-}
 }  // namespace
 
 FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) {
@@ -99,30 +66,20 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   provenance.inputs.push_back(describe_input(o.backbone.model));
   if (!o.backbone.config.empty()) provenance.inputs.push_back(describe_input(o.backbone.config));
 
-  // Everything that determines the shards' bytes, hashed: a shard carries it so a rerun can tell
-  // its own shards from another run's.
-  nlohmann::ordered_json determining = provenance.arguments;
-  for (auto& in : provenance.inputs) determining["input:" + in.path] = in.sha256;
-  const std::string run = sha256_hex(determining.dump());
+  // The shards are built in <output>.partial and tagged with the run's digest (PartialDataset):
+  // a rerun keeps its own, refuses another run's, and a finished store of this run is left as it is.
+  PartialDataset out(o.output, run_digest(provenance, RunDigest::kArgumentsAndInputs), o.shard, o.num_shards);
+  const std::string& run = out.run();
 
   FeaturizeReport rep;
   rep.viewpoints = int64_t(jobs.size());
   rep.shards = int((jobs.size() + size_t(o.per_shard) - 1) / size_t(o.per_shard));
-
-  const std::string mpath = manifest_path(o.output);
-  if (fs::exists(mpath)) {
-    Manifest m = read_manifest(o.output);
-    if (!m.extra.contains("run") || m.extra["run"] != run)
-      throw InputError(o.output, "", "holds a finished store from a run with other options or inputs; "
-                                     "remove it or choose another -o");
+  if (out.finished()) {
     rep.complete = true;
     rep.shards_reused = rep.shards;
     rep.seconds = now_seconds() - t_start;
     return rep;
   }
-  std::error_code ec;
-  fs::create_directories(o.output, ec);
-  if (ec) throw InputError(o.output, "", "cannot create the output folder: " + ec.message());
 
   const ViewRenderer renderer(o.view);
   BackboneOptions bo = o.backbone;
@@ -146,16 +103,15 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   };
   std::vector<float> features(per_vp), logits(size_t(kNumViews) * size_t(info.logits));
   FeatureShardBuffer data(info, size_t(o.per_shard));
-  for (int c = o.shard; c < rep.shards; c += o.num_shards) {
+  for (int c = 0; c < rep.shards; ++c) {
+    if (!out.mine(c)) continue;
     const auto [begin, end] = slice(c);
-    const std::string path = (fs::path(o.output) / feature_shard_name(size_t(c))).string();
-    const Existing ex = check_existing(path, run, jobs, begin, end);
-    if (ex == Existing::kForeign) refuse_foreign(path);
-    if (ex == Existing::kReusable) {
+    const std::string name = feature_shard_name(size_t(c)), path = (fs::path(out.tmp()) / name).string();
+    if (out.have(name)) {
       ++rep.shards_reused;
       continue;
     }
-    if (ex == Existing::kCorrupt) {
+    if (fs::exists(path)) {
       std::fprintf(stderr, "featurize: %s is damaged or incomplete; making it again\n", path.c_str());
       fs::remove(path);
     }
@@ -185,6 +141,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
       keys.push_back(key);
       ++rep.computed;
     }
+    out.prepare();  // only now: bad input met before the first shard leaves nothing behind
     write_feature_shard(path, info, keys, data, {{"run", run}, {"skipped", skipped.dump()}});
     ++rep.shards_written;
     const double dt = now_seconds() - t0;
@@ -199,28 +156,19 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     rep.seconds = now_seconds() - t_start;
     return rep;
   }
-  std::vector<ShardEntry> entries;
-  nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
-  for (int c = 0; c < rep.shards; ++c) {
-    const std::string name = feature_shard_name(size_t(c));
-    const std::string path = (fs::path(o.output) / name).string();
-    if (!fs::exists(path)) {
-      rep.seconds = now_seconds() - t_start;
-      return rep;  // another process's shard is still to come
+  std::vector<std::string> names;
+  for (int c = 0; c < rep.shards; ++c) names.push_back(feature_shard_name(size_t(c)));
+  rep.complete = out.finish(names, [&](const std::string& tmp) {
+    std::vector<ShardEntry> entries;
+    nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
+    for (const std::string& name : names) {
+      const ShardReader r((fs::path(tmp) / name).string());
+      for (auto& s : parse_ordered_json_text(r.metadata("skipped"), r.path(), "skipped")) skipped.push_back(s);
+      entries.push_back(describe_shard(tmp, name, r.tensor("keys").rows()));
     }
-    const auto [begin, end] = slice(c);
-    int64_t records = 0;
-    nlohmann::ordered_json listed;
-    const Existing ex = check_existing(path, run, jobs, begin, end, &records, &listed);
-    if (ex == Existing::kForeign) refuse_foreign(path);
-    if (ex != Existing::kReusable) throw InputError(path, "", "is damaged or incomplete; rerun featurize to make it again");
-    for (auto& s : listed) skipped.push_back(s);
-    entries.push_back(describe_shard(o.output, name, records));
-  }
-  remove_stale_temporaries(o.output);  // shard writes that a killed process left half-done
-  // The run digest goes beside the store's description, so a rerun recognises a finished store.
-  write_feature_manifest(o.output, info, entries, provenance, {{"skipped", skipped}, {"run", run}});
-  rep.complete = true;
+    // The run digest goes beside the store's description, so a rerun recognises a finished store.
+    write_feature_manifest(tmp, info, entries, provenance, {{"skipped", skipped}, {"run", run}});
+  });
   rep.seconds = now_seconds() - t_start;
   return rep;
 }

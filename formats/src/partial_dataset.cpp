@@ -11,10 +11,12 @@ namespace navforge {
 
 namespace fs = std::filesystem;
 
-std::string run_digest(const Provenance& p) {
+std::string run_digest(const Provenance& p, RunDigest what) {
   nlohmann::ordered_json determining = p.arguments;
-  determining["tool"] = p.tool;
-  determining["seed"] = p.seed;
+  if (what == RunDigest::kWithToolAndSeed) {
+    determining["tool"] = p.tool;
+    determining["seed"] = p.seed;
+  }
   for (auto& in : p.inputs) determining["input:" + in.path] = in.sha256;
   return sha256_hex(determining.dump());
 }
@@ -23,8 +25,23 @@ PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int 
     : dir_(std::move(dir)), run_(std::move(run)), shard_(shard), num_shards_(num_shards) {
   if (num_shards_ < 1 || shard_ < 0 || shard_ >= num_shards_)
     throw InputError("", "--shard", "need 0 <= shard < num-shards");
-  if (fs::exists(dir_)) throw InputError(dir_, "", "output folder exists already");
-  if (!fs::is_directory(tmp())) return;
+  if (fs::exists(dir_)) {
+    std::string theirs;  // the run a finished dataset names in its manifest, if any
+    try {
+      const Manifest m = read_manifest(dir_);
+      if (m.extra.contains("run") && m.extra["run"].is_string()) theirs = m.extra["run"].get<std::string>();
+    } catch (const InputError&) {
+    }
+    if (!run_.empty() && theirs == run_) {
+      finished_ = true;
+      return;
+    }
+    if (!theirs.empty())
+      throw InputError(dir_, "", "holds a finished dataset of a run with other options or inputs; "
+                                 "remove it or choose another -o");
+    throw InputError(dir_, "", "output folder exists already");
+  }
+  if (run_.empty() || !fs::is_directory(tmp())) return;
   // Another run's shards would be mixed into ours: refuse.
   for (auto& e : fs::directory_iterator(tmp())) {
     if (e.path().extension() != ".safetensors" || e.path().filename() == "instructions.safetensors") continue;
@@ -42,8 +59,15 @@ PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int 
 
 void PartialDataset::prepare() const {
   std::error_code ec;
+  if (run_.empty() && !prepared_) fs::remove_all(tmp(), ec);  // a killed writer's leftovers: nothing to resume
+  prepared_ = true;
   fs::create_directories(tmp(), ec);
   if (ec) throw InputError(tmp(), "", "cannot create the output folder: " + ec.message());
+}
+
+void PartialDataset::abandon() const {
+  std::error_code ec;
+  fs::remove_all(tmp(), ec);
 }
 
 bool PartialDataset::have(const std::string& name) const {

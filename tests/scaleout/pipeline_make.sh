@@ -37,14 +37,14 @@ mv "$work/run" "$work/run.first"
 setsid "${mk[@]}" corpus > "$work/killed.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
-  compgen -G "$work/run/features/features-*.safetensors" > /dev/null && break
+  compgen -G "$work/run/features.partial/features-*.safetensors" > /dev/null && break
   kill -0 $pid 2> /dev/null || break
   sleep 0.1
 done
 kill -KILL -- -$pid 2> /dev/null || true
 wait $pid 2> /dev/null || true
 [[ -f "$work/run/features/manifest.json" ]] && echo "note: featurize had finished before the kill"
-shards=$(compgen -G "$work/run/features/features-*.safetensors" | wc -l)
+shards=$(compgen -G "$work/run/features.partial/features-*.safetensors" | wc -l)
 echo "killed with $shards feature shard(s) written"
 "${mk[@]}" corpus > "$work/rerun.log" 2>&1 || { tail -30 "$work/rerun.log"; exit 1; }
 if [[ $shards -gt 0 ]]; then

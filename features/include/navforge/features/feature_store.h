@@ -14,6 +14,7 @@
 
 #include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
+#include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/shard.h"
 
 namespace navforge {
@@ -69,8 +70,9 @@ void write_feature_shard(const std::string& path, const FeatureStoreInfo& info, 
 void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info, const std::vector<ShardEntry>& shards,
                             Provenance provenance, const nlohmann::ordered_json& extra = nlohmann::ordered_json::object());
 
-// Writes a store into "<dir>.tmp-<pid>" and renames it to <dir> on finish(): a failed run
-// leaves no store behind. <dir> must not exist yet. Records keep the order they are added in.
+// Writes a store into "<dir>.partial" (a PartialDataset without a run: nothing to resume) and
+// renames it to <dir> on finish(): a failed run leaves nothing behind. <dir> must not exist yet.
+// Records keep the order they are added in.
 class FeatureStoreWriter {
  public:
   FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard = 2048);
@@ -82,7 +84,8 @@ class FeatureStoreWriter {
 
  private:
   void flush();
-  std::string dir_, tmp_dir_;
+  std::string dir_;
+  PartialDataset out_;
   FeatureStoreInfo info_;
   int64_t per_shard_;
   std::vector<std::string> keys_;

@@ -5,10 +5,10 @@
 // Work is cut into store shards of `per_shard` consecutive viewpoints (scans in the given
 // order, viewpoints in connectivity-file order), so the store is the same however the work is
 // split. Process `shard` of `num_shards` makes shards c with c % num_shards == shard, each
-// written atomically into the output folder. A shard already there from the same run (same
-// options and inputs, recorded in its metadata) is kept, so a killed run resumes; the
-// manifest is written by whichever process finds every shard present, and only then is the
-// folder a store.
+// written atomically into <output>.partial (PartialDataset). A shard already there from the same
+// run (same options and inputs, recorded in its metadata) is kept, so a killed run resumes; the
+// manifest is written by whichever process finds every shard present, which renames the folder
+// to <output>: a store appears whole or not at all.
 #include <cstdint>
 #include <string>
 #include <vector>
