@@ -7,6 +7,7 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
+#include "navforge/formats/shard.h"
 #include "navforge/speaker/training.h"
 
 #include "test_util.h"
@@ -182,6 +183,25 @@ TEST_F(SpeakerTraining, DeterministicAndResumesToTheSameBytes) {
   // Stopped at 20 and resumed to 40: the same model, optimizer and log as the straight run.
   r = test::run(train_cmd(train_, dir_.file("c"), 20, common));
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The same checkpoint as version 1 wrote it (Adam's step counts as decimal strings) resumes alike.
+  {
+    const ShardReader in(dir_.file("c/last.safetensors"));
+    ShardWriter w;
+    for (const std::string& n : in.names()) {
+      const TensorView& t = in.tensor(n);
+      w.add(n, t.dtype, t.shape, t.data, t.bytes);
+    }
+    for (auto& [k, v] : in.metadata()) w.set_metadata(k, v);
+    nlohmann::json steps = nlohmann::json::parse(in.metadata("adam_steps"));
+    ASSERT_FALSE(steps.empty());
+    for (auto& [name, count] : steps.items()) count = std::to_string(count.get<int64_t>());
+    w.set_metadata("adam_steps", steps.dump());
+    w.set_metadata("schema_version", "1");
+    w.write(dir_.file("v1.safetensors"));
+  }
+  r = test::run(train_cmd(train_, dir_.file("d"), 40, common + " --resume " + dir_.file("v1.safetensors")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(dir_.file("a/last.safetensors")), read_file(dir_.file("d/last.safetensors")));
   r = test::run(train_cmd(train_, dir_.file("c"), 40, common + " --resume " + dir_.file("c/last.safetensors")));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_file(dir_.file("a/last.safetensors")), read_file(dir_.file("c/last.safetensors")));

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 const char* kSchema = "navforge.follower";
-constexpr int kSchemaVersion = 2;  // 2: the language input (config.language), the critic
+constexpr int kSchemaVersion = 3;  // 2: the language input (config.language), the critic; 3: adam_steps as integers
 
 // Every instruction of an R2R-format file, its words by `encode` (padded ids; pad_id dropped).
 template <class Encode>
@@ -115,7 +115,7 @@ std::vector<std::string> scans_of(const std::vector<FollowerEpisode>& episodes) 
 void save_follower(const std::string& path, Follower& model, const FollowerCheckpoint& info, torch::optim::Adam* opt) {
   ShardWriter w;
   add_parameters(w, *model);
-  if (opt) add_adam_state(w, *model, *opt);
+  if (opt) add_optimizer_state(w, *model, *opt);
   set_checkpoint_header(w, kSchema, kSchemaVersion, {info.config.to_json(), info.vocab, info.iteration, info.extra});
   w.set_metadata("best", nlohmann::json({{"sr", info.best_sr}, {"spl", info.best_spl}}).dump());
   w.write(path);
@@ -123,7 +123,7 @@ void save_follower(const std::string& path, Follower& model, const FollowerCheck
 
 Follower load_follower(const std::string& path, FollowerCheckpoint* info, torch::Device device) {
   ShardReader r(path);
-  const CheckpointHeader h = read_checkpoint_header(r, kSchema, kSchemaVersion, "follower");
+  const CheckpointHeader h = read_checkpoint_header(r, kSchema, 2, kSchemaVersion, "follower");
   try {
     info->config = FollowerConfig::from_json(h.config);
     const auto best = parse_json_text(r.metadata("best"), r.path());
@@ -550,7 +550,7 @@ double train_follower(const FollowerTrainOptions& o) {
   int64_t start = 0;
   double best_sr = -1, best_spl = -1;
   if (!o.resume.empty()) {
-    restore_adam_state(ShardReader(o.resume), *model, opt);
+    restore_optimizer_state(ShardReader(o.resume), *model, opt);
     start = info.iteration;
     best_sr = info.best_sr;
     best_spl = info.best_spl;

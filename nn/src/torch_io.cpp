@@ -100,46 +100,83 @@ void copy_parameters(const ShardReader& r, torch::nn::Module& model) {
   for (auto& p : model.named_parameters()) copy_into(r, "model." + p.key(), p.value());
 }
 
-void add_adam_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer) {
-  auto& state = optimizer.state();
-  std::map<std::string, std::string> by_name;
+namespace {
+// What differs between the optimizers: the state type and the names in the checkpoint.
+template <class Optimizer>
+struct OptimizerNames;
+template <>
+struct OptimizerNames<torch::optim::Adam> {
+  using State = torch::optim::AdamParamState;
+  static constexpr const char* prefix = "adam";
+};
+template <>
+struct OptimizerNames<torch::optim::AdamW> {
+  using State = torch::optim::AdamWParamState;
+  static constexpr const char* prefix = "adamw";
+};
+
+template <class Optimizer>
+void add_state(ShardWriter& w, torch::nn::Module& model, Optimizer& optimizer) {
+  using Names = OptimizerNames<Optimizer>;
+  const std::string prefix = Names::prefix;
+  std::map<std::string, int64_t> steps;
   for (auto& p : model.named_parameters()) {
-    auto it = state.find(param_key(p.value()));
-    if (it == state.end()) continue;
-    auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
-    add_tensor(w, "adam." + p.key() + ".exp_avg", s.exp_avg());
-    add_tensor(w, "adam." + p.key() + ".exp_avg_sq", s.exp_avg_sq());
-    by_name[p.key()] = std::to_string(s.step());
+    auto it = optimizer.state().find(param_key(p.value()));
+    if (it == optimizer.state().end()) continue;
+    auto& s = static_cast<typename Names::State&>(*it->second);
+    add_tensor(w, prefix + "." + p.key() + ".exp_avg", s.exp_avg());
+    add_tensor(w, prefix + "." + p.key() + ".exp_avg_sq", s.exp_avg_sq());
+    steps[p.key()] = s.step();
   }
-  w.set_metadata("adam_steps", nlohmann::json(by_name).dump());
+  w.set_metadata(prefix + "_steps", nlohmann::json(steps).dump());
   add_rng_state(w);
 }
 
-void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer) {
+template <class Optimizer>
+void restore_state(const ShardReader& r, torch::nn::Module& model, Optimizer& optimizer) {
+  using Names = OptimizerNames<Optimizer>;
+  const std::string prefix = Names::prefix, field = prefix + "_steps";
   if (!r.has("rng.torch_cpu")) throw InputError(r.path(), "", "has no optimizer state to resume from (a 'best' checkpoint?)");
-  nlohmann::json steps;
-  try {
-    steps = parse_json_bytes(r.metadata("adam_steps").data(), r.metadata("adam_steps").size(), r.path(), "adam_steps");
-  } catch (const std::exception& e) {
-    throw InputError(r.path(), "adam_steps", e.what());
-  }
-  auto& state = optimizer.state();
-  auto params = optimizer.param_groups()[0].params();
-  auto named = model.named_parameters();
-  if (params.size() != named.size()) throw std::logic_error("optimizer does not match the model");
-  for (size_t i = 0; i < named.size(); ++i) {
-    const std::string name = named[i].key();
-    if (!steps.contains(name)) continue;
-    auto s = std::make_unique<torch::optim::AdamParamState>();
-    s->step(steps[name].get<std::string>().empty() ? 0 : std::stoll(steps[name].get<std::string>()));
-    auto m = torch::zeros_like(params[i]), v = torch::zeros_like(params[i]);
-    copy_into(r, "adam." + name + ".exp_avg", m);
-    copy_into(r, "adam." + name + ".exp_avg_sq", v);
+  const nlohmann::json steps = parse_json_text(r.metadata(field), r.path());
+  if (!steps.is_object()) throw InputError(r.path(), field, "is not an object of step counts");
+  for (auto& p : model.named_parameters()) {
+    if (!steps.contains(p.key())) continue;
+    // An integer; speaker checkpoints before version 2 and follower checkpoints before version 3
+    // wrote it as a decimal string.
+    nlohmann::json count = steps.at(p.key());
+    if (count.is_string()) {
+      const std::string text = count.get<std::string>();
+      if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(r.path(), field + "." + p.key(), "is not a step count");
+      count = std::stoll(text);
+    }
+    nlohmann::json one = nlohmann::json::object();
+    one[p.key()] = count;
+    const RecordReader counts(r.path(), field, one);
+    auto s = std::make_unique<typename Names::State>();
+    s->step(counts.integer_in(p.key().c_str(), 0, int64_t(1) << 62));
+    auto m = torch::zeros_like(p.value()), v = torch::zeros_like(p.value());
+    copy_into(r, prefix + "." + p.key() + ".exp_avg", m);
+    copy_into(r, prefix + "." + p.key() + ".exp_avg_sq", v);
     s->exp_avg(m);
     s->exp_avg_sq(v);
-    state[param_key(params[i])] = std::move(s);
+    optimizer.state()[param_key(p.value())] = std::move(s);
   }
   restore_rng_state(r);
+}
+}  // namespace
+
+void add_optimizer_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer) {
+  add_state(w, model, optimizer);
+}
+void add_optimizer_state(ShardWriter& w, torch::nn::Module& model, torch::optim::AdamW& optimizer) {
+  add_state(w, model, optimizer);
+}
+void restore_optimizer_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer) {
+  restore_state(r, model, optimizer);
+}
+void restore_optimizer_state(const ShardReader& r, torch::nn::Module& model, torch::optim::AdamW& optimizer) {
+  restore_state(r, model, optimizer);
 }
 
 void set_checkpoint_header(ShardWriter& w, const std::string& schema, int version, const CheckpointHeader& h) {
@@ -153,12 +190,17 @@ void set_checkpoint_header(ShardWriter& w, const std::string& schema, int versio
   w.set_metadata("extra", h.extra.dump());
 }
 
-CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int version, const std::string& what) {
+CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int oldest, int newest,
+                                        const std::string& what) {
   if (r.metadata("schema") != schema)
     throw InputError(r.path(), "", "not a " + what + " checkpoint (schema '" + r.metadata("schema") + "')");
-  if (r.metadata("schema_version") != std::to_string(version))
+  int version = -1;
+  for (int v = oldest; v <= newest; ++v)
+    if (r.metadata("schema_version") == std::to_string(v)) version = v;
+  if (version < 0)
     throw InputError(r.path(), "", what + " checkpoint version " + r.metadata("schema_version") + " is not supported");
   CheckpointHeader h;
+  h.version = version;
   try {
     h.config = parse_ordered_json_text(r.metadata("config"), r.path(), "config");
     const std::string v = r.metadata("vocab");

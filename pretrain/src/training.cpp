@@ -103,20 +103,8 @@ bool pretrain_loss_from_name(const std::string& name, PretrainLoss* out) {
 void save_prevalent(const std::string& path, Prevalent& model, const PrevalentCheckpoint& info,
                     torch::optim::AdamW* opt) {
   ShardWriter w;
-  for (auto& p : model->named_parameters()) add_tensor(w, "model." + p.key(), p.value());
-  if (opt) {
-    std::map<std::string, int64_t> steps;
-    for (auto& p : model->named_parameters()) {
-      auto it = opt->state().find(param_key(p.value()));
-      if (it == opt->state().end()) continue;
-      auto& s = static_cast<torch::optim::AdamWParamState&>(*it->second);
-      add_tensor(w, "adamw." + p.key() + ".exp_avg", s.exp_avg());
-      add_tensor(w, "adamw." + p.key() + ".exp_avg_sq", s.exp_avg_sq());
-      steps[p.key()] = s.step();
-    }
-    w.set_metadata("adamw_steps", nlohmann::json(steps).dump());
-    add_rng_state(w);
-  }
+  add_parameters(w, *model);
+  if (opt) add_optimizer_state(w, *model, *opt);
   w.set_metadata("schema", kSchema);
   w.set_metadata("schema_version", std::to_string(kSchemaVersion));
   w.set_metadata("config", info.config.to_json().dump());
@@ -145,33 +133,12 @@ Prevalent load_prevalent(const std::string& path, PrevalentCheckpoint* info, tor
     throw InputError(path, "metadata", std::string("unreadable checkpoint description: ") + e.what());
   }
   Prevalent model(ci.config);
-  for (auto& p : model->named_parameters()) copy_into(r, "model." + p.key(), p.value());
+  copy_parameters(r, *model);
   model->to(device);
   if (info) *info = ci;
   return model;
 }
 
-namespace {
-void restore_adamw(const std::string& path, Prevalent& model, torch::optim::AdamW& opt) {
-  ShardReader r(path);
-  if (!r.has("rng.torch_cpu")) throw InputError(path, "", "has no optimizer state to resume from (a 'best' checkpoint?)");
-  const auto steps = parse_json_text(r.metadata("adamw_steps"), r.path());
-  if (!steps.is_object()) throw InputError(path, "adamw_steps", "is not an object of step counts");
-  const RecordReader step_counts(path, "adamw_steps", steps);
-  for (auto& p : model->named_parameters()) {
-    if (!steps.contains(p.key())) continue;
-    auto s = std::make_unique<torch::optim::AdamWParamState>();
-    s->step(step_counts.integer_in(p.key().c_str(), 0, int64_t(1) << 62));
-    auto m = torch::zeros_like(p.value()), v = torch::zeros_like(p.value());
-    copy_into(r, "adamw." + p.key() + ".exp_avg", m);
-    copy_into(r, "adamw." + p.key() + ".exp_avg_sq", v);
-    s->exp_avg(m);
-    s->exp_avg_sq(v);
-    opt.state()[param_key(p.value())] = std::move(s);
-  }
-  restore_rng_state(r);
-}
-}  // namespace
 
 // ---- evaluation and training -----------------------------------------------------------------
 
@@ -255,7 +222,7 @@ PretrainMetrics pretrain(const PretrainOptions& o) {
   groups.emplace_back(no_decay,
                       std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(o.lr).weight_decay(0).eps(1e-6)));
   torch::optim::AdamW opt(groups, torch::optim::AdamWOptions(o.lr));
-  if (!o.resume.empty()) restore_adamw(o.resume, model, opt);
+  if (!o.resume.empty()) restore_optimizer_state(ShardReader(o.resume), *model, opt);
 
   fs::create_directories(o.output_dir);
   const std::string log_path = (fs::path(o.output_dir) / "train_log.tsv").string();

@@ -10,7 +10,7 @@ namespace navforge {
 
 namespace {
 const char* kSchema = "navforge.speaker";
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;  // 2: adam_steps as integers (1: decimal strings; still read)
 
 }  // namespace
 
@@ -25,7 +25,7 @@ AgentModel speaker_checkpoint_agent(const SpeakerCheckpoint& info, const std::st
 void save_speaker(const std::string& path, Speaker& model, const SpeakerCheckpoint& info, torch::optim::Adam* opt) {
   ShardWriter w;
   add_parameters(w, *model);
-  if (opt) add_adam_state(w, *model, *opt);
+  if (opt) add_optimizer_state(w, *model, *opt);
   set_checkpoint_header(w, kSchema, kSchemaVersion, {info.config.to_json(), info.vocab, info.iteration, info.extra});
   char best[64];
   std::snprintf(best, sizeof best, "%.17g", info.best_bleu);
@@ -35,7 +35,7 @@ void save_speaker(const std::string& path, Speaker& model, const SpeakerCheckpoi
 
 SpeakerCheckpoint read_speaker_checkpoint(const std::string& path) {
   ShardReader r(path);
-  const CheckpointHeader h = read_checkpoint_header(r, kSchema, kSchemaVersion, "speaker");
+  const CheckpointHeader h = read_checkpoint_header(r, kSchema, 1, kSchemaVersion, "speaker");
   SpeakerCheckpoint info;
   try {
     info.config = SpeakerConfig::from_json(h.config);
@@ -60,7 +60,7 @@ Speaker load_speaker(const std::string& path, SpeakerCheckpoint* info, torch::De
 }
 
 void restore_speaker_training_state(const std::string& path, Speaker& model, torch::optim::Adam& optimizer) {
-  restore_adam_state(ShardReader(path), *model, optimizer);
+  restore_optimizer_state(ShardReader(path), *model, optimizer);
 }
 
 }  // namespace navforge

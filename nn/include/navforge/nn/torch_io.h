@@ -57,11 +57,14 @@ void restore_rng_state(const ShardReader& r);
 // tensor when one is missing or does not fit).
 void add_parameters(ShardWriter& w, torch::nn::Module& model);
 void copy_parameters(const ShardReader& r, torch::nn::Module& model);
-// Adam's state for exact resumes: "adam.<name>.exp_avg" and ".exp_avg_sq", the step counts as
-// metadata "adam_steps" (JSON {name: "steps"}), and the CPU RNG state. The optimizer must have
-// been built over `model`'s parameters in their order.
-void add_adam_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer);
-void restore_adam_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer);
+// The optimizer's state for exact resumes, one encoding for every model: "<opt>.<name>.exp_avg" and
+// ".exp_avg_sq" F32 tensors, the step counts as metadata "<opt>_steps" (JSON {name: steps}), and
+// the CPU RNG state, with <opt> "adam" or "adamw". The optimizer is over `model`'s parameters
+// (in any number of groups); restoring checks every count and tensor (InputError naming them).
+void add_optimizer_state(ShardWriter& w, torch::nn::Module& model, torch::optim::Adam& optimizer);
+void add_optimizer_state(ShardWriter& w, torch::nn::Module& model, torch::optim::AdamW& optimizer);
+void restore_optimizer_state(const ShardReader& r, torch::nn::Module& model, torch::optim::Adam& optimizer);
+void restore_optimizer_state(const ShardReader& r, torch::nn::Module& model, torch::optim::AdamW& optimizer);
 
 // A training log (TSV, a header then one row per logged iteration) to continue after a resume
 // from iteration `start`: the file's rows up to `start` (a killed run may have logged more), or
@@ -75,10 +78,12 @@ struct CheckpointHeader {
   std::vector<std::string> vocab;
   int64_t iteration = 0;
   nlohmann::ordered_json extra = nlohmann::ordered_json::object();
+  int version = 0;  // the schema_version read (set_checkpoint_header writes its own)
 };
 void set_checkpoint_header(ShardWriter& w, const std::string& schema, int version, const CheckpointHeader& h);
 // InputError naming the file when its schema is not `schema` ("not a <what> checkpoint"), its
-// version not `version`, or the metadata does not parse.
-CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int version, const std::string& what);
+// version not in oldest..newest, or the metadata does not parse.
+CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string& schema, int oldest, int newest,
+                                        const std::string& what);
 
 }  // namespace navforge
