@@ -35,6 +35,8 @@ find_package(simdjson REQUIRED)
 find_package(Torch REQUIRED)
 # OpenCV: core/imgproc/imgcodecs for images (views, report), dnn for featurize's network only;
 # HDF5 for the feature-store's HDF5 format only (features/). Found here for the same reason.
+# Eigen: the geometry (vectors, rotations, camera poses: sampler/geometry.h) everywhere.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(HDF5 REQUIRED COMPONENTS C)
 

@@ -73,15 +73,13 @@ cv::Vec3b room_colour(const Room& room, const double* p, const double* w) {
 // (docs/featurize.md's mapping inverted), so the skybox follows whatever pose the viewpoint has.
 Skybox paint_skybox(const Room& room, const Viewpoint& v, int n) {
   Skybox sky;
-  const double p[3] = {v.pose[3], v.pose[7], v.pose[11]};
+  const CameraPose camera = CameraPose::from_matrix(v.pose);
   for (int f = 0; f < 6; ++f) {
     sky.faces[f] = cv::Mat(n, n, CV_8UC3);
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const std::array<double, 3> u = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
-        double w[3];
-        for (int i = 0; i < 3; ++i) w[i] = -(v.pose[4 * i] * u[0] + v.pose[4 * i + 1] * u[1] + v.pose[4 * i + 2] * u[2]);
-        sky.faces[f].at<cv::Vec3b>(y, x) = room_colour(room, p, w);
+        const Vec3 w = camera.cube_to_world(cube_direction(f, (x + 0.5) / n, (y + 0.5) / n));
+        sky.faces[f].at<cv::Vec3b>(y, x) = room_colour(room, camera.position.data(), w.data());
       }
   }
   return sky;
@@ -135,8 +133,7 @@ int main(int argc, char** argv) {
           v.image_id = id;
           // A Matterport-like pose: a random yaw about world z, composed with the axis change of
           // Matterport's camera frame (y up) so that skybox face 0 looks up, as in real scans.
-          const double yaw = 2 * kPi * rng.uniform(), cy = std::cos(yaw), sy = std::sin(yaw);
-          v.pose = {cy, 0, -sy, k * spacing, sy, 0, cy, r * spacing, 0, -1, 0, 1.5, 0, 0, 0, 1};
+          v.pose = CameraPose::upright(Vec3(k * spacing, r * spacing, 1.5), 2 * kPi * rng.uniform()).matrix();
           v.included = rng.uniform() >= exclude_fraction;
           v.height = 1.5;
           v.visible.assign(n, false);

@@ -4,7 +4,7 @@ add_library(navforge_sampler
   src/sampling.cpp
 )
 target_include_directories(navforge_sampler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(navforge_sampler PUBLIC navforge_formats)
+target_link_libraries(navforge_sampler PUBLIC navforge_formats Eigen3::Eigen)
 
 add_executable(sample-paths tools/sample_paths.cpp)
 target_link_libraries(sample-paths PRIVATE navforge_sampler navforge_dist)

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 
+#include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
@@ -26,17 +27,11 @@ std::array<std::array<float, 3>, 2> TriangleMesh::bounds() const {
   return b;
 }
 
-std::array<float, 3> TriangleMesh::normal(size_t t) const {
-  const auto& a = vertices[triangles[t][0]];
-  const auto& b = vertices[triangles[t][1]];
-  const auto& c = vertices[triangles[t][2]];
-  const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  std::array<float, 3> n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-  const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (len > 0)
-    for (auto& x : n) x /= len;
-  return n;
+Eigen::Vector3f TriangleMesh::normal(size_t t) const {
+  const auto vertex = [&](int k) { return Eigen::Vector3f::Map(vertices[triangles[t][size_t(k)]].data()); };
+  const Eigen::Vector3f n = (vertex(1) - vertex(0)).cross(vertex(2) - vertex(0));
+  const float len = length_in_order(n);
+  return len > 0 ? Eigen::Vector3f(n / len) : n;
 }
 
 void TriangleMesh::add_quad(const std::array<std::array<float, 3>, 4>& corners, int material,

@@ -32,10 +32,7 @@ struct UnionFind {
   }
 };
 
-float dist3(const Vec3f& a, const Vec3f& b) {
-  const float d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-}
+float dist3(const Vec3f& a, const Vec3f& b) { return length_in_order(a - b); }
 Vec3f lifted(const Vec3f& p, double h) { return {p[0], p[1], float(p[2] + h)}; }
 
 // Accepted points bucketed by cells of `cell` metres (x, y), for radius queries.
@@ -102,7 +99,7 @@ class Builder {
     float last = a[2];
     for (int s = 1; s < steps; ++s) {
       const float f = float(s) / float(steps);
-      const Vec3f q = {a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])};
+      const Vec3f q = a + f * (b - a);
       const float from = q[2] + float(o_.max_climb);
       const RayHit h = scene_.intersect({q[0], q[1], from}, {0, 0, -1}, 0, float(2 * o_.max_climb));
       if (!h.hit() || scene_.mesh().normal(size_t(h.triangle))[2] < o_.min_floor_normal) return false;
@@ -316,9 +313,7 @@ Connectivity build_graph(const RayScene& scene, const std::string& scan, const G
     Viewpoint v;
     v.image_id = viewpoint_id(scan, o.seed, k);
     const double yaw = 2 * kPi * unit_double(hash_combine(hash_string(scan, o.seed ^ 0x796177ull), uint64_t(k)));
-    const double cy = std::cos(yaw), sy = std::sin(yaw);
-    // The Matterport camera frame (y up, looking down −z) turned about world z, as in real scans.
-    v.pose = {cy, 0, -sy, p[0], sy, 0, cy, p[1], 0, -1, 0, p[2] + o.camera_height, 0, 0, 0, 1};
+    v.pose = CameraPose::upright(Vec3(p[0], p[1], p[2] + o.camera_height), yaw).matrix();
     v.height = o.camera_height;
     v.included = true;
     v.visible.assign(n, false);

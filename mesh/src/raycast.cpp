@@ -85,11 +85,10 @@ bool RayScene::occluded(const Vec3f& o, const Vec3f& d, float tnear, float tfar)
 }
 
 bool RayScene::line_of_sight(const Vec3f& a, const Vec3f& b, float margin) const {
-  const Vec3f d = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const Vec3f d = b - a;
+  const float len = length_in_order(d);
   if (len <= 2 * margin) return true;
-  const Vec3f u = {d[0] / len, d[1] / len, d[2] / len};
-  return !occluded(a, u, margin, len - margin);
+  return !occluded(a, d / len, margin, len - margin);
 }
 
 }  // namespace navforge

@@ -42,7 +42,7 @@ std::array<uint8_t, 3> shade(const TriangleMesh& mesh, const RayHit& hit, const 
   if (!hit.hit()) return o.background_bgr;
   const std::array<float, 3> base = base_colour(mesh, hit);
   const Vec3f n = mesh.normal(size_t(hit.triangle));
-  const float lit = o.ambient + (1 - o.ambient) * std::abs(n[0] * o.light[0] + n[1] * o.light[1] + n[2] * o.light[2]);
+  const float lit = o.ambient + (1 - o.ambient) * std::abs(dot_in_order(n, o.light));
   std::array<uint8_t, 3> out{};
   for (int k = 0; k < 3; ++k) out[size_t(k)] = uint8_t(std::clamp(std::lround(base[size_t(k)] * lit), 0L, 255L));
   return out;
@@ -50,19 +50,14 @@ std::array<uint8_t, 3> shade(const TriangleMesh& mesh, const RayHit& hit, const 
 
 Skybox render_skybox(const RayScene& scene, const std::array<double, 16>& pose, int n, const ShadeOptions& o) {
   Skybox sky;
-  const Vec3f origin = {float(pose[3]), float(pose[7]), float(pose[11])};
+  const CameraPose camera = CameraPose::from_matrix(pose);
+  const Vec3f origin = camera.position.cast<float>();
   for (int f = 0; f < 6; ++f) {
     sky.faces[size_t(f)] = cv::Mat(n, n, CV_8UC3);
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const std::array<double, 3> u = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
-        double w[3], len = 0;
-        for (int i = 0; i < 3; ++i) {
-          w[i] = -(pose[size_t(4 * i)] * u[0] + pose[size_t(4 * i + 1)] * u[1] + pose[size_t(4 * i + 2)] * u[2]);
-          len += w[i] * w[i];
-        }
-        len = std::sqrt(len);
-        const Vec3f dir = {float(w[0] / len), float(w[1] / len), float(w[2] / len)};
+        const Vec3 w = camera.cube_to_world(cube_direction(f, (x + 0.5) / n, (y + 0.5) / n));
+        const Vec3f dir = (w / w.norm()).cast<float>();
         const std::array<uint8_t, 3> c = shade(scene.mesh(), scene.intersect(origin, dir), o);
         sky.faces[size_t(f)].at<cv::Vec3b>(y, x) = {c[0], c[1], c[2]};
       }

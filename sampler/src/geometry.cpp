@@ -21,15 +21,55 @@ int nearest_view(double heading, double elevation) {
   return step + kViewsPerLevel * level;
 }
 
+CameraPose CameraPose::from_matrix(const std::array<double, 16>& pose) {
+  CameraPose c;
+  const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> m(pose.data());
+  c.rotation = m.topLeftCorner<3, 3>();
+  c.position = m.topRightCorner<3, 1>();
+  return c;
+}
+
+std::array<double, 16> CameraPose::matrix() const {
+  std::array<double, 16> pose;
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> m(pose.data());
+  m.setIdentity();
+  m.topLeftCorner<3, 3>() = rotation;
+  m.topRightCorner<3, 1>() = position;
+  return pose;
+}
+
+CameraPose CameraPose::upright(const Vec3& position, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  CameraPose p;
+  p.rotation << c, 0, -s,  //
+      s, 0, c,             //
+      0, -1, 0;
+  p.position = position;
+  return p;
+}
+
+Eigen::Matrix3d CameraPose::eye_to_cube(double heading, double elevation) const {
+  const double a = -kPi / 2 + elevation, b = kPi + heading;
+  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+  Eigen::Matrix3d rx, rz;  // Rx(a), Rz(b)
+  rx << 1, 0, 0,  //
+      0, ca, -sa,  //
+      0, sa, ca;
+  rz << cb, -sb, 0,  //
+      sb, cb, 0,     //
+      0, 0, 1;
+  return (rx * rz * rotation).transpose();
+}
+
 double heading_between(const Vec3& a, const Vec3& b) { return wrap_two_pi(std::atan2(b[0] - a[0], b[1] - a[1])); }
 
 namespace {
 // Angles of neighbour `to` seen from `from` with the camera at (heading, elevation), following
 // MatterSim: the horizontal target direction against the camera's horizontal direction.
 Candidate relative(const HouseGraph& g, int from, int to, double heading, double elevation, double* cos_angle) {
-  const Vec3 &p = g.position(from), &q = g.position(to);
-  double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-  double horiz = std::sqrt(dx * dx + dy * dy);
+  const Vec3 d = g.position(to) - g.position(from);
+  const double dx = d[0], dy = d[1], dz = d[2];
+  const double horiz = d.head<2>().norm();
   double tx = horiz > 0 ? dx / horiz : 0, ty = horiz > 0 ? dy / horiz : 0;
   double cx = std::sin(heading), cy = std::cos(heading);
   if (cos_angle) *cos_angle = tx * cx + ty * cy;
@@ -37,7 +77,7 @@ Candidate relative(const HouseGraph& g, int from, int to, double heading, double
   c.viewpoint = to;
   c.rel_heading = std::atan2(tx * cy - ty * cx, tx * cx + ty * cy);
   c.rel_elevation = std::atan2(dz, horiz) - elevation;
-  c.distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+  c.distance = d.norm();
   return c;
 }
 

@@ -13,7 +13,8 @@ HouseGraph::HouseGraph(Connectivity c) : conn_(std::move(c)) {
   const int n = size();
   positions_.resize(size_t(n));
   for (int i = 0; i < n; ++i) {
-    positions_[size_t(i)] = conn_.viewpoints[size_t(i)].position();
+    const std::array<double, 3> p = conn_.viewpoints[size_t(i)].position();
+    positions_[size_t(i)] = Vec3(p[0], p[1], p[2]);
     index_.emplace(id(i), i);
   }
   offsets_.assign(size_t(n) + 1, 0);
@@ -21,9 +22,7 @@ HouseGraph::HouseGraph(Connectivity c) : conn_(std::move(c)) {
     if (included(i))
       for (int j = 0; j < n; ++j)
         if (j != i && included(j) && conn_.viewpoints[size_t(i)].unobstructed[size_t(j)]) {
-          const Vec3 &a = positions_[size_t(i)], &b = positions_[size_t(j)];
-          edges_.push_back({j, std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                                         (a[2] - b[2]) * (a[2] - b[2]))});
+          edges_.push_back({j, (positions_[size_t(i)] - positions_[size_t(j)]).norm()});
         }
     offsets_[size_t(i) + 1] = edges_.size();
   }

@@ -113,7 +113,7 @@ cv::Mat skybox_strip(const Skybox& sky) {
   return strip;
 }
 
-std::array<double, 3> cube_direction(int face, double s, double t) {
+Vec3 cube_direction(int face, double s, double t) {
   const double sc = 2 * s - 1, tc = 2 * t - 1;
   const int axis = kFaceAxis[face], sign = kFaceSign[face];
   if (axis == 0) return {double(sign), -tc, -sign * sc};  // ±x: sc = ∓z, tc = −y
@@ -136,29 +136,6 @@ CubeHit cube_lookup(double x, double y, double z) {
     if (z > 0) { face = 1; sc = x; tc = -y; } else { face = 3; sc = -x; tc = -y; }
   }
   return {face, 0.5 * (sc / ma + 1), 0.5 * (tc / ma + 1)};
-}
-
-std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double heading, double elevation) {
-  // M = Rx(a) · Rz(b) · R, a = −π/2 + elevation, b = π + heading; we return Mᵀ = Rᵀ · Rz(b)ᵀ · Rx(a)ᵀ.
-  const double a = -kPi / 2 + elevation, b = kPi + heading;
-  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
-  const double rx[9] = {1, 0, 0, 0, ca, -sa, 0, sa, ca};
-  const double rz[9] = {cb, -sb, 0, sb, cb, 0, 0, 0, 1};
-  double rzrx[9], m[9];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      rzrx[3 * i + j] = 0;
-      for (int k = 0; k < 3; ++k) rzrx[3 * i + j] += rx[3 * i + k] * rz[3 * k + j];
-    }
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      m[3 * i + j] = 0;
-      for (int k = 0; k < 3; ++k) m[3 * i + j] += rzrx[3 * i + k] * pose[4 * k + j];
-    }
-  std::array<double, 9> mt;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) mt[3 * i + j] = m[3 * j + i];
-  return mt;
 }
 
 ViewRenderer::ViewRenderer(ViewGeometry g) : g_(g) {
@@ -186,7 +163,7 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
     for (int j = -1; j <= n; ++j)
       for (int i = -1; i <= n; ++i) {
         if (i >= 0 && i < n && j >= 0 && j < n) continue;
-        const std::array<double, 3> v = cube_direction(f, (i + 0.5) / n, (j + 0.5) / n);
+        const Vec3 v = cube_direction(f, (i + 0.5) / n, (j + 0.5) / n);
         CubeHit h = cube_lookup(v[0], v[1], v[2]);
         atlas.at<cv::Vec3b>(j + 1, f * slot + 1 + i) = sample_bilinear(sky.faces[h.face], h.s * n - 0.5, h.t * n - 0.5);
       }
@@ -196,9 +173,10 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
 
 cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<double, 16>& pose, double heading,
                              double elevation) const {
-  const std::array<double, 9> a = eye_to_cube(pose, heading, elevation);
-  const float m[9] = {float(a[0]), float(a[1]), float(a[2]), float(a[3]), float(a[4]),
-                      float(a[5]), float(a[6]), float(a[7]), float(a[8])};
+  // Row-major floats for the per-pixel loop.
+  const Eigen::Matrix<float, 3, 3, Eigen::RowMajor> rotation =
+      CameraPose::from_matrix(pose).eye_to_cube(heading, elevation).cast<float>();
+  const float* m = rotation.data();
   cv::Mat map(g_.height, g_.width, CV_32FC2);
   const float half = 0.5f * n, slot = float(n + 2);
   const float* d = rays_.data();

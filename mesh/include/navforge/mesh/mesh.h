@@ -4,13 +4,22 @@
 // texture). Loaded through assimp from anything it reads (glb/gltf, obj, ply: HM3D, Gibson,
 // the synthetic houses), with the scene graph's transforms applied; written as OBJ + MTL.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 namespace navforge {
+
+using Vec3f = Eigen::Vector3f;  // mesh coordinates (floats, as Embree takes them)
+// a · b summed x, y, z in this order. Eigen's own float reductions sum in another order; a last
+// bit moved in a normal or a distance would move a skybox pixel or a graph edge, and the meshes'
+// outputs are compared byte for byte (docs/mesh.md).
+inline float dot_in_order(const Vec3f& a, const Vec3f& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline float length_in_order(const Vec3f& a) { return std::sqrt(dot_in_order(a, a)); }
 
 struct Material {
   std::string name;
@@ -30,7 +39,7 @@ struct TriangleMesh {
   // Axis-aligned bounds of the vertices: {min x, min y, min z}, {max x, max y, max z}.
   std::array<std::array<float, 3>, 2> bounds() const;
   // The unit normal of a triangle by its winding (counter-clockwise seen from the front).
-  std::array<float, 3> normal(size_t triangle) const;
+  Vec3f normal(size_t triangle) const;
   // Appends a quad (a, b, c, d counter-clockwise seen from the front) as two triangles, with
   // uvs given per corner.
   void add_quad(const std::array<std::array<float, 3>, 4>& corners, int material,

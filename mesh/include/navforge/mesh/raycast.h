@@ -11,8 +11,6 @@
 
 namespace navforge {
 
-using Vec3f = std::array<float, 3>;
-
 struct RayHit {
   float t = std::numeric_limits<float>::infinity();  // distance along the (unit) direction; inf: missed
   int triangle = -1;

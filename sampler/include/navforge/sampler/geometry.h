@@ -2,9 +2,12 @@
 // MatterSim's geometry conventions (docs/conventions.md): world z up, heading from +y with right
 // positive, elevation up positive; 36 discretized views ix = heading_step + 12 * level with
 // heading (ix % 12) * 30 deg and elevation (ix / 12 - 1) * 30 deg.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "navforge/sampler/house_graph.h"
 
@@ -31,6 +34,30 @@ struct Camera {
   // MatterSim takes the horizontal field of view as vfov * width / height (not the true
   // perspective angle): +-40 degrees at the defaults.
   double half_hfov() const { return vfov * width / height / 2; }
+};
+
+// A viewpoint's camera pose, Matterport's convention (docs/conventions.md): `rotation` takes camera
+// coordinates (x right, y up, looking down −z: the frame a skybox's cube map is in) to the world
+// (z up); the connectivity file's 4×4 `pose` is [rotation | position] row-major.
+struct CameraPose {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Vec3 position = Vec3::Zero();
+
+  static CameraPose from_matrix(const std::array<double, 16>& pose);
+  std::array<double, 16> matrix() const;
+  // As real scans have it: the camera frame (y up) turned `yaw` about world z, so that skybox face
+  // 0 looks up. What the synthetic worlds give their viewpoints.
+  static CameraPose upright(const Vec3& position, double yaw);
+  // The rotation taking an eye ray of the view (heading, elevation) — x right, y up, looking down
+  // −z — into the cube frame, as MatterSim's shader does: Mᵀ with
+  // M = Rx(−π/2 + elevation) · Rz(π + heading) · rotation.
+  Eigen::Matrix3d eye_to_cube(double heading, double elevation) const;
+  // The world direction of cube-frame direction u (where a skybox texel looks): −rotation · u,
+  // summed column by column (Eigen's product sums in another order, which would move the last
+  // bit of a rendered skybox's rays).
+  Vec3 cube_to_world(const Vec3& u) const {
+    return -(rotation.col(0) * u[0] + rotation.col(1) * u[1] + rotation.col(2) * u[2]);
+  }
 };
 
 struct Candidate {

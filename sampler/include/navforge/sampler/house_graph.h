@@ -10,11 +10,13 @@
 #include <unordered_map>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "navforge/formats/connectivity.h"
 
 namespace navforge {
 
-using Vec3 = std::array<double, 3>;
+using Vec3 = Eigen::Vector3d;  // world coordinates, metres, z up
 
 struct Edge {
   int to;

@@ -13,6 +13,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "navforge/sampler/geometry.h"
+
 namespace navforge {
 
 struct ViewGeometry {
@@ -51,13 +53,9 @@ struct CubeHit {
 };
 CubeHit cube_lookup(double x, double y, double z);
 // The inverse: the cube-frame direction (not normalised, |major axis| = 1) that lands on (s, t)
-// of `face`. For painting faces and filling the atlas borders.
-std::array<double, 3> cube_direction(int face, double s, double t);
-
-// The rotation (row-major 3×3) taking an eye ray of the view (heading, elevation, radians) of a
-// panorama with this pose (row-major 4×4, rotation part used) into the cube frame: Mᵀ with
-// M = Rx(−π/2 + elevation) · Rz(π + heading) · R_pose.
-std::array<double, 9> eye_to_cube(const std::array<double, 16>& pose, double heading, double elevation);
+// of `face`. For painting faces and filling the atlas borders; CameraPose::cube_to_world turns it
+// into the world direction the texel shows (sampler/geometry.h, with the eye-to-cube rotation).
+Vec3 cube_direction(int face, double s, double t);
 
 class ViewRenderer {
  public:
