@@ -17,6 +17,7 @@
 #include "navforge/sampler/geometry.h"
 #include "navforge/sampler/house_graph.h"
 #include "navforge/views/skybox.h"
+#include "navforge/world/instructions.h"
 
 namespace navforge {
 
@@ -220,33 +221,26 @@ std::string instruction(const HouseGraph& g, const GridHouse& house, const std::
 
 void write_grid_instructions(const std::string& world, const std::string& paths_file, const std::string& out,
                              int per_path, uint64_t seed) {
-  if (per_path < 1) throw InputError("", "--per-path", "must be positive");
   const std::string rooms_file = world + "/rooms.json";
   const nlohmann::json rooms = parse_json_file(rooms_file);
-  std::vector<R2RPath> paths = read_r2r(paths_file);
   std::map<std::string, HouseGraph> graphs;
-  for (size_t i = 0; i < paths.size(); ++i) {
-    R2RPath& p = paths[i];
-    const std::string record = "record " + std::to_string(i) + " (path_id " + std::to_string(p.path_id) + ")";
-    if (!rooms.contains(p.scan)) throw InputError(rooms_file, p.scan, "no such house (paths from another world?)");
-    GridHouse house;
-    for (int k = 0; k < 4; ++k) house.box[k] = rooms[p.scan]["box"][size_t(k)].get<double>();
-    const char* sides[4] = {"west", "east", "south", "north"};
-    for (int k = 0; k < 4; ++k) house.walls[k] = rooms[p.scan]["walls"][sides[k]].get<std::string>();
-    auto it = graphs.find(p.scan);
-    if (it == graphs.end()) it = graphs.emplace(p.scan, HouseGraph::load(world, p.scan)).first;
-    const HouseGraph& g = it->second;
-    const std::vector<int> walk = g.walk(p.path, paths_file, record);
-    // The template describes the path itself, so its turns follow the true direction of travel.
-    const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
-    if (steps.empty()) throw InputError(paths_file, record, "consecutive viewpoints are not neighbours");
-    Rng rng(hash_combine(seed, uint64_t(p.path_id)));
-    p.instructions.clear();
-    for (int k = 0; k < per_path; ++k) p.instructions.push_back(instruction(g, house, walk, steps, rng));
-  }
-  write_r2r(out, paths);
-  std::fprintf(stderr, "make-grid-instructions: %d instructions for each of %zu paths -> %s\n", per_path, paths.size(),
-               out.c_str());
+  const size_t n = write_path_instructions(
+      paths_file, out, per_path, seed,
+      [&](const std::string& scan) -> const HouseGraph& {
+        if (!rooms.contains(scan)) throw InputError(rooms_file, scan, "no such house (paths from another world?)");
+        auto it = graphs.find(scan);
+        if (it == graphs.end()) it = graphs.emplace(scan, HouseGraph::load(world, scan)).first;
+        return it->second;
+      },
+      [&](const R2RPath& p, const HouseGraph& g, const std::vector<int>& walk, const std::vector<StepAction>& steps,
+          Rng& rng) {
+        GridHouse house;
+        for (int k = 0; k < 4; ++k) house.box[k] = rooms[p.scan]["box"][size_t(k)].get<double>();
+        const char* sides[4] = {"west", "east", "south", "north"};
+        for (int k = 0; k < 4; ++k) house.walls[k] = rooms[p.scan]["walls"][sides[k]].get<std::string>();
+        return instruction(g, house, walk, steps, rng);
+      });
+  std::fprintf(stderr, "make-grid-instructions: %d instructions for each of %zu paths -> %s\n", per_path, n, out.c_str());
 }
 
 }  // namespace navforge

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "navforge/formats/error.h"
+
 namespace navforge {
 
 namespace {
@@ -140,6 +142,27 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     }
   }
   return text + ".";
+}
+
+size_t write_path_instructions(const std::string& paths_file, const std::string& out, int per_path, uint64_t seed,
+                             const std::function<const HouseGraph&(const std::string& scan)>& graph_of,
+                             const DescribePath& describe) {
+  if (per_path < 1) throw InputError("", "--per-path", "must be positive");
+  std::vector<R2RPath> paths = read_r2r(paths_file);
+  for (size_t i = 0; i < paths.size(); ++i) {
+    R2RPath& p = paths[i];
+    const std::string record = "record " + std::to_string(i) + " (path_id " + std::to_string(p.path_id) + ")";
+    const HouseGraph& g = graph_of(p.scan);
+    const std::vector<int> walk = g.walk(p.path, paths_file, record);
+    // The template describes the path itself, so its turns follow the true direction of travel.
+    const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
+    if (steps.empty()) throw InputError(paths_file, record, "consecutive viewpoints are not neighbours");
+    Rng rng(hash_combine(seed, uint64_t(p.path_id)));
+    p.instructions.clear();
+    for (int k = 0; k < per_path; ++k) p.instructions.push_back(describe(p, g, walk, steps, rng));
+  }
+  write_r2r(out, paths);
+  return paths.size();
 }
 
 }  // namespace navforge

@@ -5,7 +5,6 @@
 #include <map>
 
 #include "navforge/common/tool.h"
-#include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/world/instructions.h"
 
@@ -23,28 +22,17 @@ int main(int argc, char** argv) {
   app.add_option("-k,--per-path", per_path, "instructions per path")->capture_default_str();
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
-    if (per_path < 1) throw InputError("", "--per-path", "must be positive");
-    std::vector<R2RPath> paths = read_r2r(paths_file);
     std::map<std::string, std::pair<House, HouseGraph>> scans;
-    for (size_t i = 0; i < paths.size(); ++i) {
-      R2RPath& p = paths[i];
-      const std::string record = "record " + std::to_string(i) + " (path_id " + std::to_string(p.path_id) + ")";
-      auto it = scans.find(p.scan);
+    const auto scan = [&](const std::string& id) -> const std::pair<House, HouseGraph>& {
+      auto it = scans.find(id);
       if (it == scans.end())
-        it = scans.emplace(p.scan, std::make_pair(read_house(house_file(houses, p.scan)), HouseGraph::load(connectivity, p.scan)))
-                 .first;
-      const House& house = it->second.first;
-      const HouseGraph& g = it->second.second;
-      const std::vector<int> walk = g.walk(p.path, paths_file, record);
-      // The template describes the path itself, so its turns follow the true direction of travel.
-      const std::vector<StepAction> steps = trajectory_actions(g, walk, p.heading, AgentModel::kContinuous);
-      if (steps.empty()) throw InputError(paths_file, record, "consecutive viewpoints are not neighbours");
-      Rng rng(hash_combine(seed, uint64_t(p.path_id)));
-      p.instructions.clear();
-      for (int k = 0; k < per_path; ++k) p.instructions.push_back(house_instruction(house, g, walk, steps, rng));
-    }
-    write_r2r(out, paths);
-    std::fprintf(stderr, "make-house-instructions: %d instructions for each of %zu paths -> %s\n", per_path, paths.size(),
-                 out.c_str());
+        it = scans.emplace(id, std::make_pair(read_house(house_file(houses, id)), HouseGraph::load(connectivity, id))).first;
+      return it->second;
+    };
+    const size_t n = write_path_instructions(
+        paths_file, out, per_path, seed, [&](const std::string& id) -> const HouseGraph& { return scan(id).second; },
+        [&](const R2RPath& p, const HouseGraph& g, const std::vector<int>& walk, const std::vector<StepAction>& steps,
+            Rng& rng) { return house_instruction(scan(p.scan).first, g, walk, steps, rng); });
+    std::fprintf(stderr, "make-house-instructions: %d instructions for each of %zu paths -> %s\n", per_path, n, out.c_str());
   });
 }
