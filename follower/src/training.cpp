@@ -591,11 +591,7 @@ double train_follower(const FollowerTrainOptions& o) {
     model->train();
     torch::Tensor loss = imitation_loss(model, env, part, o.feedback == "teacher", device, in);
     if (o.a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
-    opt.zero_grad();
-    loss.backward();
-    torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip);
-    opt.step();
-    loss_acc += loss.item<double>();
+    loss_acc += optimizer_step(opt, *model, loss, o.clip);
     ++loss_n;
     const int64_t done = it + 1;
     if (done % o.log_every == 0)

@@ -66,6 +66,14 @@ void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst)
   dst.copy_(src);
 }
 
+double optimizer_step(torch::optim::Optimizer& optimizer, torch::nn::Module& model, const torch::Tensor& loss, double clip) {
+  optimizer.zero_grad();
+  loss.backward();
+  torch::nn::utils::clip_grad_norm_(model.parameters(), clip);
+  optimizer.step();
+  return loss.item<double>();
+}
+
 double measured_gemm_gflops(torch::Device device) {
   auto a = torch::randn({1024, 1024}).to(device), b = torch::randn({1024, 1024}).to(device);
   auto c = a.matmul(b);

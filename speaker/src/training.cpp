@@ -173,11 +173,7 @@ double train_speaker(const SpeakerTrainOptions& o) {
     auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
     auto loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
                                                      torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
-    opt.zero_grad();
-    loss.backward();
-    torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip);
-    opt.step();
-    loss_acc += loss.item<double>();
+    loss_acc += optimizer_step(opt, *model, loss, o.clip);
     ++loss_n;
     const int64_t done = it + 1;
     if (done % o.log_every == 0) {

@@ -45,6 +45,10 @@ void add_tensor(ShardWriter& w, const std::string& name, const torch::Tensor& t)
 // the tensor when it is missing or does not fit.
 void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst);
 
+// One optimizer step on `loss` with the gradients' norm clipped to `clip` (the speaker's and the
+// follower's update): zero, backward, clip, step. Returns the loss's value.
+double optimizer_step(torch::optim::Optimizer& optimizer, torch::nn::Module& model, const torch::Tensor& loss, double clip);
+
 // The best of a few 1024 x 1024 float32 products on this device, GFLOP/s: what benchmarks
 // compare a model's FLOP rate with.
 double measured_gemm_gflops(torch::Device device = torch::kCPU);
