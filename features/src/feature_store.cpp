@@ -113,7 +113,7 @@ FeatureStoreWriter::~FeatureStoreWriter() {
 void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoint, const float* features,
                              const float* logits) {
   // Keys split back into (scan, viewpoint) at their first '_' (TSV export), as HAMT/DUET keys do.
-  if (scan.empty() || scan.find('_') != std::string::npos)
+  if (!valid_scan_id(scan))
     throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
   if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");

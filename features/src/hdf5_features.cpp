@@ -116,10 +116,8 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
     if (H5Sget_simple_extent_ndims(space) != 2) throw InputError(h5, key, "features must be [views, D]");
     H5Sget_simple_extent_dims(space, dims, nullptr);
     // The key is "<scan>_<viewpoint>" (scan ids have no '_'); attributes, when present, agree.
-    const auto sep = key.find('_');
-    if (sep == std::string::npos || sep == 0 || sep + 1 == key.size())
-      throw InputError(h5, key, "a dataset name must be <scan>_<viewpoint>");
-    const std::string scan = key.substr(0, sep), vp = key.substr(sep + 1);
+    std::string scan, vp;
+    if (!split_feature_key(key, &scan, &vp)) throw InputError(h5, key, "a dataset name must be <scan>_<viewpoint>");
     const std::string a_scan = read_string_attr(d, "scanId", h5, key), a_vp = read_string_attr(d, "viewpointId", h5, key);
     if ((!a_scan.empty() && a_scan != scan) || (!a_vp.empty() && a_vp != vp))
       throw InputError(h5, key, "attributes scanId/viewpointId (" + a_scan + ", " + a_vp + ") contradict the name");
@@ -216,9 +214,10 @@ void export_hdf5(const FeatureStore& store, const std::string& h5, const Hdf5Exp
         }
         if (H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
           throw std::runtime_error("HDF5: cannot write dataset " + key);
-        const auto sep = key.find('_');
-        write_string_attr(d, "scanId", key.substr(0, sep));
-        write_string_attr(d, "viewpointId", key.substr(sep + 1));
+        std::string scan, vp;
+        split_feature_key(key, &scan, &vp);  // a store's keys always split
+        write_string_attr(d, "scanId", scan);
+        write_string_attr(d, "viewpointId", vp);
         write_int_attr(d, "image_w", info.image_w);
         write_int_attr(d, "image_h", info.image_h);
         if (whole_degrees) write_int_attr(d, "vfov", int64_t(info.vfov));

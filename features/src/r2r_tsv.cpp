@@ -107,12 +107,12 @@ void export_r2r_tsv(const FeatureStore& store, const std::string& tsv) {
   else append_json_double(vfov, info.vfov);
   for (const std::string& key : store.keys()) {
     store.get(key, values.data());
-    // The store refuses scan ids with '_', so the key splits at its first one.
-    size_t cut = key.find('_');
+    std::string scan, vp;
+    split_feature_key(key, &scan, &vp);  // a store's keys always split
     line.clear();
-    line += key.substr(0, cut);
+    line += scan;
     line += '\t';
-    line += key.substr(cut + 1);
+    line += vp;
     line += '\t' + std::to_string(info.image_w) + '\t' + std::to_string(info.image_h) + '\t' + vfov + '\t';
     line += base64_encode(values.data(), values.size() * sizeof(float));
     line += "\r\n";

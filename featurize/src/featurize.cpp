@@ -55,7 +55,7 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   // The viewpoints, in store order.
   std::vector<Job> jobs;
   for (const std::string& scan : o.scans) {
-    if (scan.find('_') != std::string::npos) throw InputError("", scan, "a scan id must not contain '_'");
+    if (!valid_scan_id(scan)) throw InputError("", scan, "a scan id must be non-empty and without '_'");
     const std::string file = connectivity_file(o.connectivity_dir, scan);
     provenance.inputs.push_back(describe_input(file));
     Connectivity c = read_connectivity(file, scan);

@@ -177,8 +177,8 @@ std::string_view InstructionTable::text(size_t i) const {
 
 std::string InstructionTable::viewpoint(int32_t feature_index) const {
   const std::string& key = keys_.at(size_t(feature_index));
-  const size_t u = key.find('_');
-  return u == std::string::npos ? key : key.substr(u + 1);
+  std::string scan, viewpoint;
+  return split_feature_key(key, &scan, &viewpoint) ? viewpoint : key;
 }
 
 // ---- triplet sets ----------------------------------------------------------------------------

@@ -32,7 +32,18 @@ struct FeatureStoreInfo {
 // Version 2 added the manifest's "skipped" list (viewpoints featurize --skip-missing left out);
 // version 3 the optional `logits` tensor (manifest "logits": C). Versions 1 and 2 are still read.
 constexpr int kFeatureStoreSchemaVersion = 3;
+// A viewpoint's key, "<scan>_<viewpoint>" (the R2R TSV's and HAMT/DUET's): scan ids have no '_'
+// (every writer checks valid_scan_id), so a key splits at its first '_'.
 inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
+inline bool valid_scan_id(const std::string& scan) { return !scan.empty() && scan.find('_') == std::string::npos; }
+// (scan, viewpoint) of a key; false when it is not "<scan>_<viewpoint>" with both parts non-empty.
+inline bool split_feature_key(const std::string& key, std::string* scan, std::string* viewpoint) {
+  const size_t cut = key.find('_');
+  if (cut == std::string::npos || cut == 0 || cut + 1 == key.size()) return false;
+  *scan = key.substr(0, cut);
+  *viewpoint = key.substr(cut + 1);
+  return true;
+}
 // "features-00012.safetensors"
 std::string feature_shard_name(size_t index);
 // Row `row` of a shard's `keys` tensor (zero-padded ASCII) as a string.
