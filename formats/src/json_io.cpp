@@ -139,31 +139,42 @@ double RecordReader::number(const char* key) const {
   return x;
 }
 
-int64_t RecordReader::integer(const char* key) const {
-  const auto& v = field(key);
-  if (!v.is_number_integer())
-    fail(std::string("field '") + key + "' must be an integer, found " + json_type_name(v));
-  if (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(INT64_MAX))
-    fail(std::string("field '") + key + "' = " + v.dump() + " is past the largest integer (2^63 - 1)");
-  return v.get<int64_t>();
-}
-
-int64_t RecordReader::integer_in(const char* key, int64_t lo, int64_t hi) const {
-  const auto& v = field(key);
+// The checks of integer() and integer_in() on any value of the record, `name` saying which
+// (a field, or an element "rooms[1]" of an array field).
+int64_t RecordReader::checked_integer(const nlohmann::json& v, const std::string& name, int64_t lo, int64_t hi) const {
   int64_t x;
   if (v.is_number_float()) {
     const double d = v.get<double>();
     if (!(d == std::floor(d)) || !(d >= double(lo) && d <= double(hi)))
-      fail(std::string("field '") + key + "' = " + v.dump() + " is not an integer in [" + std::to_string(lo) + ", " +
+      fail("field '" + name + "' = " + v.dump() + " is not an integer in [" + std::to_string(lo) + ", " +
            std::to_string(hi) + "]");
     x = int64_t(d);
   } else {
-    x = integer(key);
+    if (!v.is_number_integer()) fail("field '" + name + "' must be an integer, found " + json_type_name(v));
+    if (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(INT64_MAX))
+      fail("field '" + name + "' = " + v.dump() + " is past the largest integer (2^63 - 1)");
+    x = v.get<int64_t>();
   }
   if (x < lo || x > hi)
-    fail(std::string("field '") + key + "' = " + v.dump() + " is outside [" + std::to_string(lo) + ", " +
-         std::to_string(hi) + "]");
+    fail("field '" + name + "' = " + v.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return x;
+}
+
+int64_t RecordReader::integer(const char* key) const {
+  const auto& v = field(key);
+  if (!v.is_number_integer()) fail(std::string("field '") + key + "' must be an integer, found " + json_type_name(v));
+  return checked_integer(v, key, INT64_MIN, INT64_MAX);
+}
+
+int64_t RecordReader::integer_in(const char* key, int64_t lo, int64_t hi) const {
+  return checked_integer(field(key), key, lo, hi);
+}
+
+int64_t RecordReader::integer_element_in(const char* key, size_t index, int64_t lo, int64_t hi) const {
+  const nlohmann::json& a = array(key);
+  const std::string name = std::string(key) + "[" + std::to_string(index) + "]";
+  if (index >= a.size()) fail("field '" + name + "' is missing (the array has " + std::to_string(a.size()) + ")");
+  return checked_integer(a[index], name, lo, hi);
 }
 
 double RecordReader::number_in(const char* key, double lo, double hi) const {

@@ -462,13 +462,9 @@ House read_house(const std::string& file) {
     const RecordReader r(file, "door " + std::to_string(i), doors[i]);
     const auto& ab = r.array("rooms");
     if (ab.size() != 2) r.fail("field 'rooms' must name the door's 2 rooms");
-    nlohmann::json named = nlohmann::json::object();  // the pair as fields, for RecordReader's checks
-    named["rooms[0]"] = ab[0];
-    named["rooms[1]"] = ab[1];
-    const RecordReader pair(file, r.record(), named);
     HouseDoor door;
-    door.room_a = int(pair.integer_in("rooms[0]", 0, num_rooms - 1));
-    door.room_b = int(pair.integer_in("rooms[1]", 0, num_rooms - 1));
+    door.room_a = int(r.integer_element_in("rooms", 0, 0, num_rooms - 1));
+    door.room_b = int(r.integer_element_in("rooms", 1, 0, num_rooms - 1));
     door.centre = point2(r, r.field("centre"), "centre");
     door.width = r.number_in("width", 0, kMaxCoordinate);
     door.wall = int(r.integer_in("wall", 0, num_walls - 1));

@@ -38,6 +38,8 @@ class RecordReader {
   int64_t integer(const char* key) const;
   // An integer (a JSON integer, or a float with no fractional part) within [lo, hi].
   int64_t integer_in(const char* key, int64_t lo, int64_t hi) const;
+  // Element `index` of the array field `key`, checked as integer_in (messages name "key[index]").
+  int64_t integer_element_in(const char* key, size_t index, int64_t lo, int64_t hi) const;
   // A finite number within [lo, hi].
   double number_in(const char* key, double lo, double hi) const;
   bool boolean(const char* key) const;
@@ -46,6 +48,7 @@ class RecordReader {
   const std::string& record() const { return record_; }
 
  private:
+  int64_t checked_integer(const nlohmann::json& v, const std::string& name, int64_t lo, int64_t hi) const;
   const std::string& file_;
   std::string record_;
   const nlohmann::json& j_;
