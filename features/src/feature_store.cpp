@@ -100,7 +100,7 @@ void write_feature_manifest(const std::string& dir, const FeatureStoreInfo& info
 }
 
 FeatureStoreWriter::FeatureStoreWriter(std::string dir, FeatureStoreInfo info, int64_t records_per_shard)
-    : dir_(std::move(dir)), out_(dir_, /*run: an import does not resume*/ ""), info_(std::move(info)),
+    : out_(std::move(dir), /*run: an import does not resume*/ ""), info_(std::move(info)),
       per_shard_(records_per_shard), data_((check_info(info_), info_), per_shard_ > 0 ? size_t(per_shard_) : 1) {
   if (per_shard_ <= 0) throw InputError("", "options", "records per shard must be positive");
   out_.prepare();
@@ -114,9 +114,9 @@ void FeatureStoreWriter::add(const std::string& scan, const std::string& viewpoi
                              const float* logits) {
   // Keys split back into (scan, viewpoint) at their first '_' (TSV export), as HAMT/DUET keys do.
   if (!valid_scan_id(scan))
-    throw InputError(dir_, feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
+    throw InputError(out_.dir(), feature_key(scan, viewpoint), "a scan id must be non-empty and without '_'");
   std::string key = feature_key(scan, viewpoint);
-  if (!seen_.insert(key).second) throw InputError(dir_, key, "the same viewpoint was added twice");
+  if (!seen_.insert(key).second) throw InputError(out_.dir(), key, "the same viewpoint was added twice");
   data_.add(features, logits);
   keys_.push_back(std::move(key));
   if (int64_t(keys_.size()) == per_shard_) flush();

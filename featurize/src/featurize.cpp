@@ -3,10 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
-#include <set>
 
 #include "navforge/features/feature_store.h"
-#include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"

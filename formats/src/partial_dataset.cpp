@@ -41,7 +41,12 @@ PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int 
                                  "remove it or choose another -o");
     throw InputError(dir_, "", "output folder exists already");
   }
-  if (run_.empty() || !fs::is_directory(tmp())) return;
+  if (run_.empty()) {  // a writer that does not resume: a killed one's leftovers are of no use
+    std::error_code ec;
+    fs::remove_all(tmp(), ec);
+    return;
+  }
+  if (!fs::is_directory(tmp())) return;
   // Another run's shards would be mixed into ours: refuse.
   for (auto& e : fs::directory_iterator(tmp())) {
     if (e.path().extension() != ".safetensors" || e.path().filename() == "instructions.safetensors") continue;
@@ -59,8 +64,6 @@ PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int 
 
 void PartialDataset::prepare() const {
   std::error_code ec;
-  if (run_.empty() && !prepared_) fs::remove_all(tmp(), ec);  // a killed writer's leftovers: nothing to resume
-  prepared_ = true;
   fs::create_directories(tmp(), ec);
   if (ec) throw InputError(tmp(), "", "cannot create the output folder: " + ec.message());
 }

@@ -145,22 +145,20 @@ void restore_state(const ShardReader& r, torch::nn::Module& model, Optimizer& op
   using Names = OptimizerNames<Optimizer>;
   const std::string prefix = Names::prefix, field = prefix + "_steps";
   if (!r.has("rng.torch_cpu")) throw InputError(r.path(), "", "has no optimizer state to resume from (a 'best' checkpoint?)");
-  const nlohmann::json steps = parse_json_text(r.metadata(field), r.path());
+  nlohmann::json steps = parse_json_text(r.metadata(field), r.path());
   if (!steps.is_object()) throw InputError(r.path(), field, "is not an object of step counts");
+  // Integers; speaker checkpoints before version 2 and follower checkpoints before version 3
+  // wrote them as decimal strings.
+  for (auto it = steps.begin(); it != steps.end(); ++it) {
+    if (!it->is_string()) continue;
+    const std::string text = it->get_ref<const std::string&>();
+    if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError(r.path(), field + "." + it.key(), "is not a step count");
+    *it = std::stoll(text);
+  }
+  const RecordReader counts(r.path(), field, steps);
   for (auto& p : model.named_parameters()) {
     if (!steps.contains(p.key())) continue;
-    // An integer; speaker checkpoints before version 2 and follower checkpoints before version 3
-    // wrote it as a decimal string.
-    nlohmann::json count = steps.at(p.key());
-    if (count.is_string()) {
-      const std::string text = count.get<std::string>();
-      if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
-        throw InputError(r.path(), field + "." + p.key(), "is not a step count");
-      count = std::stoll(text);
-    }
-    nlohmann::json one = nlohmann::json::object();
-    one[p.key()] = count;
-    const RecordReader counts(r.path(), field, one);
     auto s = std::make_unique<typename Names::State>();
     s->step(counts.integer_in(p.key().c_str(), 0, int64_t(1) << 62));
     auto m = torch::zeros_like(p.value()), v = torch::zeros_like(p.value());
@@ -202,13 +200,11 @@ CheckpointHeader read_checkpoint_header(const ShardReader& r, const std::string&
                                         const std::string& what) {
   if (r.metadata("schema") != schema)
     throw InputError(r.path(), "", "not a " + what + " checkpoint (schema '" + r.metadata("schema") + "')");
-  int version = -1;
-  for (int v = oldest; v <= newest; ++v)
-    if (r.metadata("schema_version") == std::to_string(v)) version = v;
-  if (version < 0)
+  bool supported = false;
+  for (int v = oldest; v <= newest; ++v) supported = supported || r.metadata("schema_version") == std::to_string(v);
+  if (!supported)
     throw InputError(r.path(), "", what + " checkpoint version " + r.metadata("schema_version") + " is not supported");
   CheckpointHeader h;
-  h.version = version;
   try {
     h.config = parse_ordered_json_text(r.metadata("config"), r.path(), "config");
     const std::string v = r.metadata("vocab");

@@ -100,11 +100,10 @@ void write_skybox(const std::string& dir, const std::string& pano, const Skybox&
     if (!cv::imencode(".jpg", img, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) throw std::runtime_error("JPEG encoding failed");
     write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   };
-  const std::string base = dir + "/" + pano;
   if (layout == SkyboxLayout::kFaces)
-    for (int f = 0; f < 6; ++f) write_jpeg(base + "_skybox" + std::to_string(f) + "_sami.jpg", sky.faces[size_t(f)]);
+    for (int f = 0; f < 6; ++f) write_jpeg(face_file(dir, pano, f), sky.faces[size_t(f)]);
   else
-    write_jpeg(base + "_skybox_small.jpg", skybox_strip(sky));
+    write_jpeg(strip_file(dir, pano), skybox_strip(sky));
 }
 
 cv::Mat skybox_strip(const Skybox& sky) {

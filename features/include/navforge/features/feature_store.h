@@ -95,8 +95,7 @@ class FeatureStoreWriter {
 
  private:
   void flush();
-  std::string dir_;
-  PartialDataset out_;
+  PartialDataset out_;  // <dir>.partial, renamed to <dir> by finish()
   FeatureStoreInfo info_;
   int64_t per_shard_;
   std::vector<std::string> keys_;

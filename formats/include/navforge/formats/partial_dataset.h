@@ -30,7 +30,7 @@ class PartialDataset {
  public:
   // InputError when <dir> exists already (unless finished(): this run's finished dataset, known by
   // its manifest's extra "run"), or <dir>.partial holds another run's shards. An empty run: a
-  // writer that does not resume; prepare() then starts from an empty <dir>.partial.
+  // writer that does not resume; a <dir>.partial left by a killed one is removed here.
   PartialDataset(std::string dir, std::string run, int shard = 0, int num_shards = 1);
   // <dir> is there, made by this very run: nothing is left to do.
   bool finished() const { return finished_; }
@@ -53,7 +53,6 @@ class PartialDataset {
   std::string dir_, run_;
   int shard_, num_shards_;
   bool finished_ = false;
-  mutable bool prepared_ = false;
 };
 
 }  // namespace navforge

@@ -82,7 +82,6 @@ struct CheckpointHeader {
   std::vector<std::string> vocab;
   int64_t iteration = 0;
   nlohmann::ordered_json extra = nlohmann::ordered_json::object();
-  int version = 0;  // the schema_version read (set_checkpoint_header writes its own)
 };
 void set_checkpoint_header(ShardWriter& w, const std::string& schema, int version, const CheckpointHeader& h);
 // InputError naming the file when its schema is not `schema` ("not a <what> checkpoint"), its
