@@ -65,15 +65,41 @@ int main(int argc, char** argv) {
       }
       r.render_views(sky, pose_of(0.3), threads);  // warm-up
       double t0 = now_seconds();
-      double checksum = 0;
       for (int p = 0; p < panos; ++p) {
         const Skybox s = jpeg_dir.empty() ? sky : load_skybox(jpeg_dir, "p", SkyboxLayout::kFaces);
-        auto v = r.render_views(s, pose_of(0.3 + p), threads);
-        checksum += v[p % 36].at<cv::Vec3b>(height / 2, width / 2)[0];
+        r.render_views(s, pose_of(0.3 + p), threads);
       }
       const double dt = now_seconds() - t0;
-      std::printf("render%s %.3f panoramas/s (%d panoramas of 36 x %dx%d from %d^2 faces, %d threads; checksum %g)\n",
-                  jpeg_dir.empty() ? "" : "+decode", panos / dt, panos, width, height, face, threads, checksum);
+      // A hash of every pixel of the first panorama's 36 views (untimed): a change to the
+      // renderer that moves one pixel shows here.
+      uint64_t checksum = 0;
+      for (const cv::Mat& view : r.render_views(sky, pose_of(0.3), threads))
+        checksum = hash_combine(checksum, hash_string({reinterpret_cast<const char*>(view.data), view.total() * view.elemSize()}));
+      std::printf("render%s %.3f panoramas/s (%d panoramas of 36 x %dx%d from %d^2 faces, %d threads; checksum %016llx)\n",
+                  jpeg_dir.empty() ? "" : "+decode", panos / dt, panos, width, height, face, threads, (unsigned long long)checksum);
+      if (jpeg_dir.empty()) {
+        // Where one panorama's time goes, on one thread: the atlas, the coordinates, and OpenCV's
+        // remap alone. The remap bounds the rate for these pixels: the atlas and coordinates
+        // could be free and the rate would still be threads / remap.
+        double atlas_s = 0, coords_s = 0, remap_s = 0;
+        cv::Mat map_x, map_y;
+        for (int p = 0; p < panos; ++p) {
+          double a = now_seconds();
+          const cv::Mat atlas = ViewRenderer::make_atlas(sky);
+          atlas_s += now_seconds() - a;
+          for (int ix = 0; ix < kNumViews; ++ix) {
+            a = now_seconds();
+            r.remap_coordinates(face, pose_of(0.3 + p), view_heading(ix), view_elevation(ix), &map_x, &map_y);
+            const double b = now_seconds();
+            ViewRenderer::remap_atlas(atlas, map_x, map_y);
+            remap_s += now_seconds() - b;
+            coords_s += b - a;
+          }
+        }
+        std::printf("phases per panorama, 1 thread: atlas %.1f ms, coordinates %.1f ms, remap %.1f ms -> the remap "
+                    "alone bounds %d threads at %.1f panoramas/s\n",
+                    1e3 * atlas_s / panos, 1e3 * coords_s / panos, 1e3 * remap_s / panos, threads, threads * panos / remap_s);
+      }
     } else {
       BackboneOptions o;
       o.model = model;

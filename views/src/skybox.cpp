@@ -141,17 +141,55 @@ ViewRenderer::ViewRenderer(ViewGeometry g) : g_(g) {
   if (g_.width <= 0 || g_.height <= 0 || !(g_.vfov_deg > 0 && g_.vfov_deg < 180))
     throw InputError("", "options", "view width and height must be positive and the vertical FOV in (0, 180) degrees");
   const double tan_v = std::tan(g_.vfov_deg * kPi / 360), tan_h = tan_v * g_.width / g_.height;
-  rays_.resize(size_t(g_.width) * g_.height * 3);
+  ray_x_.resize(size_t(g_.width) * g_.height);
+  ray_y_.resize(ray_x_.size());
   // Row r of the image is row r of the OpenGL viewport as glReadPixels stores it (bottom first):
   // MatterSim returns that buffer unflipped, and its views come out upright that way.
-  float* p = rays_.data();
+  size_t k = 0;
   for (int r = 0; r < g_.height; ++r)
-    for (int c = 0; c < g_.width; ++c) {
-      *p++ = float((2 * (c + 0.5) / g_.width - 1) * tan_h);
-      *p++ = float((2 * (r + 0.5) / g_.height - 1) * tan_v);
-      *p++ = -1.0f;
+    for (int c = 0; c < g_.width; ++c, ++k) {
+      ray_x_[k] = float((2 * (c + 0.5) / g_.width - 1) * tan_h);
+      ray_y_[k] = float((2 * (r + 0.5) / g_.height - 1) * tan_v);
     }
 }
+
+namespace {
+// The remap coordinates of n pixels: each eye ray (x, y, −1) rotated into the cube's frame, its
+// face and texel coordinate s·n − ½ (texel centres at integers), shifted into the face's atlas
+// slot. Branch-free, so the compiler runs it in SIMD lanes (an AVX2 clone where the CPU has it;
+// no FMA, so every lane does the same float operations as the scalar code and the pixels do not
+// depend on the CPU).
+__attribute__((target_clones("avx2", "default")))
+void cube_coordinates(const float* m, const float* __restrict ray_x, const float* __restrict ray_y, size_t n,
+                      float half, float slot, float* __restrict map_x, float* __restrict map_y) {
+  const float m0 = m[0], m1 = m[1], m2 = m[2], m3 = m[3], m4 = m[4], m5 = m[5], m6 = m[6], m7 = m[7], m8 = m[8];
+  for (size_t k = 0; k < n; ++k) {
+    const float dx = ray_x[k], dy = ray_y[k];
+    const float x = m0 * dx + m1 * dy + m2 * -1.0f;
+    const float y = m3 * dx + m4 * dy + m5 * -1.0f;
+    const float z = m6 * dx + m7 * dy + m8 * -1.0f;
+    const float ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
+    // The major axis: x where |x| is largest (ties to x, then y), as the cube-map rule says.
+    // Each answer is computed and chosen by a select (on_x and on_y exclude each other), in the
+    // form GCC 12 if-converts: a branch would keep the loop scalar.
+    const int on_x = (ax >= ay) & (ax >= az);
+    const int on_y = (1 - on_x) & (ay >= az);
+    float ma = on_x ? ax : az;
+    ma = on_y ? ay : ma;
+    const float sc_x = x > 0 ? -z : z, sc_z = z > 0 ? x : -x;
+    float sc = on_x ? sc_x : sc_z;
+    sc = on_y ? x : sc;
+    const float tc_y = y > 0 ? z : -z;
+    const float tc = on_y ? tc_y : -y;
+    const float face_x = x > 0 ? 2.0f : 4.0f, face_y = y > 0 ? 0.0f : 5.0f, face_z = z > 0 ? 1.0f : 3.0f;
+    float face = on_x ? face_x : face_z;
+    face = on_y ? face_y : face;
+    const float inv = half / ma;
+    map_x[k] = face * slot + 0.5f + (sc * inv + half);
+    map_y[k] = 0.5f + (tc * inv + half);
+  }
+}
+}  // namespace
 
 cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
   const int n = sky.faces[0].rows, slot = n + 2;
@@ -170,43 +208,28 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
   return atlas;
 }
 
-cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<double, 16>& pose, double heading,
-                             double elevation) const {
+void ViewRenderer::remap_coordinates(int n, const std::array<double, 16>& pose, double heading, double elevation,
+                                     cv::Mat* map_x, cv::Mat* map_y) const {
   // Row-major floats for the per-pixel loop.
   const Eigen::Matrix<float, 3, 3, Eigen::RowMajor> rotation =
       CameraPose::from_matrix(pose).eye_to_cube(heading, elevation).cast<float>();
-  const float* m = rotation.data();
-  cv::Mat map(g_.height, g_.width, CV_32FC2);
-  const float half = 0.5f * n, slot = float(n + 2);
-  const float* d = rays_.data();
-  for (int r = 0; r < g_.height; ++r) {
-    float* out = map.ptr<float>(r);
-    for (int c = 0; c < g_.width; ++c, d += 3, out += 2) {
-      const float x = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
-      const float y = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
-      const float z = m[6] * d[0] + m[7] * d[1] + m[8] * d[2];
-      const float ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
-      float sc, tc, ma;
-      int face;
-      if (ax >= ay && ax >= az) {
-        ma = ax; tc = -y;
-        if (x > 0) { face = 2; sc = -z; } else { face = 4; sc = z; }
-      } else if (ay >= az) {
-        ma = ay; sc = x;
-        if (y > 0) { face = 0; tc = z; } else { face = 5; tc = -z; }
-      } else {
-        ma = az; tc = -y;
-        if (z > 0) { face = 1; sc = x; } else { face = 3; sc = -x; }
-      }
-      // texel coordinate s·n − ½ (texel centres at integers), shifted into the face's atlas slot
-      const float inv = half / ma;
-      out[0] = face * slot + 0.5f + (sc * inv + half);
-      out[1] = 0.5f + (tc * inv + half);
-    }
-  }
+  map_x->create(g_.height, g_.width, CV_32FC1);
+  map_y->create(g_.height, g_.width, CV_32FC1);
+  cube_coordinates(rotation.data(), ray_x_.data(), ray_y_.data(), ray_x_.size(), 0.5f * n, float(n + 2),
+                   map_x->ptr<float>(), map_y->ptr<float>());
+}
+
+cv::Mat ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y) {
   cv::Mat view;
-  cv::remap(atlas, view, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(atlas, view, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   return view;
+}
+
+cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<double, 16>& pose, double heading,
+                             double elevation) const {
+  cv::Mat map_x, map_y;
+  remap_coordinates(n, pose, heading, elevation, &map_x, &map_y);
+  return remap_atlas(atlas, map_x, map_y);
 }
 
 std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::array<double, 16>& pose,

@@ -64,6 +64,11 @@ class ViewRenderer {
   // One view looking along (heading, elevation), BGR uint8 width×height, row 0 = top.
   cv::Mat render(const cv::Mat& atlas, int face_size, const std::array<double, 16>& pose, double heading,
                  double elevation) const;
+  // render() in its two parts: where each pixel samples the atlas (CV_32FC1 x and y planes,
+  // width×height), and OpenCV's bilinear remap of the atlas at those coordinates.
+  void remap_coordinates(int face_size, const std::array<double, 16>& pose, double heading, double elevation,
+                         cv::Mat* map_x, cv::Mat* map_y) const;
+  static cv::Mat remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y);
   // The 36 views in MatterSim's order (ix = heading_step + 12·level), rendered on `threads` threads.
   std::vector<cv::Mat> render_views(const Skybox& sky, const std::array<double, 16>& pose, int threads = 1) const;
   // The faces packed side by side with a one-texel border from their neighbours.
@@ -71,7 +76,9 @@ class ViewRenderer {
 
  private:
   ViewGeometry g_;
-  std::vector<float> rays_;  // the eye ray (x, y, −1) of every pixel, row-major, the same for all views
+  // The eye ray (x, y, −1) of every pixel, the same for all views: x and y, one row-major plane
+  // each (planes let the per-pixel loop run in SIMD lanes).
+  std::vector<float> ray_x_, ray_y_;
 };
 
 // The 36 views as one image, 12 columns (heading 0°..330°) × 3 rows (elevation +30° on top),
