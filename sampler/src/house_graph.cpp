@@ -2,7 +2,8 @@
 
 #include <cmath>
 #include <optional>
-#include <queue>
+#include <algorithm>
+#include <functional>
 
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
@@ -70,20 +71,25 @@ void AllPairs::compute(const HouseGraph& g) {
   hops_.assign(nn, -1);
   using Item = std::pair<double, int>;
   std::vector<char> done(static_cast<size_t>(n_));
+  // A binary heap on one reused vector: std::priority_queue's own operations (push_heap,
+  // pop_heap, same order) without a fresh allocation per source.
+  std::vector<Item> heap;
+  const std::greater<Item> later;
   for (int s = 0; s < n_; ++s) {
     if (!g.included(s)) continue;
     double* dist = &dist_[idx(s, 0)];
     int32_t* pred = &pred_[idx(s, 0)];
     int16_t* hops = &hops_[idx(s, 0)];
     std::fill(done.begin(), done.end(), 0);
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    heap.clear();
     dist[s] = 0;
     hops[s] = 0;
     pred[s] = s;
-    heap.push({0.0, s});
+    heap.push_back({0.0, s});
     while (!heap.empty()) {
-      auto [d, u] = heap.top();
-      heap.pop();
+      std::pop_heap(heap.begin(), heap.end(), later);
+      auto [d, u] = heap.back();
+      heap.pop_back();
       if (done[size_t(u)]) continue;
       done[size_t(u)] = 1;
       for (const Edge& e : g.neighbours(u)) {
@@ -93,7 +99,8 @@ void AllPairs::compute(const HouseGraph& g) {
           dist[e.to] = nd;
           pred[e.to] = u;
           hops[e.to] = int16_t(hops[u] + 1);
-          heap.push({nd, e.to});
+          heap.push_back({nd, e.to});
+          std::push_heap(heap.begin(), heap.end(), later);
         }
       }
     }

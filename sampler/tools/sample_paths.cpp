@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     r.write_json(file, graphs, o.threads);
     std::fprintf(stderr,
                  "sample-paths: %zu scans, %lld qualifying pairs, %lld selected, %zu written to %s "
-                 "(load %.2f s, sample %.2f s, write %.2f s)\n",
+                 "(load %.3f s, sample %.3f s, write %.3f s)\n",
                  graphs.size(), (long long)r.qualifying_pairs, (long long)r.selected, r.paths.size(), file.c_str(),
                  t1 - t0, t2 - t1, now_seconds() - t2);
     // Only with --stats: 178,300 paths as R2RPath strings cost as much as writing them did.
