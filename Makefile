@@ -45,6 +45,7 @@ bench: build
 	/usr/bin/python3 benchmarks/bench_sample_paths.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	/usr/bin/python3 benchmarks/bench_featurize.py --bin $(BUILD)/bin
 	$(BUILD)/bin/bench-speaker --shared $(NAVFORGE_SHARED)
+	/usr/bin/python3 benchmarks/bench_train_speaker.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-feature-store --dir /tmp/navforge-bench-store
 	/usr/bin/python3 benchmarks/bench_pretrain.py --bin $(BUILD)/bin --shared $(NAVFORGE_SHARED)
 	$(BUILD)/bin/bench-pretrain-model

@@ -6,6 +6,7 @@
 //   bench-pretrain-model [--threads N] [--device cpu|cuda] [--tiny-batch 32] [--base-batch 8]
 #include <cstdio>
 #include <thread>
+#include <tuple>
 
 #include "navforge/common/tool.h"
 #include "navforge/nn/torch_io.h"
@@ -82,6 +83,17 @@ int main(int argc, char** argv) {
       if (name == std::string("base"))
         std::printf("; the paper's step (8 GPUs x 96) would take %.0f s here", 768 / r.samples_per_s);
       std::printf("\n");
+      // The model's own product shapes, timed alone: a model of small products cannot beat them.
+      const int64_t tokens = int64_t(batch) * 80, views = int64_t(batch) * 36, h = c.hidden;
+      std::printf("         its products alone (GFLOP/s, share of GEMM): ");
+      for (auto [label, m, k, n] : {std::tuple{"attention", tokens, h, h}, std::tuple{"ffn in", tokens, h, int64_t(c.ffn)},
+                                    std::tuple{"ffn out", tokens, int64_t(c.ffn), h},
+                                    std::tuple{"visual", views, int64_t(c.visual_dim), h},
+                                    std::tuple{"mlm head", int64_t(batch) * 6, h, int64_t(c.vocab)}}) {
+        const double g = measured_linear_gflops(m, k, n, device);
+        std::printf("%s [%lld x %lld]x[%lld x %lld] %.1f (%.2f)%s", label, (long long)m, (long long)k, (long long)k,
+                    (long long)n, g, g / gemm, std::string(label) == "mlm head" ? "\n" : ", ");
+      }
     }
   });
 }

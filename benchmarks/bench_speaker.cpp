@@ -1,17 +1,22 @@
 // Speaker synthesis at paper size: hidden 512, word embedding 256, features 2048 + 128, the R2R
-// vocabulary, R2R-length paths (R2R val_seen's). Prints instructions/s for argmax and beam 5 and
-// the FLOP rate achieved beside the machine's GEMM rate measured in the same run.
-//   bench-speaker --shared ../shared [--threads 2] [--batch 64] [--paths 340]
+// vocabulary, R2R-length paths (R2R val_seen's 340, repeated up to --paths). Prints instructions/s for argmax and beam 5 at each
+// --batch (paths per forward pass; the default 64 and a large one: the per-step products are
+// [batch x 512] x [512 x 2048] and smaller, whose GEMM rate grows with the batch), and the FLOP
+// rate achieved beside the machine's GEMM rate measured in the same run.
+//   bench-speaker --shared ../shared [--threads 2] [--batch 64,512] [--paths 2048]
 // The model is randomly initialised and the features are random (a store is written to a
 // temporary folder): throughput does not depend on the weights, only on the lengths decoded,
 // which are fixed here by capping every instruction at R2R's mean length (29 words).
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <set>
 
 #include "navforge/common/tool.h"
 #include "navforge/features/feature_store.h"
+#include "navforge/formats/error.h"
 #include "navforge/formats/random.h"
+#include "navforge/nn/torch_io.h"
 #include "navforge/speaker/training.h"
 
 using namespace navforge;
@@ -30,18 +35,19 @@ double flops(const SpeakerConfig& c, double t, double l, double rows) {
 int main(int argc, char** argv) {
   CLI::App app{"speaker synthesis benchmark", "bench-speaker"};
   std::string shared = "../shared", tmp = "/tmp/navforge-bench-speaker";
-  int threads = 2, batch = 64, limit = 340, words = 29;
+  int threads = 2, limit = 2048, words = 29;
+  std::vector<int> batches{64, 512};
   app.add_option("--shared", shared)->capture_default_str();
   app.add_option("--threads", threads)->capture_default_str();
-  app.add_option("--batch", batch, "paths per forward pass")->capture_default_str();
-  app.add_option("--paths", limit, "paths (R2R val_seen's first N)")->capture_default_str();
+  app.add_option("--batch", batches, "paths per forward pass (one run per value)")->delimiter(',')->capture_default_str();
+  app.add_option("--paths", limit, "paths (R2R val_seen's, repeated to N)")->capture_default_str();
   app.add_option("--words", words, "words per instruction (R2R's mean is 29)")->capture_default_str();
   app.add_option("--tmp", tmp)->capture_default_str();
   return tool_main(app, argc, argv, [&] {
     set_torch_threads(threads);
     const std::string conn = shared + "/data/matterport/connectivity";
     std::vector<R2RPath> records = read_r2r(shared + "/data/r2r/R2R_val_seen.json");
-    if (int(records.size()) > limit) records.resize(size_t(limit));
+    if (limit < 1) throw InputError("", "--paths", "must be positive");
     // A store of random F16 features for the viewpoints these paths visit.
     std::filesystem::remove_all(tmp);
     {
@@ -71,18 +77,42 @@ int main(int argc, char** argv) {
     std::vector<SpeakerPath> paths;
     std::vector<int64_t> ids;
     double steps = 0;
-    for (auto& p : records) {
+    // Repeated to --paths (an R2R path id per copy): enough for several large batches per thread.
+    for (size_t k = 0; int(paths.size()) < limit; ++k) {
+      const R2RPath& p = records[k % records.size()];
       paths.push_back(world.prepare(p, "R2R_val_seen.json", std::to_string(p.path_id)));
-      ids.push_back(p.path_id);
+      ids.push_back(p.path_id + int64_t(k / records.size()) * 100000);
       steps += double(paths.back().steps.size());
     }
     const double mean_t = steps / double(paths.size());
     const double gemm = measured_gemm_gflops();
     std::printf("speaker synthesis: %zu R2R val_seen paths (%.2f steps each), hidden %d, embedding %d, F = %d, vocab %d, "
-                "%d words per instruction, batch %d, %d threads\n",
-                paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, batch, threads);
+                "%d words per instruction, %d threads\n",
+                paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, threads);
     std::printf("  GEMM (1024^2 float32, torch): %.1f GFLOP/s\n", gemm);
-    for (int beam : {1, 5}) {
+    // The decoder's five products per word at a batch's shape, timed alone with one BLAS thread
+    // (as each synthesis worker runs): the bound they put on argmax, encoder not counted.
+    auto decoder_bound = [&](int64_t rows, double* gflops) {
+      const int64_t h = cfg.hidden, e = cfg.word_embedding, v = cfg.vocab;
+      const std::vector<std::array<int64_t, 2>> shapes{{e, 4 * h}, {h, 4 * h}, {h, h}, {2 * h, h}, {h, v}};
+      ScopedBlasThreads one(1);
+      double seconds = 0, flop = 0;
+      for (auto [k, n] : shapes) {
+        const double f = 2.0 * double(rows) * double(k) * double(n);
+        seconds += f / (measured_linear_gflops(rows, k, n) * 1e9);
+        flop += f;
+      }
+      *gflops = flop / seconds / 1e9;
+      return double(threads) * double(rows) / (double(words + 1) * seconds);  // instructions/s
+    };
+    for (int batch : batches) {
+      double g = 0;
+      const double bound = decoder_bound(batch, &g);
+      std::printf("  batch %4d: the decoder's products alone run at %.1f GFLOP/s a thread (%.2f of the GEMM rate per "
+                  "thread) -> at most %.0f argmax instructions/s on %d threads\n",
+                  batch, g, g * threads / gemm, bound, threads);
+    }
+    for (int batch : batches) for (int beam : {1, 5}) {
       SpeakerDecodeOptions d;
       d.mode = beam == 1 ? SpeakerDecodeOptions::Mode::kArgmax : SpeakerDecodeOptions::Mode::kBeam;
       d.beam = beam;
@@ -99,8 +129,8 @@ int main(int argc, char** argv) {
       len /= double(gen.size());
       const double per = flops(cfg, mean_t, len, beam);
       const double rate = double(paths.size()) / dt;
-      std::printf("  %-8s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h\n",
-                  beam == 1 ? "argmax" : "beam 5", rate, len, rate * per / 1e9, rate * per / 1e9 / gemm,
+      std::printf("  batch %4d %-7s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h\n",
+                  d.batch, beam == 1 ? "argmax" : "beam 5", rate, len, rate * per / 1e9, rate * per / 1e9 / gemm,
                   1e6 / rate / 3600);
     }
     std::filesystem::remove_all(tmp);

@@ -88,6 +88,23 @@ double measured_gemm_gflops(torch::Device device) {
   return best;
 }
 
+double measured_linear_gflops(int64_t m, int64_t k, int64_t n, torch::Device device) {
+  torch::NoGradGuard no_grad;
+  auto x = torch::randn({m, k}).to(device), w = torch::randn({n, k}).to(device), b = torch::randn({n}).to(device);
+  auto y = torch::linear(x, w, b);
+  const double flops = 2.0 * double(m) * double(k) * double(n);
+  const int reps = int(std::clamp(4e8 / flops, 1.0, 1000.0));  // ~0.4 GFLOP a round
+  double best = 0;
+  for (int r = 0; r < 5; ++r) {
+    if (device.is_cuda()) torch::cuda::synchronize();
+    const double t0 = now_seconds();
+    for (int i = 0; i < reps; ++i) y = torch::linear(x, w, b);
+    if (device.is_cuda()) torch::cuda::synchronize();
+    best = std::max(best, reps * flops / (now_seconds() - t0) / 1e9);
+  }
+  return best;
+}
+
 void add_rng_state(ShardWriter& w) {
   auto rng = at::detail::getDefaultCPUGenerator().get_state();
   w.add("rng.torch_cpu", DType::U8, {rng.numel()}, rng.data_ptr<uint8_t>(), size_t(rng.numel()));

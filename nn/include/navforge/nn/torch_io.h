@@ -52,6 +52,10 @@ double optimizer_step(torch::optim::Optimizer& optimizer, torch::nn::Module& mod
 // The best of a few 1024 x 1024 float32 products on this device, GFLOP/s: what benchmarks
 // compare a model's FLOP rate with.
 double measured_gemm_gflops(torch::Device device = torch::kCPU);
+// The same for a layer's product at a model's own shape: x [m, k] times a Linear's weight
+// [n, k], transposed, plus its bias (torch::linear), the best of a few rounds. Small products run
+// far below the 1024² rate; a model made of them cannot run faster than this.
+double measured_linear_gflops(int64_t m, int64_t k, int64_t n, torch::Device device = torch::kCPU);
 
 // The CPU generator's state, saved into and restored from a checkpoint ("rng.torch_cpu").
 void add_rng_state(ShardWriter& w);
