@@ -60,7 +60,7 @@ void import_r2r_tsv(const std::string& tsv, const std::string& store_dir, DType 
     auto bad = [&](const std::string& what) { throw InputError(tsv, where, what); };
     auto fields = split_tabs(line);
     if (fields.size() != 6) bad("expected 6 tab-separated fields (scanId, viewpointId, image_w, image_h, vfov, features), found " + std::to_string(fields.size()));
-    double w, h, vfov;
+    double w = 0, h = 0, vfov = 0;  // (bad() throws; clang cannot see that and warns)
     if (!parse_number(fields[2], &w) || !parse_number(fields[3], &h) || !parse_number(fields[4], &vfov))
       bad("image_w, image_h and vfov must be numbers");
     // Checked before any conversion (found by fuzz_tsv: an image_w of 6e40 was narrowed to int, UB).
