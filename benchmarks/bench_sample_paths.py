@@ -101,12 +101,15 @@ def main():
         data = f.read()
     ours = json.loads(data)
     # The floor of the write phase: the same bytes, already formatted, written to a new file in
-    # the same folder (one write, then close), best of --repeat.
+    # the same folder in one write, then fsync'd as navforge's outputs are before their rename
+    # (formats/atomic_file.h), best of --repeat.
     t_copy = float("inf")
     for _ in range(args.repeat):
         t = time.perf_counter()
         with open(os.path.join(tmp, "copy.json"), "wb") as f:
             f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
         t_copy = min(t_copy, time.perf_counter() - t)
         os.remove(os.path.join(tmp, "copy.json"))
 
@@ -120,7 +123,7 @@ def main():
           % (args.threads, t_py / t_nf, ph_py[0] / ph[0], ph_py[1] / ph[1], ph_py[2] / ph[2]))
     print("  ratio python / navforge 1 thread:  total %.1fx" % (t_py / t_nf1))
     print("  navforge throughput: %.0f paths/s end to end (%d threads)" % (n_paths / t_nf, args.threads))
-    print("  writing the %.1f MB of output, already formatted, to a new file: %.3f s (navforge's write phase: %.3f s)"
+    print("  writing the %.1f MB of output, already formatted, to a new file and fsync: %.3f s (navforge's write phase: %.3f s)"
           % (len(data) / 1e6, t_copy, ph[2]))
     for name in os.listdir(tmp):
         os.remove(os.path.join(tmp, name))

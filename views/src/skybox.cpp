@@ -191,10 +191,12 @@ void cube_coordinates(const float* m, const float* __restrict ray_x, const float
 }
 }  // namespace
 
-cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
+cv::Mat ViewRenderer::make_atlas(const Skybox& sky, int threads) {
   const int n = sky.faces[0].rows, slot = n + 2;
-  cv::Mat atlas(n + 2, 6 * slot, CV_8UC3, cv::Scalar::all(0));
-  for (int f = 0; f < 6; ++f) {
+  // Not cleared first: every texel of every slot is written below (the face, then its border).
+  cv::Mat atlas(n + 2, 6 * slot, CV_8UC3);
+  parallel_for(6, threads, [&](size_t face) {
+    const int f = int(face);
     sky.faces[f].copyTo(atlas(cv::Rect(f * slot + 1, 1, n, n)));
     // The border: each texel takes the colour the neighbouring face has in that direction.
     for (int j = -1; j <= n; ++j)
@@ -204,7 +206,7 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky) {
         CubeHit h = cube_lookup(v[0], v[1], v[2]);
         atlas.at<cv::Vec3b>(j + 1, f * slot + 1 + i) = sample_bilinear(sky.faces[h.face], h.s * n - 0.5, h.t * n - 0.5);
       }
-  }
+  });
   return atlas;
 }
 
@@ -234,7 +236,7 @@ cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<doubl
 
 std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::array<double, 16>& pose,
                                                 int threads) const {
-  const cv::Mat atlas = make_atlas(sky);
+  const cv::Mat atlas = make_atlas(sky, threads);
   const int n = sky.faces[0].rows;
   std::vector<cv::Mat> views(kNumViews);
   parallel_for(kNumViews, threads, [&](size_t ix) {

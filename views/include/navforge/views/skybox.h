@@ -71,8 +71,9 @@ class ViewRenderer {
   static cv::Mat remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y);
   // The 36 views in MatterSim's order (ix = heading_step + 12·level), rendered on `threads` threads.
   std::vector<cv::Mat> render_views(const Skybox& sky, const std::array<double, 16>& pose, int threads = 1) const;
-  // The faces packed side by side with a one-texel border from their neighbours.
-  static cv::Mat make_atlas(const Skybox& sky);
+  // The faces packed side by side with a one-texel border from their neighbours (`threads`
+  // faces at a time).
+  static cv::Mat make_atlas(const Skybox& sky, int threads = 1);
 
  private:
   ViewGeometry g_;
