@@ -15,9 +15,6 @@ state rather than zeros (no FLOPs either way), and Adam replaces RMSprop. A seco
 torch", is the same model with the attention as one batched product, to show how much of the
 ratio is EnvDrop's expansion and how much is the runtime.
 
-train-speaker runs twice: as it is, and with --pack-words (the decoder at the words only, not
-at the padding: another computation of the same loss, other bytes).
-
 Inputs: batches of 64 instructions drawn from R2R train, tokenized as EnvDrop does (BOS, words,
 EOS, at most 80), paths of len(path) steps; the peer's features are random (the time does not
 depend on their values, only on the shapes, which are the same). Time per iteration is taken
@@ -174,13 +171,13 @@ def gemm_gflops(n=1024, reps=20):
 PROGRESS = re.compile(r"iteration (\d+)/\d+ .*, (\d+) words, ([0-9.]+) s,")
 
 
-def navforge_seconds_per_iteration(args, tmp, extra=()):
+def navforge_seconds_per_iteration(args, tmp):
     n = args.warmup + args.iterations
     cmd = [os.path.join(args.bin, "train-speaker"), "--connectivity", os.path.join(args.shared, "data/matterport/connectivity"),
            "--train", os.path.join(args.shared, "data/r2r/R2R_train.json"),
            "--vocab", os.path.join(args.shared, "data/r2r/train_vocab.txt"), "-o", os.path.join(tmp, "speaker"),
            "--iterations", str(n), "--log-every", str(args.warmup), "--val-every", str(n),
-           "--threads", str(args.threads), "--batch", "64", *extra]
+           "--threads", str(args.threads), "--batch", "64"]
     err = subprocess.run(cmd, check=True, capture_output=True, text=True).stderr
     marks = {int(m.group(1)): (int(m.group(2)), float(m.group(3))) for m in PROGRESS.finditer(err)}
     (w0, t0), (w1, t1) = marks[args.warmup], marks[n - n % args.warmup]
@@ -217,10 +214,8 @@ def main():
           "vocab %d), R2R train, %d threads, %d iterations timed after %d" % (len(words), args.threads, args.iterations, args.warmup))
     print("  %.1f GFLOP per iteration (forward + backward over %.0f padded word positions, %.0f of them words)"
           % (flops / 1e9, padded_words, peer_words))
-    print("  (--pack-words computes the decoder at the words only: %.0f%% of the padded positions)" % (100 * peer_words / padded_words))
     for r in range(args.rounds):
         nav, nav_words = navforge_seconds_per_iteration(args, tmp)
-        packed, _ = navforge_seconds_per_iteration(args, tmp, ["--pack-words"])
         envdrop = peer_seconds_per_iteration(batches, len(words), args, lean=False)
         lean = peer_seconds_per_iteration(batches, len(words), args, lean=True)
         gemm = gemm_gflops()
@@ -228,10 +223,8 @@ def main():
         print("  round %d: train-speaker %.3f s/iteration (%.0f target words each); EnvDrop in torch %.3f s (%.0f words) "
               "-> ratio %.2fx; lean torch %.3f s -> ratio %.2fx" % (r + 1, nav, nav_words, envdrop, peer_words,
                                                                  envdrop / nav, lean, lean / nav))
-        print("           train-speaker --pack-words %.3f s/iteration -> ratio %.2fx EnvDrop, %.2fx lean torch, %.2fx the default"
-              % (packed, envdrop / packed, lean / packed, nav / packed))
         print("           GEMM (1024^2 float32, torch) %.1f GFLOP/s: train-speaker runs at %.2f of it; the whole iteration "
-              "at the GEMM rate would take %.3f s, at most %.1fx the EnvDrop peer without --pack-words" % (gemm, floor / nav, floor, envdrop / floor))
+              "at the GEMM rate would take %.3f s, at most %.1fx the EnvDrop peer" % (gemm, floor / nav, floor, envdrop / floor))
     subprocess.run(["rm", "-rf", tmp], check=True)
 
 

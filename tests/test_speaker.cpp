@@ -101,49 +101,6 @@ TEST(SpeakerMetrics, EvalToolScoresTheMostCommonInstructionBaseline) {
   EXPECT_EQ(r.output.substr(r.output.find('\n') + 1), p.output);
 }
 
-// decode_words is decode() at the words: the same logits and the same gradients (eval mode, so
-// no dropout draws), for rows of different lengths in an unsorted batch.
-TEST(SpeakerModel, DecodeWordsIsDecodeAtTheWords) {
-  torch::manual_seed(3);
-  SpeakerConfig c;
-  c.feature_dim = 24;
-  c.store_dim = 8;
-  c.vocab = 30;
-  c.word_embedding = 16;
-  c.hidden = 32;
-  Speaker model(c);
-  model->eval();
-  const int64_t b = 5, t = 4, l = 9;
-  auto actions = torch::rand({b, t, c.feature_dim}), views = torch::rand({b, t, 36, c.feature_dim});
-  auto steps = torch::tensor({4, 2, 3, 1, 4}, torch::kLong), word_lengths = torch::tensor({3, 9, 1, 6, 9}, torch::kLong);
-  auto words = torch::randint(3, c.vocab, {b, l}, torch::kLong), target = torch::randint(3, c.vocab, {b, l}, torch::kLong);
-  for (int64_t i = 0; i < b; ++i) {
-    words.index_put_({i, torch::indexing::Slice(word_lengths[i].item<int64_t>(), torch::indexing::None)}, 0);
-    target.index_put_({i, torch::indexing::Slice(word_lengths[i].item<int64_t>(), torch::indexing::None)}, 0);
-  }
-  auto loss_and_grads = [&](bool packed) {
-    model->zero_grad();
-    SpeakerContext e = model->encode(actions, views, steps);
-    torch::Tensor logits, loss;
-    if (packed) {
-      logits = model->decode_words(e, words, word_lengths);
-      loss = torch::nn::functional::cross_entropy(logits, pack_words(target, word_lengths));
-    } else {
-      logits = pack_words(model->decode(e, words), word_lengths);
-      loss = torch::nn::functional::cross_entropy(logits, pack_words(target, word_lengths));
-    }
-    loss.backward();
-    std::vector<torch::Tensor> grads{logits.detach().clone()};
-    for (auto& p : model->parameters()) grads.push_back(p.grad().clone());
-    return grads;
-  };
-  auto padded = loss_and_grads(false), packed = loss_and_grads(true);
-  ASSERT_EQ(padded[0].size(0), word_lengths.sum().item<int64_t>());
-  ASSERT_EQ(padded.size(), packed.size());
-  for (size_t k = 0; k < padded.size(); ++k)
-    EXPECT_TRUE(torch::allclose(padded[k], packed[k], 1e-4, 1e-6)) << (k ? "gradient " + std::to_string(k) : "logits");
-}
-
 class SpeakerTraining : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -164,14 +121,6 @@ TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
   ASSERT_EQ(log.size(), 2u);
   const size_t c1 = log[1].find('\t'), c2 = log[1].find('\t', c1 + 1);
   EXPECT_LT(std::stod(log[1].substr(c2 + 1)), 0.05) << log[1];
-  // --pack-words fits as well (other dropout draws and sums: not the same bytes, the same fit).
-  auto rp = test::run(train_cmd(train_, dir_.file("overfit-packed"), 400,
-                                "--pack-words --dropout 0 --lr 5e-3 --val " + train_ + " --val-every 400"));
-  ASSERT_EQ(rp.exit_code, 0) << rp.output;
-  std::vector<std::string> packed_log = read_lines(dir_.file("overfit-packed") + "/train_log.tsv");
-  ASSERT_EQ(packed_log.size(), 2u);
-  const size_t p1 = packed_log[1].find('\t'), p2 = packed_log[1].find('\t', p1 + 1);
-  EXPECT_LT(std::stod(packed_log[1].substr(p2 + 1)), 0.05) << packed_log[1];
 
   SpeakerCheckpoint info;
   Speaker model = load_speaker(out + "/best.safetensors", &info);

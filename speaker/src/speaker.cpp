@@ -103,30 +103,6 @@ torch::Tensor SpeakerImpl::decode(const SpeakerContext& e, torch::Tensor words) 
   return project_(drop_(attend_words(out, e)));
 }
 
-torch::Tensor pack_words(torch::Tensor x, torch::Tensor word_lengths) {
-  return torch::nn::utils::rnn::pack_padded_sequence(x, word_lengths, /*batch_first=*/true, /*enforce_sorted=*/false).data();
-}
-
-torch::Tensor SpeakerImpl::decode_words(const SpeakerContext& e, torch::Tensor words, torch::Tensor word_lengths) {
-  namespace rnn = torch::nn::utils::rnn;
-  auto packed = rnn::pack_padded_sequence(drop_(embedding_(words)), word_lengths, true, false);
-  auto out = std::get<0>(decoder_->forward_with_packed_input(packed, std::make_tuple(e.h0, e.c0)));
-  // Packed row r belongs to batch item item[r]: time step t holds the first batch_sizes[t] items
-  // of sorted_indices.
-  const auto sizes = out.batch_sizes().to(torch::kCPU).contiguous();
-  const auto order = out.sorted_indices().to(torch::kCPU).contiguous();
-  const int64_t* size = sizes.data_ptr<int64_t>();
-  std::vector<int64_t> item;
-  for (int64_t t = 0; t < sizes.numel(); ++t) item.insert(item.end(), order.data_ptr<int64_t>(), order.data_ptr<int64_t>() + size[t]);
-  const auto rows = torch::tensor(item, torch::kLong).to(e.ctx.device());
-  auto x = out.data();                                        // [N, H]
-  auto ctx = e.ctx.index_select(0, rows);                     // [N, T, H]
-  auto scores = torch::bmm(ctx, word_in_(x).unsqueeze(2)).squeeze(2);
-  scores = scores.masked_fill(~e.mask.index_select(0, rows), -std::numeric_limits<float>::infinity());
-  auto weighted = torch::bmm(torch::softmax(scores, -1).unsqueeze(1), ctx).squeeze(1);  // [N, H]
-  return project_(drop_(torch::tanh(word_out_(torch::cat({weighted, x}, -1)))));
-}
-
 torch::Tensor SpeakerImpl::step(const SpeakerContext& e, torch::Tensor words, torch::Tensor& h, torch::Tensor& c) {
   auto emb = drop_(embedding_(words.unsqueeze(1)));            // [N, 1, E]
   auto r = decoder_->forward(emb, std::make_tuple(h, c));

@@ -147,7 +147,6 @@ double train_speaker(const SpeakerTrainOptions& o) {
   nlohmann::ordered_json extra = {{"train", o.train_file}, {"val", o.val_file}, {"store", o.store},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"seed", o.seed},
                                   {"agent", agent_model_name(o.agent)}};
-  if (o.pack_words) extra["pack_words"] = true;  // only when on: the default's checkpoints keep their bytes
   model->train();
   const double t0 = now_seconds();
   double loss_acc = 0;
@@ -171,24 +170,15 @@ double train_speaker(const SpeakerTrainOptions& o) {
     }
     SpeakerBatch b = make_speaker_batch(world, ptrs, device);
     auto [in, tgt] = teacher_forcing(seqs, &words);
-    SpeakerContext ctx = model->encode(b.actions, b.views, b.lengths);
-    torch::Tensor loss;
-    if (o.pack_words) {
-      auto word_lengths = torch::empty({int64_t(seqs.size())}, torch::kLong);
-      for (size_t r = 0; r < seqs.size(); ++r) word_lengths[int64_t(r)] = int64_t(seqs[r]->size()) - 1;
-      auto logits = model->decode_words(ctx, in.to(device), word_lengths);
-      loss = torch::nn::functional::cross_entropy(logits, pack_words(tgt, word_lengths).to(device));
-    } else {
-      auto logits = model->decode(ctx, in.to(device));
-      loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
-                                                  torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
-    }
+    auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
+    auto loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
+                                                     torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
     loss_acc += optimizer_step(opt, *model, loss, o.clip);
     ++loss_n;
     const int64_t done = it + 1;
     if (done % o.log_every == 0) {
       const double dt = now_seconds() - t0;
-      // The elapsed time lets a benchmark take the time per iteration without the setup.
+      // The words and seconds so far let a benchmark take the time per iteration without the setup.
       std::fprintf(stderr, "train-speaker: iteration %lld/%lld loss %.4f (%.0f words/s, %lld words, %.2f s, ETA %.0f s)\n",
                    (long long)done, (long long)o.iterations, loss_acc / double(loss_n), double(words) / dt,
                    (long long)words, dt, dt / double(done - start) * double(o.iterations - done));

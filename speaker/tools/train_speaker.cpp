@@ -30,9 +30,6 @@ int main(int argc, char** argv) {
   app.add_option("--word-embedding", o.model.word_embedding, "word embedding size")->capture_default_str();
   app.add_option("--dropout", o.model.dropout, "dropout")->capture_default_str();
   app.add_option("--feature-dropout", o.model.feature_dropout, "dropout on the visual features")->capture_default_str();
-  app.add_flag("--pack-words", o.pack_words,
-               "compute the decoder at the words only, not the padding (faster; the same loss up to rounding, "
-               "other bytes than without it)");
   app.add_option("--val-every", o.val_every, "iterations between validations and checkpoints")->capture_default_str();
   app.add_option("--val-paths", o.val_paths, "validate on the first N paths (0: all)")->capture_default_str();
   app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();

@@ -41,12 +41,6 @@ class SpeakerImpl : public torch::nn::Module {
   SpeakerContext encode(torch::Tensor actions, torch::Tensor views, torch::Tensor lengths);
   // Teacher forcing: words [B, L] (BOS first) -> logits [B, L, V].
   torch::Tensor decode(const SpeakerContext& e, torch::Tensor words);
-  // Teacher forcing over the words alone (train-speaker --pack-words): words [B, L] (BOS first),
-  // word_lengths [B] (int64, on the CPU: the positions of each row that hold words) -> logits
-  // [N, V] for the N = sum(word_lengths) positions in PackedSequence order (time-major, rows by
-  // decreasing length; pack the targets with pack_words). The same function as decode() at those
-  // positions, without computing the padding: up to half of a batch's positions in R2R.
-  torch::Tensor decode_words(const SpeakerContext& e, torch::Tensor words, torch::Tensor word_lengths);
   // One decoding step: words [N] -> logits [N, V]; h, c ([1, N, H]) are advanced in place.
   torch::Tensor step(const SpeakerContext& e, torch::Tensor words, torch::Tensor& h, torch::Tensor& c);
 
@@ -60,8 +54,5 @@ class SpeakerImpl : public torch::nn::Module {
   torch::nn::Dropout drop_{nullptr}, feat_drop_{nullptr};
 };
 TORCH_MODULE(Speaker);
-
-// x [B, L, ...] at the positions below word_lengths [B], in decode_words' order: [N, ...].
-torch::Tensor pack_words(torch::Tensor x, torch::Tensor word_lengths);
 
 }  // namespace navforge

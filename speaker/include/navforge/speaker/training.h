@@ -25,9 +25,6 @@ struct SpeakerTrainOptions {
   int threads = 1;
   std::string device = "cpu";
   AgentModel agent = AgentModel::kDiscretized;
-  // Compute the decoder at the words only, not at the padding (Speaker::decode_words): the same
-  // loss up to rounding, but other dropout draws and other sums, so other bytes than the default.
-  bool pack_words = false;
 };
 // Writes output_dir/{best,last}.safetensors, vocab.txt and train_log.tsv (iteration, train
 // loss, validation loss, validation BLEU-4, seconds). Returns the best validation BLEU-4.
