@@ -90,25 +90,39 @@ int main(int argc, char** argv) {
                 "%d words per instruction, %d threads\n",
                 paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, threads);
     std::printf("  GEMM (1024^2 float32, torch): %.1f GFLOP/s\n", gemm);
-    // The decoder's five products per word at a batch's shape, timed alone with one BLAS thread
-    // (as each synthesis worker runs): the bound they put on argmax, encoder not counted.
+    // The decoder's five products per word at a batch's shape, one after another as a step runs
+    // them (their 11 MB of weights do not stay in cache), with one BLAS thread (as each synthesis
+    // worker runs): the bound they put on argmax, the encoder and every other op not counted.
     auto decoder_bound = [&](int64_t rows, double* gflops) {
+      torch::NoGradGuard no_grad;
       const int64_t h = cfg.hidden, e = cfg.word_embedding, v = cfg.vocab;
       const std::vector<std::array<int64_t, 2>> shapes{{e, 4 * h}, {h, 4 * h}, {h, h}, {2 * h, h}, {h, v}};
-      ScopedBlasThreads one(1);
-      double seconds = 0, flop = 0;
+      std::vector<torch::Tensor> x, w, b;
+      double flop = 0;
       for (auto [k, n] : shapes) {
-        const double f = 2.0 * double(rows) * double(k) * double(n);
-        seconds += f / (measured_linear_gflops(rows, k, n) * 1e9);
-        flop += f;
+        x.push_back(torch::randn({rows, k}));
+        w.push_back(torch::randn({n, k}));
+        b.push_back(torch::randn({n}));
+        flop += 2.0 * double(rows) * double(k) * double(n);
       }
-      *gflops = flop / seconds / 1e9;
-      return double(threads) * double(rows) / (double(words + 1) * seconds);  // instructions/s
+      ScopedBlasThreads one(1);
+      auto step = [&] {
+        for (size_t i = 0; i < shapes.size(); ++i) torch::linear(x[i], w[i], b[i]);
+      };
+      step();
+      double best = 1e30;
+      for (int r = 0; r < 5; ++r) {
+        const double t0 = now_seconds();
+        for (int i = 0; i < 10; ++i) step();
+        best = std::min(best, (now_seconds() - t0) / 10);
+      }
+      *gflops = flop / best / 1e9;
+      return double(threads) * double(rows) / (double(words + 1) * best);  // instructions/s
     };
     for (int batch : batches) {
       double g = 0;
       const double bound = decoder_bound(batch, &g);
-      std::printf("  batch %4d: the decoder's products alone run at %.1f GFLOP/s a thread (%.2f of the GEMM rate per "
+      std::printf("  batch %4d: the decoder's products, one step's in a row, run at %.1f GFLOP/s a thread (%.2f of the GEMM rate per "
                   "thread) -> at most %.0f argmax instructions/s on %d threads\n",
                   batch, g, g * threads / gemm, bound, threads);
     }

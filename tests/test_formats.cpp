@@ -7,6 +7,7 @@
 #include "navforge/formats/dataset.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
+#include "navforge/formats/parallel.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"
@@ -15,6 +16,42 @@
 
 using namespace navforge;
 using navforge::test::TempDir;
+
+// Items reach consume in order, whatever the thread count and however long each takes to
+// produce; an exception on either side stops the pipeline and reaches the caller.
+TEST(OrderedPipeline, ConsumesInOrderAndPassesExceptionsOn) {
+  for (int threads : {1, 2, 3, 8}) {
+    for (size_t n : {size_t(0), size_t(1), size_t(5), size_t(200)}) {
+      std::string joined, want;
+      for (size_t i = 0; i < n; ++i) want += std::to_string(i) + ",";
+      ordered_pipeline(
+          n, threads,
+          [](size_t i, std::string& out) {
+            volatile uint64_t spin = 0;  // uneven work: later items often finish first
+            for (uint64_t k = 0; k < (i * 7919) % 50000; ++k) spin = spin + k;
+            out += std::to_string(i) + ",";
+          },
+          [&](size_t i, const std::string& piece) {
+            EXPECT_EQ(piece, std::to_string(i) + ",");
+            joined += piece;
+          });
+      EXPECT_EQ(joined, want) << threads << " threads, " << n << " items";
+    }
+    EXPECT_THROW(ordered_pipeline(
+                     100, threads, [](size_t i, std::string&) { if (i == 37) throw std::runtime_error("produce"); },
+                     [](size_t, const std::string&) {}),
+                 std::runtime_error);
+    size_t consumed = 0;
+    EXPECT_THROW(ordered_pipeline(
+                     100, threads, [](size_t, std::string& out) { out = "x"; },
+                     [&](size_t i, const std::string&) {
+                       if (i == 10) throw std::runtime_error("consume");
+                       ++consumed;
+                     }),
+                 std::runtime_error);
+    EXPECT_EQ(consumed, 10u);
+  }
+}
 
 TEST(Sha256, MatchesPublishedVectors) {
   // FIPS 180-4 examples.

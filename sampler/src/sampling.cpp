@@ -149,13 +149,11 @@ std::vector<R2RPath> SampleResult::to_r2r(const std::vector<HouseGraph>& graphs)
 
 void SampleResult::stream_json(const std::vector<HouseGraph>& graphs, int threads,
                                const std::function<void(std::string_view)>& sink) const {
-  // Blocks of records are formatted in parallel, a batch of one per thread at a time, into
-  // buffers that are reused: fresh memory for all ~55 MB of a PREVALENT-size file would cost
-  // more in page faults than the formatting itself.
+  // Blocks of records are formatted in parallel into buffers that are reused (fresh memory for
+  // all ~55 MB of a PREVALENT-size file would cost more in page faults than the formatting
+  // itself) and written in order while the next blocks are formatted.
   constexpr size_t kBlock = 2048;
   const size_t blocks = (paths.size() + kBlock - 1) / kBlock;
-  const size_t batch = size_t(std::max(1, threads));
-  std::vector<std::string> buffers(batch);
   const std::vector<std::string> no_instructions;
   // Every viewpoint id quoted once (a few thousand), copied into the records (~1.3M ids).
   std::vector<std::vector<std::string>> quoted_ids(graphs.size());
@@ -167,24 +165,20 @@ void SampleResult::stream_json(const std::vector<HouseGraph>& graphs, int thread
     for (int v = 0; v < graphs[s].size(); ++v) append_json_string(quoted_ids[s][size_t(v)], graphs[s].id(v));
   }
   sink(kR2RFileStart);
-  for (size_t first = 0; first < blocks; first += batch) {
-    const size_t count = std::min(batch, blocks - first);
-    parallel_for(count, threads, [&](size_t slot) {
-      std::string& out = buffers[slot];
-      out.clear();
-      const size_t b = first + slot;
-      for (size_t i = b * kBlock; i < std::min(paths.size(), (b + 1) * kBlock); ++i) {
-        const SampledPath& p = paths[i];
-        const HouseGraph& g = graphs[size_t(p.scan)];
-        std::span<const int32_t> w = walk(i);
-        out += r2r_separator(i);
-        append_r2r_record(out, p.distance, g.scan(), p.path_id, w.size(),
-                          [&](size_t k) { return JsonText{quoted_ids[size_t(p.scan)][size_t(w[k])]}; }, p.heading,
-                          no_instructions);
-      }
-    });
-    for (size_t slot = 0; slot < count; ++slot) sink(buffers[slot]);
-  }
+  ordered_pipeline(
+      blocks, threads,
+      [&](size_t b, std::string& out) {
+        for (size_t i = b * kBlock; i < std::min(paths.size(), (b + 1) * kBlock); ++i) {
+          const SampledPath& p = paths[i];
+          const HouseGraph& g = graphs[size_t(p.scan)];
+          std::span<const int32_t> w = walk(i);
+          out += r2r_separator(i);
+          append_r2r_record(out, p.distance, g.scan(), p.path_id, w.size(),
+                            [&](size_t k) { return JsonText{quoted_ids[size_t(p.scan)][size_t(w[k])]}; }, p.heading,
+                            no_instructions);
+        }
+      },
+      [&](size_t, const std::string& block) { sink(block); });
   sink(kR2RFileEnd);
 }
 

@@ -75,7 +75,7 @@ struct SampleResult {
 
  private:
   // Hands the file to `sink` as consecutive pieces: kR2RFileStart, blocks of records
-  // formatted `threads` at a time into reused buffers, kR2RFileEnd.
+  // formatted on `threads` workers into reused buffers (ordered_pipeline), kR2RFileEnd.
   void stream_json(const std::vector<HouseGraph>& graphs, int threads,
                    const std::function<void(std::string_view)>& sink) const;
 };
