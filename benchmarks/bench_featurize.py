@@ -110,6 +110,8 @@ def bench_render(args, tmp):
     print("skybox -> 36 views of 640x480 from 1024^2 faces, %d threads:" % args.threads)
     print("  navforge (cv::remap)       %8.2f panoramas/s   torch peer %8.2f   ratio %.1fx" % (a, peer, a / peer))
     print("  with JPEG decode of faces  %8.2f panoramas/s   PIL+torch  %8.2f   ratio %.1fx" % (b, peer_jpeg, b / peer_jpeg))
+    print("  " + nav.splitlines()[-1])  # one panorama's phases on one thread, and the remap's bound
+    print("  " + re.search(r"checksum \w+", nav).group(0) + " (a hash of every pixel of the first panorama's views)")
 
 
 def bench_cnn(args, tmp, arch, views, batch):
