@@ -1,6 +1,7 @@
 #include "navforge/views/skybox.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -141,47 +142,61 @@ ViewRenderer::ViewRenderer(ViewGeometry g) : g_(g) {
   if (g_.width <= 0 || g_.height <= 0 || !(g_.vfov_deg > 0 && g_.vfov_deg < 180))
     throw InputError("", "options", "view width and height must be positive and the vertical FOV in (0, 180) degrees");
   const double tan_v = std::tan(g_.vfov_deg * kPi / 360), tan_h = tan_v * g_.width / g_.height;
-  ray_x_.resize(size_t(g_.width) * g_.height);
-  ray_y_.resize(ray_x_.size());
   // Row r of the image is row r of the OpenGL viewport as glReadPixels stores it (bottom first):
   // MatterSim returns that buffer unflipped, and its views come out upright that way.
-  size_t k = 0;
-  for (int r = 0; r < g_.height; ++r)
-    for (int c = 0; c < g_.width; ++c, ++k) {
-      ray_x_[k] = float((2 * (c + 0.5) / g_.width - 1) * tan_h);
-      ray_y_[k] = float((2 * (r + 0.5) / g_.height - 1) * tan_v);
-    }
+  ray_x_.resize(size_t(g_.width));
+  ray_y_.resize(size_t(g_.height));
+  for (int c = 0; c < g_.width; ++c) ray_x_[size_t(c)] = float((2 * (c + 0.5) / g_.width - 1) * tan_h);
+  for (int r = 0; r < g_.height; ++r) ray_y_[size_t(r)] = float((2 * (r + 0.5) / g_.height - 1) * tan_v);
 }
 
 namespace {
-// The remap coordinates of n pixels: each eye ray (x, y, −1) rotated into the cube's frame, its
-// face and texel coordinate s·n − ½ (texel centres at integers), shifted into the face's atlas
-// slot. Branch-free, so the compiler runs it in SIMD lanes (an AVX2 clone where the CPU has it;
-// no FMA, so every lane does the same float operations as the scalar code and the pixels do not
-// depend on the CPU).
+uint32_t float_bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+float bits_float(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+
+// The remap coordinates of one image row: each eye ray (ray_x[c], ray_y, −1) rotated into the
+// cube's frame, its face and texel coordinate s·n − ½ (texel centres at integers), shifted into
+// the face's atlas slot. Branch-free, so the compiler runs it in SIMD lanes (an AVX2 clone
+// where the CPU has it; no FMA, so every lane does the same float operations as scalar code and
+// the pixels do not depend on the CPU).
 __attribute__((target_clones("avx2", "default")))
-void cube_coordinates(const float* m, const float* __restrict ray_x, const float* __restrict ray_y, size_t n,
-                      float half, float slot, float* __restrict map_x, float* __restrict map_y) {
+void cube_coordinates(const float* m, const float* __restrict ray_x, float ray_y, size_t width, float half,
+                      float slot, float* __restrict map_x, float* __restrict map_y) {
   const float m0 = m[0], m1 = m[1], m2 = m[2], m3 = m[3], m4 = m[4], m5 = m[5], m6 = m[6], m7 = m[7], m8 = m[8];
-  for (size_t k = 0; k < n; ++k) {
-    const float dx = ray_x[k], dy = ray_y[k];
+  constexpr uint32_t kSign = 0x80000000u;
+  for (size_t k = 0; k < width; ++k) {
+    const float dx = ray_x[k], dy = ray_y;
     const float x = m0 * dx + m1 * dy + m2 * -1.0f;
     const float y = m3 * dx + m4 * dy + m5 * -1.0f;
     const float z = m6 * dx + m7 * dy + m8 * -1.0f;
     const float ax = std::abs(x), ay = std::abs(y), az = std::abs(z);
     // The major axis: x where |x| is largest (ties to x, then y), as the cube-map rule says.
-    // Each answer is computed and chosen by a select (on_x and on_y exclude each other), in the
-    // form GCC 12 if-converts: a branch would keep the loop scalar.
+    // Each face's answer is computed and one chosen by a select (on_x and on_y exclude each
+    // other), in the form GCC 12 if-converts: a branch would keep the loop scalar. The major
+    // component is never 0 (a ray has length), so "v > 0" is "v's sign bit clear", and the
+    // negations those tests pick are sign-bit flips: bit operations, not selects.
     const int on_x = (ax >= ay) & (ax >= az);
     const int on_y = (1 - on_x) & (ay >= az);
     float ma = on_x ? ax : az;
     ma = on_y ? ay : ma;
-    const float sc_x = x > 0 ? -z : z, sc_z = z > 0 ? x : -x;
+    const uint32_t bx = float_bits(x), by = float_bits(y), bz = float_bits(z);
+    const float sc_x = bits_float(bz ^ (~bx & kSign));  // x > 0 ? −z : z
+    const float sc_z = bits_float(bx ^ (bz & kSign));   // z > 0 ? x : −x
     float sc = on_x ? sc_x : sc_z;
     sc = on_y ? x : sc;
-    const float tc_y = y > 0 ? z : -z;
+    const float tc_y = bits_float(bz ^ (by & kSign));   // y > 0 ? z : −z
     const float tc = on_y ? tc_y : -y;
-    const float face_x = x > 0 ? 2.0f : 4.0f, face_y = y > 0 ? 0.0f : 5.0f, face_z = z > 0 ? 1.0f : 3.0f;
+    // Faces: +x 2, −x 4, +y 0, −y 5, +z 1, −z 3 (the order of Matterport's skybox files, as cube_lookup).
+    const float face_x = 4.0f - 2.0f * float(x > 0), face_y = 5.0f - 5.0f * float(y > 0),
+                face_z = 3.0f - 2.0f * float(z > 0);
     float face = on_x ? face_x : face_z;
     face = on_y ? face_y : face;
     const float inv = half / ma;
@@ -217,8 +232,9 @@ void ViewRenderer::remap_coordinates(int n, const std::array<double, 16>& pose, 
       CameraPose::from_matrix(pose).eye_to_cube(heading, elevation).cast<float>();
   map_x->create(g_.height, g_.width, CV_32FC1);
   map_y->create(g_.height, g_.width, CV_32FC1);
-  cube_coordinates(rotation.data(), ray_x_.data(), ray_y_.data(), ray_x_.size(), 0.5f * n, float(n + 2),
-                   map_x->ptr<float>(), map_y->ptr<float>());
+  for (int r = 0; r < g_.height; ++r)
+    cube_coordinates(rotation.data(), ray_x_.data(), ray_y_[size_t(r)], ray_x_.size(), 0.5f * n, float(n + 2),
+                     map_x->ptr<float>(r), map_y->ptr<float>(r));
 }
 
 cv::Mat ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y) {

@@ -77,8 +77,8 @@ class ViewRenderer {
 
  private:
   ViewGeometry g_;
-  // The eye ray (x, y, −1) of every pixel, the same for all views: x and y, one row-major plane
-  // each (planes let the per-pixel loop run in SIMD lanes).
+  // The eye ray (x, y, −1) of every pixel, the same for all views: x depends on the column only,
+  // y on the row only, so one float per column and one per row.
   std::vector<float> ray_x_, ray_y_;
 };
 
