@@ -1,8 +1,8 @@
 // Speaker synthesis at paper size: hidden 512, word embedding 256, features 2048 + 128, the R2R
-// vocabulary, R2R-length paths (R2R val_seen's 340, repeated up to --paths). Prints instructions/s for argmax and beam 5 at each
-// --batch (paths per forward pass; the default 64 and a large one: the per-step products are
-// [batch x 512] x [512 x 2048] and smaller, whose GEMM rate grows with the batch), and the FLOP
-// rate achieved beside the machine's GEMM rate measured in the same run.
+// vocabulary, R2R-length paths (R2R val_seen's 340, repeated up to --paths). Prints
+// instructions/s for argmax and beam 5 at each --batch (paths per forward pass: the default 64 and
+// a large one), the FLOP rate achieved beside the machine's GEMM rate measured in the same run,
+// and the bound the decoder's per-step products, [batch x 512] x [512 x 2048] and smaller, set.
 //   bench-speaker --shared ../shared [--threads 2] [--batch 64,512] [--paths 2048]
 // The model is randomly initialised and the features are random (a store is written to a
 // temporary folder): throughput does not depend on the weights, only on the lengths decoded,
@@ -106,18 +106,11 @@ int main(int argc, char** argv) {
         flop += 2.0 * double(rows) * double(k) * double(n);
       }
       ScopedBlasThreads one(1);
-      auto step = [&] {
+      *gflops = measured_gflops([&] {
         for (size_t i = 0; i < shapes.size(); ++i) torch::linear(x[i], w[i], b[i]);
-      };
-      step();
-      double best = 1e30;
-      for (int r = 0; r < 5; ++r) {
-        const double t0 = now_seconds();
-        for (int i = 0; i < 10; ++i) step();
-        best = std::min(best, (now_seconds() - t0) / 10);
-      }
-      *gflops = flop / best / 1e9;
-      return double(threads) * double(rows) / (double(words + 1) * best);  // instructions/s
+      }, flop, 10);
+      const double step_seconds = flop / (*gflops * 1e9);
+      return double(threads) * double(rows) / (double(words + 1) * step_seconds);  // instructions/s
     };
     for (int batch : batches) {
       double g = 0;

@@ -48,19 +48,21 @@ void ordered_pipeline(size_t n, int threads, const std::function<void(size_t, st
     return;
   }
   // Item i is produced into slot i % ring once item i − ring has been consumed from it.
-  constexpr size_t kNone = ~size_t(0);
   const size_t ring = 2 * size_t(threads);
   std::vector<std::string> slots(ring);
-  std::vector<size_t> held(ring, kNone);  // the item a slot holds, ready to consume
+  std::vector<size_t> held(ring, ~size_t(0));  // the last item produced into each slot
   std::mutex m;
   std::condition_variable changed;
   size_t next = 0, consumed = 0;
   bool stop = false;
   std::exception_ptr error;
   auto fail = [&](std::exception_ptr e) {
-    std::lock_guard<std::mutex> lock(m);
-    if (!error) error = e;
-    stop = true;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (!error) error = e;
+      stop = true;
+    }
+    changed.notify_all();
   };
   auto worker = [&] {
     for (;;) {
@@ -77,7 +79,6 @@ void ordered_pipeline(size_t n, int threads, const std::function<void(size_t, st
         produce(i, slots[i % ring]);
       } catch (...) {
         fail(std::current_exception());
-        changed.notify_all();
         return;
       }
       {
@@ -99,12 +100,10 @@ void ordered_pipeline(size_t n, int threads, const std::function<void(size_t, st
       consume(i, slots[i % ring]);
     } catch (...) {
       fail(std::current_exception());
-      changed.notify_all();
       break;
     }
     {
       std::lock_guard<std::mutex> lock(m);
-      held[i % ring] = kNone;
       ++consumed;
     }
     changed.notify_all();

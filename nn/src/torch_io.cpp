@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -74,35 +75,31 @@ double optimizer_step(torch::optim::Optimizer& optimizer, torch::nn::Module& mod
   return loss.item<double>();
 }
 
-double measured_gemm_gflops(torch::Device device) {
-  auto a = torch::randn({1024, 1024}).to(device), b = torch::randn({1024, 1024}).to(device);
-  auto c = a.matmul(b);
+double measured_gflops(const std::function<void()>& call, double flop_per_call, int calls_per_round,
+                       torch::Device device) {
+  call();  // warm-up: allocations, packing buffers, lazy initialisation
   double best = 0;
   for (int r = 0; r < 5; ++r) {
     if (device.is_cuda()) torch::cuda::synchronize();
     const double t0 = now_seconds();
-    for (int i = 0; i < 4; ++i) c = a.matmul(b);
+    for (int i = 0; i < calls_per_round; ++i) call();
     if (device.is_cuda()) torch::cuda::synchronize();
-    best = std::max(best, 4 * 2.0 * 1024 * 1024 * 1024 / (now_seconds() - t0) / 1e9);
+    best = std::max(best, calls_per_round * flop_per_call / (now_seconds() - t0) / 1e9);
   }
   return best;
+}
+
+double measured_gemm_gflops(torch::Device device) {
+  auto a = torch::randn({1024, 1024}).to(device), b = torch::randn({1024, 1024}).to(device);
+  return measured_gflops([&] { a.matmul(b); }, 2.0 * 1024 * 1024 * 1024, 4, device);
 }
 
 double measured_linear_gflops(int64_t m, int64_t k, int64_t n, torch::Device device) {
   torch::NoGradGuard no_grad;
   auto x = torch::randn({m, k}).to(device), w = torch::randn({n, k}).to(device), b = torch::randn({n}).to(device);
-  auto y = torch::linear(x, w, b);
-  const double flops = 2.0 * double(m) * double(k) * double(n);
-  const int reps = int(std::clamp(4e8 / flops, 1.0, 1000.0));  // ~0.4 GFLOP a round
-  double best = 0;
-  for (int r = 0; r < 5; ++r) {
-    if (device.is_cuda()) torch::cuda::synchronize();
-    const double t0 = now_seconds();
-    for (int i = 0; i < reps; ++i) y = torch::linear(x, w, b);
-    if (device.is_cuda()) torch::cuda::synchronize();
-    best = std::max(best, reps * flops / (now_seconds() - t0) / 1e9);
-  }
-  return best;
+  const double flop = 2.0 * double(m) * double(k) * double(n);
+  const int calls = int(std::clamp(4e8 / flop, 1.0, 1000.0));  // ~0.4 GFLOP a round
+  return measured_gflops([&] { torch::linear(x, w, b); }, flop, calls, device);
 }
 
 void add_rng_state(ShardWriter& w) {

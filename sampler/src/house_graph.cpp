@@ -1,9 +1,9 @@
 #include "navforge/sampler/house_graph.h"
 
-#include <cmath>
-#include <optional>
 #include <algorithm>
+#include <cmath>
 #include <functional>
+#include <optional>
 
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"

@@ -1,6 +1,7 @@
 #pragma once
 // What every libtorch stage shares: CPU threads, devices, and moving tensors in and out of
 // safetensors checkpoints (docs/formats.md).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,10 @@ void copy_into(const ShardReader& r, const std::string& name, torch::Tensor dst)
 // follower's update): zero, backward, clip, step. Returns the loss's value.
 double optimizer_step(torch::optim::Optimizer& optimizer, torch::nn::Module& model, const torch::Tensor& loss, double clip);
 
+// GFLOP/s of `call` (flop_per_call each), the best of 5 rounds of calls_per_round calls after
+// one warm-up call, synchronised on a CUDA device: the timer the two below and benchmarks share.
+double measured_gflops(const std::function<void()>& call, double flop_per_call, int calls_per_round,
+                       torch::Device device = torch::kCPU);
 // The best of a few 1024 x 1024 float32 products on this device, GFLOP/s: what benchmarks
 // compare a model's FLOP rate with.
 double measured_gemm_gflops(torch::Device device = torch::kCPU);
