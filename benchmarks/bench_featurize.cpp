@@ -78,22 +78,26 @@ int main(int argc, char** argv) {
       std::printf("render%s %.3f panoramas/s (%d panoramas of 36 x %dx%d from %d^2 faces, %d threads; checksum %016llx)\n",
                   jpeg_dir.empty() ? "" : "+decode", panos / dt, panos, width, height, face, threads, (unsigned long long)checksum);
       if (jpeg_dir.empty()) {
-        // Where one panorama's time goes, on one thread: the atlas, the coordinates, and OpenCV's
-        // remap alone. The remap bounds the rate for these pixels: the atlas and coordinates
-        // could be free and the rate would still be threads / remap.
+        // Where one panorama's time goes, on one thread, in render()'s own bands: the atlas, the
+        // coordinates, and OpenCV's remap alone. The remap bounds the rate for these pixels: the
+        // atlas and coordinates could be free and the rate would still be threads / remap.
         double atlas_s = 0, coords_s = 0, remap_s = 0;
-        cv::Mat map_x, map_y;
+        cv::Mat map_x, map_y, view(height, width, CV_8UC3);
         for (int p = 0; p < panos; ++p) {
           double a = now_seconds();
           const cv::Mat atlas = ViewRenderer::make_atlas(sky);
           atlas_s += now_seconds() - a;
           for (int ix = 0; ix < kNumViews; ++ix) {
-            a = now_seconds();
-            r.remap_coordinates(face, pose_of(0.3 + p), view_heading(ix), view_elevation(ix), &map_x, &map_y);
-            const double b = now_seconds();
-            ViewRenderer::remap_atlas(atlas, map_x, map_y);
-            remap_s += now_seconds() - b;
-            coords_s += b - a;
+            const std::array<float, 9> rotation = ViewRenderer::cube_rotation(pose_of(0.3 + p), view_heading(ix), view_elevation(ix));
+            for (int r0 = 0; r0 < height; r0 += ViewRenderer::kBandRows) {
+              const int rows = std::min(ViewRenderer::kBandRows, height - r0);
+              a = now_seconds();
+              r.remap_coordinates(face, rotation, r0, rows, &map_x, &map_y);
+              const double b = now_seconds();
+              ViewRenderer::remap_atlas(atlas, map_x, map_y, view.rowRange(r0, r0 + rows));
+              remap_s += now_seconds() - b;
+              coords_s += b - a;
+            }
           }
         }
         std::printf("phases per panorama, 1 thread: atlas %.1f ms, coordinates %.1f ms, remap %.1f ms -> the remap "

@@ -7,6 +7,7 @@
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "navforge/formats/error.h"
 #include "navforge/views/skybox.h"
@@ -196,6 +197,24 @@ TEST(Skybox, ViewsAreContinuousAcrossFaceSeams) {
   std::printf("worst %.3f near seam %.3f (%d pixels)\n", worst, worst_near_seam, near_seam);
   EXPECT_LT(worst, 1.75);
   EXPECT_LT(worst_near_seam, 1.75);
+}
+
+TEST(Skybox, RenderingByBandsGivesTheWholeViewRemap) {
+  // render() works in bands of rows (kBandRows); here one cv::remap over a whole view's
+  // coordinates, on OpenCV's own threads, must give the same bytes, with a height (75) that
+  // leaves a short last band.
+  const Skybox sky = coded_skybox(100);
+  const ViewRenderer renderer({100, 75, 60});
+  const cv::Mat atlas = ViewRenderer::make_atlas(sky, 3);
+  for (int ix : {0, 5, 14, 29, 35}) {
+    const std::array<float, 9> rotation = ViewRenderer::cube_rotation(kMatterportPose, view_heading(ix), view_elevation(ix));
+    cv::Mat map_x, map_y, whole;
+    renderer.remap_coordinates(100, rotation, 0, 75, &map_x, &map_y);
+    cv::remap(atlas, whole, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const cv::Mat banded = renderer.render(atlas, 100, kMatterportPose, view_heading(ix), view_elevation(ix));
+    ASSERT_EQ(banded.size(), whole.size());
+    EXPECT_EQ(cv::norm(banded, whole, cv::NORM_INF), 0) << "view " << ix;
+  }
 }
 
 TEST(Skybox, BothFileLayoutsLoadTheSameFaces) {

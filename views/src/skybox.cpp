@@ -215,8 +215,7 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky, int threads) {
     sky.faces[f].copyTo(atlas(cv::Rect(f * slot + 1, 1, n, n)));
     // The border: each texel takes the colour the neighbouring face has in that direction.
     for (int j = -1; j <= n; ++j)
-      for (int i = -1; i <= n; ++i) {
-        if (i >= 0 && i < n && j >= 0 && j < n) continue;
+      for (int i = -1; i <= n; i += (j == -1 || j == n) ? 1 : n + 1) {  // the ring only
         const Vec3 v = cube_direction(f, (i + 0.5) / n, (j + 0.5) / n);
         CubeHit h = cube_lookup(v[0], v[1], v[2]);
         atlas.at<cv::Vec3b>(j + 1, f * slot + 1 + i) = sample_bilinear(sky.faces[h.face], h.s * n - 0.5, h.t * n - 0.5);
@@ -225,29 +224,39 @@ cv::Mat ViewRenderer::make_atlas(const Skybox& sky, int threads) {
   return atlas;
 }
 
-void ViewRenderer::remap_coordinates(int n, const std::array<double, 16>& pose, double heading, double elevation,
-                                     cv::Mat* map_x, cv::Mat* map_y) const {
-  // Row-major floats for the per-pixel loop.
-  const Eigen::Matrix<float, 3, 3, Eigen::RowMajor> rotation =
-      CameraPose::from_matrix(pose).eye_to_cube(heading, elevation).cast<float>();
-  map_x->create(g_.height, g_.width, CV_32FC1);
-  map_y->create(g_.height, g_.width, CV_32FC1);
-  for (int r = 0; r < g_.height; ++r)
-    cube_coordinates(rotation.data(), ray_x_.data(), ray_y_[size_t(r)], ray_x_.size(), 0.5f * n, float(n + 2),
+std::array<float, 9> ViewRenderer::cube_rotation(const std::array<double, 16>& pose, double heading,
+                                                 double elevation) {
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = CameraPose::from_matrix(pose).eye_to_cube(heading, elevation);
+  std::array<float, 9> out;
+  for (int i = 0; i < 9; ++i) out[size_t(i)] = float(r.data()[i]);
+  return out;
+}
+
+void ViewRenderer::remap_coordinates(int n, const std::array<float, 9>& rotation, int row0, int rows, cv::Mat* map_x,
+                                     cv::Mat* map_y) const {
+  map_x->create(rows, g_.width, CV_32FC1);
+  map_y->create(rows, g_.width, CV_32FC1);
+  for (int r = 0; r < rows; ++r)
+    cube_coordinates(rotation.data(), ray_x_.data(), ray_y_[size_t(row0 + r)], ray_x_.size(), 0.5f * n, float(n + 2),
                      map_x->ptr<float>(r), map_y->ptr<float>(r));
 }
 
-cv::Mat ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y) {
-  cv::Mat view;
-  cv::remap(atlas, view, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  return view;
+void ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y, cv::Mat view_rows) {
+  cv::remap(atlas, view_rows, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 }
 
 cv::Mat ViewRenderer::render(const cv::Mat& atlas, int n, const std::array<double, 16>& pose, double heading,
                              double elevation) const {
-  cv::Mat map_x, map_y;
-  remap_coordinates(n, pose, heading, elevation, &map_x, &map_y);
-  return remap_atlas(atlas, map_x, map_y);
+  // Each pixel depends only on its own coordinates, so rendering by bands gives the pixels of
+  // one whole-view remap.
+  const std::array<float, 9> rotation = cube_rotation(pose, heading, elevation);
+  cv::Mat view(g_.height, g_.width, CV_8UC3), map_x, map_y;
+  for (int r0 = 0; r0 < g_.height; r0 += kBandRows) {
+    const int rows = std::min(kBandRows, g_.height - r0);
+    remap_coordinates(n, rotation, r0, rows, &map_x, &map_y);
+    remap_atlas(atlas, map_x, map_y, view.rowRange(r0, r0 + rows));
+  }
+  return view;
 }
 
 std::vector<cv::Mat> ViewRenderer::render_views(const Skybox& sky, const std::array<double, 16>& pose,

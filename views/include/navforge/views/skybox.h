@@ -64,11 +64,17 @@ class ViewRenderer {
   // One view looking along (heading, elevation), BGR uint8 width×height, row 0 = top.
   cv::Mat render(const cv::Mat& atlas, int face_size, const std::array<double, 16>& pose, double heading,
                  double elevation) const;
-  // render() in its two parts: where each pixel samples the atlas (CV_32FC1 x and y planes,
-  // width×height), and OpenCV's bilinear remap of the atlas at those coordinates.
-  void remap_coordinates(int face_size, const std::array<double, 16>& pose, double heading, double elevation,
+  // render() in its parts, one band of rows [row0, row0 + rows) at a time: the rotation from the
+  // eye to the cube frame (row-major), where each pixel of the band samples the atlas (CV_32FC1 x
+  // and y planes, rows × width), and OpenCV's bilinear remap of the atlas at those coordinates
+  // into the band's rows of the view.
+  static std::array<float, 9> cube_rotation(const std::array<double, 16>& pose, double heading, double elevation);
+  void remap_coordinates(int face_size, const std::array<float, 9>& cube_rotation, int row0, int rows,
                          cv::Mat* map_x, cv::Mat* map_y) const;
-  static cv::Mat remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y);
+  static void remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y, cv::Mat view_rows);
+  // The band render() works in: its coordinates stay in cache until the remap reads them, and
+  // it is small enough that cv::remap runs it on the calling thread, not on OpenCV's own pool.
+  static constexpr int kBandRows = 16;
   // The 36 views in MatterSim's order (ix = heading_step + 12·level), rendered on `threads` threads.
   std::vector<cv::Mat> render_views(const Skybox& sky, const std::array<double, 16>& pose, int threads = 1) const;
   // The faces packed side by side with a one-texel border from their neighbours (`threads`
