@@ -3,10 +3,13 @@
 // the shared graphs with orientation features (no images here).
 #include <filesystem>
 #include <fstream>
+#include <set>
 
+#include "navforge/features/feature_store.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/r2r.h"
+#include "navforge/formats/random.h"
 #include "navforge/formats/shard.h"
 #include "navforge/speaker/training.h"
 
@@ -99,6 +102,63 @@ TEST(SpeakerMetrics, EvalToolScoresTheMostCommonInstructionBaseline) {
   auto p = test::run(test::tool("eval-speaker") + " --predictions " + dir.file("pred.json") + " --references " + dir.file("val.json"));
   ASSERT_EQ(p.exit_code, 0) << p.output;
   EXPECT_EQ(r.output.substr(r.output.find('\n') + 1), p.output);
+}
+
+TEST(SpeakerEncoder, StreamingGivesTheBatchedNumbers) {
+  // Synthesis encodes with each path's views filled on demand (encode_streaming), training with
+  // the batch's views tensor (encode): the same context to the bit, on paths of unequal length
+  // and features from a store (F16, so the action's single view is read on its own path too).
+  NAVFORGE_NEED_SHARED();
+  test::TempDir dir;
+  std::vector<R2RPath> records = read_r2r(test::r2r_file("train"));
+  records.resize(8);
+  {
+    FeatureStoreInfo info;
+    info.dim = 40;
+    info.dtype = DType::F16;
+    FeatureStoreWriter w(dir.file("store"), info);
+    std::set<std::pair<std::string, std::string>> seen;
+    std::vector<float> f(size_t(36 * info.dim));
+    Rng rng(3);
+    for (auto& p : records)
+      for (auto& vp : p.path)
+        if (seen.insert({p.scan, vp}).second) {
+          for (auto& x : f) x = float(rng.uniform() - 0.5);
+          w.add(p.scan, vp, f.data());
+        }
+    w.finish({});
+  }
+  SpeakerWorld world(test::connectivity_dir(), scans_of(records), dir.file("store"), AgentModel::kDiscretized);
+  std::vector<SpeakerPath> paths;
+  for (auto& p : records) paths.push_back(world.prepare(p, "train", std::to_string(p.path_id)));
+  std::vector<const SpeakerPath*> ptrs;
+  std::set<size_t> lengths;
+  for (auto& p : paths) ptrs.push_back(&p), lengths.insert(p.steps.size());
+  ASSERT_GT(lengths.size(), 1u);
+  SpeakerConfig c;
+  c.feature_dim = world.feature_dim();
+  c.store_dim = world.store_dim();
+  c.vocab = 50;
+  c.hidden = 64;
+  c.word_embedding = 32;
+  torch::manual_seed(5);
+  Speaker model(c);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const SpeakerBatch full = make_speaker_batch(world, ptrs, torch::kCPU);
+  const SpeakerBatch lean = make_speaker_batch(world, ptrs, torch::kCPU, /*with_views=*/false);
+  EXPECT_FALSE(lean.views.defined());
+  EXPECT_TRUE(torch::equal(full.actions, lean.actions));
+  const SpeakerContext a = model->encode(full.actions, full.views, full.lengths);
+  const SpeakerContext b = model->encode_streaming(lean.actions, lean.lengths, [&](int64_t i, float* views) {
+    world.fill(*ptrs[size_t(i)], views, nullptr);
+  });
+  EXPECT_TRUE(torch::equal(a.ctx, b.ctx));
+  EXPECT_TRUE(torch::equal(a.mask, b.mask));
+  EXPECT_TRUE(torch::equal(a.h0, b.h0));
+  EXPECT_TRUE(torch::equal(a.c0, b.c0));
+  model->train();
+  EXPECT_THROW(model->encode_streaming(lean.actions, lean.lengths, [](int64_t, float*) {}), std::logic_error);
 }
 
 class SpeakerTraining : public ::testing::Test {

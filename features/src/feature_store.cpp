@@ -213,6 +213,15 @@ void FeatureStore::get(size_t index, float* out) const {
   }
 }
 
+void FeatureStore::get_view(size_t index, int view, float* out) const {
+  if (view < 0 || view >= info_.views) throw std::out_of_range("feature store view index");
+  const auto [shard, row_index] = location_.at(index);
+  const size_t n = size_t(info_.dim), bytes = info_.dtype == DType::F32 ? 4 : 2;
+  const uint8_t* row = features_[shard]->row(row_index) + size_t(view) * n * bytes;
+  if (info_.dtype == DType::F32) std::memcpy(out, row, n * 4);
+  else half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
+}
+
 void FeatureStore::get_logits(size_t index, float* out) const {
   if (info_.logits == 0) throw InputError(dir_, "logits", "the store keeps no logits (featurize --logits makes them)");
   const auto [shard, row_index] = location_.at(index);

@@ -32,18 +32,19 @@ SpeakerCorpus load_speaker_corpus(const SpeakerWorld& world, const std::string& 
   return c;
 }
 
-SpeakerBatch make_speaker_batch(const SpeakerWorld& world, const std::vector<const SpeakerPath*>& paths, torch::Device device) {
+SpeakerBatch make_speaker_batch(const SpeakerWorld& world, const std::vector<const SpeakerPath*>& paths, torch::Device device,
+                                bool with_views) {
   const int64_t b = int64_t(paths.size()), f = world.feature_dim();
   int64_t t = 0;
   for (auto* p : paths) t = std::max<int64_t>(t, int64_t(p->steps.size()));
-  auto views = torch::zeros({b, t, kNumViews, f});
+  auto views = with_views ? torch::zeros({b, t, kNumViews, f}) : torch::Tensor();
   auto actions = torch::zeros({b, t, f});
   auto lengths = torch::empty({b}, torch::kLong);
   for (int64_t i = 0; i < b; ++i) {
-    world.fill(*paths[size_t(i)], views[i].data_ptr<float>(), actions[i].data_ptr<float>());
+    world.fill(*paths[size_t(i)], with_views ? views[i].data_ptr<float>() : nullptr, actions[i].data_ptr<float>());
     lengths[i] = int64_t(paths[size_t(i)]->steps.size());
   }
-  return {actions.to(device), views.to(device), lengths};
+  return {actions.to(device), with_views ? views.to(device) : views, lengths};
 }
 
 }  // namespace navforge

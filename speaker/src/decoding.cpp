@@ -205,8 +205,10 @@ std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& mo
       const size_t at = bi * size_t(o.batch), end = std::min(paths.size(), at + size_t(o.batch));
       std::vector<const SpeakerPath*> ptrs;
       for (size_t i = at; i < end; ++i) ptrs.push_back(&paths[i]);
-      SpeakerBatch b = make_speaker_batch(world, ptrs, device);
-      SpeakerContext e = model->encode(b.actions, b.views, b.lengths);
+      SpeakerBatch b = make_speaker_batch(world, ptrs, device, /*with_views=*/false);
+      SpeakerContext e = model->encode_streaming(b.actions, b.lengths, [&](int64_t i, float* views) {
+        world.fill(*ptrs[size_t(i)], views, nullptr);
+      });
       std::vector<int64_t> ids(path_ids.begin() + long(at), path_ids.begin() + long(end));
       parts[bi] = o.mode == SpeakerDecodeOptions::Mode::kBeam
                       ? beam_search(model, e, vocab, int64_t(end - at), o)

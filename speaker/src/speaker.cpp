@@ -60,21 +60,25 @@ torch::Tensor SpeakerImpl::feature_drop(torch::Tensor x) {
   return torch::cat({feat_drop_(x.index({"...", Slice(0, d)})), x.index({"...", Slice(d, torch::indexing::None)})}, -1);
 }
 
-SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, torch::Tensor lengths) {
-  const int64_t b = actions.size(0), t = actions.size(1);
-  actions = feature_drop(actions);
-  views = feature_drop(views);
+std::pair<torch::Tensor, torch::Tensor> SpeakerImpl::encode_actions(torch::Tensor actions, torch::Tensor lengths) {
+  const int64_t t = actions.size(1);
   namespace rnn = torch::nn::utils::rnn;
   auto packed = rnn::pack_padded_sequence(actions, lengths, /*batch_first=*/true, /*enforce_sorted=*/false);
   auto ctx = std::get<0>(rnn::pad_packed_sequence(std::get<0>(lstm1_->forward_with_packed_input(packed)), true, 0.0, t));
   ctx = drop_(ctx);  // [B, T, H]
-  // Each step's state attends over its 36 views.
-  // As batched matrix products over the B·T steps: no [B, T, 36, F] temporaries.
-  const int64_t f = views.size(3);
-  auto v = views.reshape({b * t, kNumViews, f});
-  auto q = view_in_(ctx).reshape({b * t, f, 1});                      // [B·T, F, 1]
-  auto attn = torch::softmax(torch::bmm(v, q).squeeze(-1), -1);       // [B·T, 36]
-  auto seen = torch::bmm(attn.unsqueeze(1), v).reshape({b, t, f});    // [B, T, F]
+  return {ctx, view_in_(ctx)};
+}
+
+// Each step's state attends over its 36 views, as batched matrix products over the steps: no
+// [N, 36, F] temporaries.
+torch::Tensor SpeakerImpl::attend_views(torch::Tensor v, torch::Tensor q) {
+  auto attn = torch::softmax(torch::bmm(v, q.unsqueeze(-1)).squeeze(-1), -1);  // [N, 36]
+  return torch::bmm(attn.unsqueeze(1), v).squeeze(1);                           // [N, F]
+}
+
+SpeakerContext SpeakerImpl::encode_rest(torch::Tensor ctx, torch::Tensor seen, torch::Tensor lengths) {
+  const int64_t b = ctx.size(0), t = ctx.size(1);
+  namespace rnn = torch::nn::utils::rnn;
   auto x = drop_(torch::tanh(view_out_(torch::cat({seen, ctx}, -1))));
   auto out2 = lstm2_->forward_with_packed_input(rnn::pack_padded_sequence(x, lengths, true, false));
   auto enc = std::get<0>(rnn::pad_packed_sequence(std::get<0>(out2), true, 0.0, t));
@@ -82,10 +86,35 @@ SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, t
   SpeakerContext e;
   e.ctx = drop_(enc);
   e.mask = torch::arange(t).unsqueeze(0).expand({b, t}) < lengths.to(torch::kLong).unsqueeze(1);
-  e.mask = e.mask.to(actions.device());
+  e.mask = e.mask.to(ctx.device());
   e.h0 = torch::cat({hn[0], hn[1]}, -1).unsqueeze(0);
   e.c0 = torch::cat({cn[0], cn[1]}, -1).unsqueeze(0);
   return e;
+}
+
+SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, torch::Tensor lengths) {
+  const int64_t b = actions.size(0), t = actions.size(1), f = views.size(3);
+  actions = feature_drop(actions);
+  views = feature_drop(views);
+  auto [ctx, q] = encode_actions(actions, lengths);
+  auto seen = attend_views(views.reshape({b * t, kNumViews, f}), q.reshape({b * t, f})).reshape({b, t, f});
+  return encode_rest(ctx, seen, lengths);
+}
+
+SpeakerContext SpeakerImpl::encode_streaming(torch::Tensor actions, torch::Tensor lengths, const ViewFiller& fill_views) {
+  if (is_training()) throw std::logic_error("encode_streaming is for inference (eval mode)");
+  const int64_t b = actions.size(0), t = actions.size(1), f = actions.size(2);
+  auto [ctx, q] = encode_actions(actions, lengths);
+  // Steps past a path's length attend over zero views in encode(), which gives zero.
+  auto seen = torch::zeros({b, t, f}, q.options());
+  auto buffer = torch::empty({t, kNumViews, f});
+  auto len = lengths.accessor<int64_t, 1>();
+  for (int64_t i = 0; i < b; ++i) {
+    fill_views(i, buffer.data_ptr<float>());
+    auto v = buffer.narrow(0, 0, len[i]).to(q.device());
+    seen[i].narrow(0, 0, len[i]).copy_(attend_views(v, q[i].narrow(0, 0, len[i])));
+  }
+  return encode_rest(ctx, seen, lengths);
 }
 
 torch::Tensor SpeakerImpl::attend_words(torch::Tensor q, const SpeakerContext& e) {

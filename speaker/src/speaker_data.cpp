@@ -51,16 +51,27 @@ SpeakerPath SpeakerWorld::prepare(const R2RPath& p, const std::string& file, con
 
 void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) const {
   const int f = feature_dim(), d = store_dim_;
-  std::vector<float> stored(size_t(kNumViews) * size_t(std::max(d, 1)));
+  std::vector<float> stored(size_t(views ? kNumViews : 1) * size_t(std::max(d, 1)));
   const HouseGraph& g = graphs_.at(p.scan);
   for (size_t t = 0; t < p.steps.size(); ++t) {
     const StepAction& s = p.steps[t];
-    float* v = views + t * kNumViews * size_t(f);
+    const int64_t record = d > 0 ? store_->find(feature_key(p.scan, g.id(s.viewpoint))) : -1;
+    if (d > 0 && record < 0) throw InputError(store_dir_, feature_key(p.scan, g.id(s.viewpoint)), "no features for this viewpoint");
+    if (views) {
+      if (d > 0) store_->get(size_t(record), stored.data());
+      panorama_input(stored.data(), d, view_orientation_features(s.heading, AngleLayout::kInterleaved).data(),
+                     views + t * kNumViews * size_t(f));
+    }
+    if (!actions) continue;
     float* a = actions + t * size_t(f);
-    if (d > 0) store_->get(feature_key(p.scan, g.id(s.viewpoint)), stored.data());
-    panorama_input(stored.data(), d, view_orientation_features(s.heading, AngleLayout::kInterleaved).data(), v);
-    if (s.action == 0) std::fill(a, a + f, 0.0f);  // STOP
-    else view_input(stored.data(), d, s.action_view, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
+    if (s.action == 0) {
+      std::fill(a, a + f, 0.0f);  // STOP
+    } else if (views) {
+      view_input(stored.data(), d, s.action_view, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
+    } else {
+      if (d > 0) store_->get_view(size_t(record), s.action_view, stored.data());
+      view_input(stored.data(), d, 0, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
+    }
   }
 }
 

@@ -121,6 +121,8 @@ class FeatureStore {
   int64_t find(const std::string& key) const;
   // Record `index` of keys() as views * dim floats; std::out_of_range past the end.
   void get(size_t index, float* out) const;
+  // One view of record `index`: dim floats (what an action or a candidate needs of a panorama).
+  void get_view(size_t index, int view, float* out) const;
   // Keys in store order (shard by shard, row by row).
   const std::vector<std::string>& keys() const { return keys_; }
   const std::string& dir() const { return dir_; }

@@ -25,10 +25,12 @@ struct SpeakerCorpus {
 SpeakerCorpus load_speaker_corpus(const SpeakerWorld& world, const std::string& file, const R2RVocab& vocab,
                           bool need_instructions, size_t max_length = 80);
 
-// Batched model inputs for some paths of a corpus.
+// Batched model inputs for some paths of a corpus; without views (views undefined) for
+// SpeakerImpl::encode_streaming.
 struct SpeakerBatch {
   torch::Tensor actions, views, lengths;
 };
-SpeakerBatch make_speaker_batch(const SpeakerWorld& world, const std::vector<const SpeakerPath*>& paths, torch::Device device);
+SpeakerBatch make_speaker_batch(const SpeakerWorld& world, const std::vector<const SpeakerPath*>& paths, torch::Device device,
+                                bool with_views = true);
 
 }  // namespace navforge

@@ -1,4 +1,6 @@
 #pragma once
+
+#include <functional>
 // The EnvDrop speaker (docs/speaker.md) in libtorch, device-agnostic.
 //
 // Encoder: feature dropout on the visual dims; a bi-LSTM over the action features of the steps;
@@ -39,6 +41,12 @@ class SpeakerImpl : public torch::nn::Module {
   const SpeakerConfig& config() const { return c_; }
   // actions [B, T, F], views [B, T, 36, F], lengths [B] (int64, on the CPU).
   SpeakerContext encode(torch::Tensor actions, torch::Tensor views, torch::Tensor lengths);
+  // encode() in eval mode without the batch's views tensor ([B, T, 36, F], 140 MB at batch 64):
+  // fill_views(b, out) writes path b's [T_b, 36, F] floats into a CPU buffer, and each path's
+  // attention runs while they are in cache. The same numbers as encode(): its batched products
+  // compute each step on its own, as here.
+  using ViewFiller = std::function<void(int64_t path, float* views)>;
+  SpeakerContext encode_streaming(torch::Tensor actions, torch::Tensor lengths, const ViewFiller& fill_views);
   // Teacher forcing: words [B, L] (BOS first) -> logits [B, L, V].
   torch::Tensor decode(const SpeakerContext& e, torch::Tensor words);
   // One decoding step: words [N] -> logits [N, V]; h, c ([1, N, H]) are advanced in place.
@@ -46,6 +54,12 @@ class SpeakerImpl : public torch::nn::Module {
 
  private:
   torch::Tensor feature_drop(torch::Tensor x);
+  // encode()'s parts: the first bi-LSTM over the actions, giving ctx [B, T, H] and the views'
+  // query [B, T, F]; each step's attention over its views, v [N, 36, F] and q [N, F] -> [N, F];
+  // and the rest, from ctx and the attended views [B, T, F].
+  std::pair<torch::Tensor, torch::Tensor> encode_actions(torch::Tensor actions, torch::Tensor lengths);
+  static torch::Tensor attend_views(torch::Tensor v, torch::Tensor q);
+  SpeakerContext encode_rest(torch::Tensor ctx, torch::Tensor seen, torch::Tensor lengths);
   torch::Tensor attend_words(torch::Tensor q, const SpeakerContext& e);  // [B, L, H] -> [B, L, H]
   SpeakerConfig c_;
   torch::nn::LSTM lstm1_{nullptr}, lstm2_{nullptr}, decoder_{nullptr};

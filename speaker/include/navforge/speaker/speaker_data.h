@@ -35,8 +35,9 @@ class SpeakerWorld {
   // Checks the path against the graphs (known scan, known viewpoints, consecutive neighbours,
   // features present) and builds its steps. InputError naming `file` and `record`.
   SpeakerPath prepare(const R2RPath& p, const std::string& file, const std::string& record) const;
-  // Fills view features [T, 36, F] and action features [T, F] for path p (T = p.steps.size()),
-  // into buffers with room for max_t steps (rows past T are left as they are).
+  // Fills view features [T, 36, F] and action features [T, F] for path p (T = p.steps.size());
+  // rows past T are left as they are. Either may be null: without views only each step's action
+  // view is read from the store.
   void fill(const SpeakerPath& p, float* views, float* actions) const;
 
  private:
