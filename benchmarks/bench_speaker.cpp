@@ -2,7 +2,8 @@
 // vocabulary, R2R-length paths (R2R val_seen's 340, repeated up to --paths). Prints
 // instructions/s for argmax and beam 5 at each --batch (paths per forward pass: the default 64 and
 // a large one), the FLOP rate achieved beside the machine's GEMM rate measured in the same run,
-// and the bound the decoder's per-step products, [batch x 512] x [512 x 2048] and smaller, set.
+// the bound the decoder's per-step products, [batch x 512] x [512 x 2048] and smaller, set, and
+// the rate the whole model's products (encoder and decoder) would allow at the GEMM rate.
 //   bench-speaker --shared ../shared [--threads 2] [--batch 64,512] [--paths 2048]
 // The model is randomly initialised and the features are random (a store is written to a
 // temporary folder): throughput does not depend on the weights, only on the lengths decoded,
@@ -136,9 +137,12 @@ int main(int argc, char** argv) {
       len /= double(gen.size());
       const double per = flops(cfg, mean_t, len, beam);
       const double rate = double(paths.size()) / dt;
-      std::printf("  batch %4d %-7s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h\n",
+      // The whole model's products (encoder and decoder) at the GEMM rate: the rate no runtime
+      // that computes every product of this model can pass on these cores.
+      std::printf("  batch %4d %-7s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h;"
+                  " at the GEMM rate %.0f/s\n",
                   d.batch, beam == 1 ? "argmax" : "beam 5", rate, len, rate * per / 1e9, rate * per / 1e9 / gemm,
-                  1e6 / rate / 3600);
+                  1e6 / rate / 3600, gemm * 1e9 / per);
     }
     std::filesystem::remove_all(tmp);
   });
