@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <queue>
 
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
@@ -48,6 +49,9 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
   SampleResult result;
   std::vector<std::vector<Pair>> per_scan(num_scans);
   std::vector<std::vector<int32_t>> per_scan_walks(num_scans);  // hops + 1 nodes per qualifying pair
+  // Selecting by rank without a target histogram, each scan's pairs are sorted on the scan's
+  // thread and the sorted runs merged, instead of one sort of all pairs after the parallel part.
+  const bool merge_sorted_scans = !o.enumerate_all && o.target_histogram.empty();
   parallel_for(num_scans, o.threads, [&](size_t s) {
     const HouseGraph& g = graphs[s];
     // The shortest paths of every qualifying pair are traced here, while their start's tree is
@@ -79,12 +83,36 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
         walks.insert(walks.end(), w.begin(), w.end());
       }
     }
+    if (merge_sorted_scans) std::sort(per_scan[s].begin(), per_scan[s].end());
   });
 
   std::vector<Pair> pairs;
-  for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
+  size_t qualifying = 0;
+  for (auto& v : per_scan) qualifying += v.size();
+  result.qualifying_pairs = int64_t(qualifying);
+  if (merge_sorted_scans) {
+    if (o.num_paths > int64_t(qualifying))
+      throw InputError("", "options",
+                       "asked for " + std::to_string(o.num_paths) + " paths but only " + std::to_string(qualifying) +
+                           " (start, goal) pairs meet the constraints");
+    // The first num_paths of the merged runs: what sorting all pairs and keeping that many gives.
+    using Head = std::pair<const Pair*, const Pair*>;  // the run's next pair, its end
+    auto later = [](const Head& x, const Head& y) { return *y.first < *x.first; };
+    std::priority_queue<Head, std::vector<Head>, decltype(later)> heads(later);
+    for (auto& v : per_scan)
+      if (!v.empty()) heads.push({v.data(), v.data() + v.size()});
+    pairs.reserve(size_t(o.num_paths));
+    while (int64_t(pairs.size()) < o.num_paths) {
+      Head h = heads.top();
+      heads.pop();
+      pairs.push_back(*h.first);
+      if (++h.first != h.second) heads.push(h);
+    }
+  } else {
+    pairs.reserve(qualifying);
+    for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
+  }
   per_scan.clear();
-  result.qualifying_pairs = int64_t(pairs.size());
   if (!o.target_histogram.empty()) {
     // weight = target fraction / population fraction of the pair's bin; a bin the target
     // lacks gets weight 0 and is never drawn.
@@ -101,7 +129,7 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
     }
     pairs.swap(kept);
   }
-  if (!o.enumerate_all) {
+  if (!o.enumerate_all && !merge_sorted_scans) {
     if (o.num_paths > int64_t(pairs.size()))
       throw InputError("", "options",
                        "asked for " + std::to_string(o.num_paths) + " paths but only " +
@@ -117,18 +145,26 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
 
   const int64_t n = result.selected;
   const int64_t lo = n * o.shard / o.num_shards, hi = n * (o.shard + 1) / o.num_shards;
-  result.paths.reserve(size_t(hi - lo));
-  result.walk_offsets.reserve(size_t(hi - lo) + 1);
-  result.walk_offsets.push_back(0);
-  for (int64_t k = lo; k < hi; ++k) {
-    const Pair& p = pairs[size_t(k)];
-    double heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
-    if (heading >= 2 * kPi) heading = 0;
-    result.paths.push_back({p.scan, p.start, p.goal, o.path_id_base + k, round_to(p.distance, 100), heading});
-    const int32_t* w = per_scan_walks[size_t(p.scan)].data() + p.walk;
-    result.walk_nodes.insert(result.walk_nodes.end(), w, w + p.hops + 1);
-    result.walk_offsets.push_back(result.walk_nodes.size());
-  }
+  // The offsets first (a prefix sum of the walks' lengths), then every path and walk filled in
+  // place, blocks of paths on the threads.
+  const size_t count = size_t(hi - lo);
+  result.walk_offsets.resize(count + 1);
+  result.walk_offsets[0] = 0;
+  for (size_t i = 0; i < count; ++i)
+    result.walk_offsets[i + 1] = result.walk_offsets[i] + size_t(pairs[size_t(lo) + i].hops) + 1;
+  result.paths.resize(count);
+  result.walk_nodes.resize(result.walk_offsets[count]);
+  constexpr size_t kBlock = 8192;
+  parallel_for((count + kBlock - 1) / kBlock, o.threads, [&](size_t b) {
+    for (size_t i = b * kBlock; i < std::min(count, (b + 1) * kBlock); ++i) {
+      const Pair& p = pairs[size_t(lo) + i];
+      double heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
+      if (heading >= 2 * kPi) heading = 0;
+      result.paths[i] = {p.scan, p.start, p.goal, o.path_id_base + lo + int64_t(i), round_to(p.distance, 100), heading};
+      const int32_t* w = per_scan_walks[size_t(p.scan)].data() + p.walk;
+      std::copy(w, w + p.hops + 1, result.walk_nodes.begin() + long(result.walk_offsets[i]));
+    }
+  });
   return result;
 }
 
