@@ -7,7 +7,9 @@
    vs the same projection written in vectorised torch (ray rotation, face choice, bilinear gather);
    and with JPEG decoding of the six faces (OpenCV vs PIL).
 2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's OpenCV DNN path
-   on an ONNX export vs torchvision's own model in torch.
+   on an ONNX export vs torchvision's own model in torch; and each one's FLOP rate (the
+   convolutions' and linear layers' multiply-adds, counted on the torch model) beside torch's
+   1024^2 GEMM rate measured in the same run, the limit either runtime works against.
 """
 import argparse
 import math
@@ -131,8 +133,43 @@ def bench_cnn(args, tmp, arch, views, batch):
             for i in range(0, views, batch):
                 model(x[i:i + batch])
             peer = max(peer, views / (time.perf_counter() - t0))
+    # The limit: each runtime's FLOP rate on this network beside the GEMM rate, in the same run.
+    gflop = conv_gflop(model)
+    gemm = gemm_gflops()
     print("  %-10s navforge (OpenCV DNN) %7.2f views/s   torchvision %7.2f   ratio %.2fx   (%d views, batch %d)"
           % (arch, nav, peer, nav / peer, views, batch))
+    print("  %-10s %.2f GFLOP a view: OpenCV DNN %.1f GFLOP/s = %.2f of GEMM, torch %.1f GFLOP/s = %.2f of GEMM (%.1f)"
+          % ("", gflop, gflop * nav, gflop * nav / gemm, gflop * peer, gflop * peer / gemm, gemm))
+
+
+def conv_gflop(model):
+    """GFLOP (2 per multiply-add) of one 224x224 view through the convolutions and linear layers."""
+    total = [0]
+
+    def hook(m, inp, out):
+        if isinstance(m, torch.nn.Conv2d):
+            total[0] += 2 * out.numel() * (m.in_channels // m.groups) * m.kernel_size[0] * m.kernel_size[1]
+        elif isinstance(m, torch.nn.Linear):
+            total[0] += 2 * out.numel() * m.in_features
+    handles = [m.register_forward_hook(hook) for m in model.modules() if isinstance(m, (torch.nn.Conv2d, torch.nn.Linear))]
+    with torch.no_grad():
+        model(torch.zeros(1, 3, 224, 224))
+    for h in handles:
+        h.remove()
+    return total[0] / 1e9
+
+
+def gemm_gflops():
+    """torch's 1024^2 float32 GEMM rate on these threads, best of 5."""
+    a, b = torch.rand(1024, 1024), torch.rand(1024, 1024)
+    a @ b
+    best = 0.0
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(4):
+            a @ b
+        best = max(best, 4 * 2 * 1024 ** 3 / (time.perf_counter() - t0) / 1e9)
+    return best
 
 
 def main():
