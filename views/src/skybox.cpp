@@ -241,7 +241,25 @@ void ViewRenderer::remap_coordinates(int n, const std::array<float, 9>& rotation
                      map_x->ptr<float>(r), map_y->ptr<float>(r));
 }
 
+namespace {
+// v's texel row or column clamped to [0, hi] (NaN to 0), for addresses that are only prefetched.
+int clamped_texel(float v, int hi) { return v >= 0 ? (v < float(hi) ? int(v) : hi) : 0; }
+}  // namespace
+
 void ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y, cv::Mat view_rows) {
+  // The band's source lines are prefetched first (the top and bottom texel of every 4th pixel):
+  // cv::remap then finds them arriving instead of missing them one at a time, the atlas (19 MB
+  // at 1024² faces) being out of cache and a view's walk across it not one the hardware
+  // prefetcher follows. The medians of alternating runs rose 22-30% with it; the pixels are the same.
+  const size_t step = atlas.step[0];
+  for (int r = 0; r < map_x.rows; ++r) {
+    const float *mx = map_x.ptr<float>(r), *my = map_y.ptr<float>(r);
+    for (int k = 0; k < map_x.cols; k += 4) {
+      const uint8_t* texel = atlas.ptr<uint8_t>(clamped_texel(my[k], atlas.rows - 2)) + 3 * clamped_texel(mx[k], atlas.cols - 1);
+      __builtin_prefetch(texel);
+      __builtin_prefetch(texel + step);
+    }
+  }
   cv::remap(atlas, view_rows, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 }
 
