@@ -1,4 +1,5 @@
 // Orientation features, the feature store, and the R2R release TSV.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -93,7 +94,16 @@ TEST(FeatureStore, RoundTripsInBothPrecisions) {
         if (t == DType::F32) ASSERT_EQ(got[i], want[i]);
         else ASSERT_NEAR(got[i], want[i], std::abs(want[i]) * 1e-3 + 1e-6);
       }
+      // One view alone (get_view) is that view's slice of the whole record, to the bit.
+      const size_t record = s.index_of(feature_key("scan" + std::to_string(k % 2), "vp" + std::to_string(k)));
+      std::vector<float> one(64);
+      for (int view : {0, 17, 35}) {
+        s.get_view(record, view, one.data());
+        EXPECT_TRUE(std::equal(one.begin(), one.end(), got.begin() + view * 64)) << "view " << view;
+      }
+      EXPECT_THROW(s.get_view(record, 36, one.data()), std::out_of_range);
     }
+    EXPECT_THROW(s.index_of("scan0_nowhere"), InputError);
     try {
       s.get("scan0_nowhere");
       FAIL();

@@ -48,6 +48,11 @@ void encode_floats(const float* in, size_t count, DType dtype, unsigned char* at
   if (dtype == DType::F32) std::memcpy(at, in, count * 4);
   else float_to_half(in, reinterpret_cast<uint16_t*>(at), count);
 }
+// The reverse, for the readers: count values stored as dtype at `at`, as floats.
+void decode_floats(const unsigned char* at, size_t count, DType dtype, float* out) {
+  if (dtype == DType::F32) std::memcpy(out, at, count * 4);
+  else half_to_float(reinterpret_cast<const uint16_t*>(at), out, count);
+}
 }  // namespace
 
 void FeatureShardBuffer::add(const float* features, const float* logits) {
@@ -191,11 +196,13 @@ FeatureStore::FeatureStore(const std::string& dir, bool verify_hashes)
   }
 }
 
-void FeatureStore::get(const std::string& key, float* out) const {
+size_t FeatureStore::index_of(const std::string& key) const {
   auto it = index_.find(key);
   if (it == index_.end()) throw InputError(dir_, key, "no features for this viewpoint");
-  get(it->second, out);
+  return it->second;
 }
+
+void FeatureStore::get(const std::string& key, float* out) const { get(index_of(key), out); }
 
 int64_t FeatureStore::find(const std::string& key) const {
   auto it = index_.find(key);
@@ -205,30 +212,20 @@ int64_t FeatureStore::find(const std::string& key) const {
 void FeatureStore::get(size_t index, float* out) const {
   const auto [shard, row_index] = location_.at(index);
   const size_t n = size_t(info_.views) * size_t(info_.dim);
-  const uint8_t* row = features_[shard]->row(row_index);
-  if (info_.dtype == DType::F32) {
-    std::memcpy(out, row, n * 4);
-  } else {
-    half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
-  }
+  decode_floats(features_[shard]->row(row_index), n, info_.dtype, out);
 }
 
 void FeatureStore::get_view(size_t index, int view, float* out) const {
   if (view < 0 || view >= info_.views) throw std::out_of_range("feature store view index");
   const auto [shard, row_index] = location_.at(index);
-  const size_t n = size_t(info_.dim), bytes = info_.dtype == DType::F32 ? 4 : 2;
-  const uint8_t* row = features_[shard]->row(row_index) + size_t(view) * n * bytes;
-  if (info_.dtype == DType::F32) std::memcpy(out, row, n * 4);
-  else half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
+  const size_t n = size_t(info_.dim);
+  decode_floats(features_[shard]->row(row_index) + size_t(view) * n * dtype_size(info_.dtype), n, info_.dtype, out);
 }
 
 void FeatureStore::get_logits(size_t index, float* out) const {
   if (info_.logits == 0) throw InputError(dir_, "logits", "the store keeps no logits (featurize --logits makes them)");
   const auto [shard, row_index] = location_.at(index);
-  const size_t n = size_t(info_.views) * size_t(info_.logits);
-  const uint8_t* row = logits_[shard]->row(row_index);
-  if (info_.dtype == DType::F32) std::memcpy(out, row, n * 4);
-  else half_to_float(reinterpret_cast<const uint16_t*>(row), out, n);
+  decode_floats(logits_[shard]->row(row_index), size_t(info_.views) * size_t(info_.logits), info_.dtype, out);
 }
 
 std::vector<float> FeatureStore::get(const std::string& key) const {

@@ -90,11 +90,16 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
   size_t qualifying = 0;
   for (auto& v : per_scan) qualifying += v.size();
   result.qualifying_pairs = int64_t(qualifying);
-  if (merge_sorted_scans) {
-    if (o.num_paths > int64_t(qualifying))
+  // --num-paths beyond the pairs there are to draw from (after the histogram's bins, if any).
+  auto check_enough = [&](size_t available) {
+    if (o.num_paths > int64_t(available))
       throw InputError("", "options",
-                       "asked for " + std::to_string(o.num_paths) + " paths but only " + std::to_string(qualifying) +
-                           " (start, goal) pairs meet the constraints");
+                       "asked for " + std::to_string(o.num_paths) + " paths but only " + std::to_string(available) +
+                           " (start, goal) pairs meet the constraints" +
+                           (o.target_histogram.empty() ? "" : " and fall in the reference histogram's bins"));
+  };
+  if (merge_sorted_scans) {
+    check_enough(qualifying);
     // The first num_paths of the merged runs: what sorting all pairs and keeping that many gives.
     using Head = std::pair<const Pair*, const Pair*>;  // the run's next pair, its end
     auto later = [](const Head& x, const Head& y) { return *y.first < *x.first; };
@@ -130,11 +135,7 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
     pairs.swap(kept);
   }
   if (!o.enumerate_all && !merge_sorted_scans) {
-    if (o.num_paths > int64_t(pairs.size()))
-      throw InputError("", "options",
-                       "asked for " + std::to_string(o.num_paths) + " paths but only " +
-                           std::to_string(pairs.size()) + " (start, goal) pairs meet the constraints" +
-                           (o.target_histogram.empty() ? "" : " and fall in the reference histogram's bins"));
+    check_enough(pairs.size());
     auto nth = pairs.begin() + o.num_paths;
     std::nth_element(pairs.begin(), nth, pairs.end());
     pairs.resize(size_t(o.num_paths));

@@ -55,10 +55,9 @@ void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) cons
   const HouseGraph& g = graphs_.at(p.scan);
   for (size_t t = 0; t < p.steps.size(); ++t) {
     const StepAction& s = p.steps[t];
-    const int64_t record = d > 0 ? store_->find(feature_key(p.scan, g.id(s.viewpoint))) : -1;
-    if (d > 0 && record < 0) throw InputError(store_dir_, feature_key(p.scan, g.id(s.viewpoint)), "no features for this viewpoint");
+    const size_t record = d > 0 ? store_->index_of(feature_key(p.scan, g.id(s.viewpoint))) : 0;
     if (views) {
-      if (d > 0) store_->get(size_t(record), stored.data());
+      if (d > 0) store_->get(record, stored.data());
       panorama_input(stored.data(), d, view_orientation_features(s.heading, AngleLayout::kInterleaved).data(),
                      views + t * kNumViews * size_t(f));
     }
@@ -69,7 +68,7 @@ void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) cons
     } else if (views) {
       view_input(stored.data(), d, s.action_view, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
     } else {
-      if (d > 0) store_->get_view(size_t(record), s.action_view, stored.data());
+      if (d > 0) store_->get_view(record, s.action_view, stored.data());
       view_input(stored.data(), d, 0, s.rel_heading, s.rel_elevation, AngleLayout::kInterleaved, a);
     }
   }

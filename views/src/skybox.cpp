@@ -162,6 +162,9 @@ float bits_float(uint32_t u) {
   return f;
 }
 
+// v's texel row or column clamped to [0, hi] (NaN to 0), for addresses that are only prefetched.
+int clamped_texel(float v, int hi) { return v >= 0 ? (v < float(hi) ? int(v) : hi) : 0; }
+
 // The remap coordinates of one image row: each eye ray (ray_x[c], ray_y, −1) rotated into the
 // cube's frame, its face and texel coordinate s·n − ½ (texel centres at integers), shifted into
 // the face's atlas slot. Branch-free, so the compiler runs it in SIMD lanes (an AVX2 clone
@@ -240,11 +243,6 @@ void ViewRenderer::remap_coordinates(int n, const std::array<float, 9>& rotation
     cube_coordinates(rotation.data(), ray_x_.data(), ray_y_[size_t(row0 + r)], ray_x_.size(), 0.5f * n, float(n + 2),
                      map_x->ptr<float>(r), map_y->ptr<float>(r));
 }
-
-namespace {
-// v's texel row or column clamped to [0, hi] (NaN to 0), for addresses that are only prefetched.
-int clamped_texel(float v, int hi) { return v >= 0 ? (v < float(hi) ? int(v) : hi) : 0; }
-}  // namespace
 
 void ViewRenderer::remap_atlas(const cv::Mat& atlas, const cv::Mat& map_x, const cv::Mat& map_y, cv::Mat view_rows) {
   // The band's source lines are prefetched first (the top and bottom texel of every 4th pixel):

@@ -119,6 +119,8 @@ class FeatureStore {
   void get_logits(size_t index, float* out) const;
   // The record's position in keys() (what triplets and pre-training shards reference), -1 when absent.
   int64_t find(const std::string& key) const;
+  // The same, with an InputError naming the store and the key when absent.
+  size_t index_of(const std::string& key) const;
   // Record `index` of keys() as views * dim floats; std::out_of_range past the end.
   void get(size_t index, float* out) const;
   // One view of record `index`: dim floats (what an action or a candidate needs of a panorama).

@@ -1,12 +1,11 @@
 #pragma once
-
-#include <functional>
 // The EnvDrop speaker (docs/speaker.md) in libtorch, device-agnostic.
 //
 // Encoder: feature dropout on the visual dims; a bi-LSTM over the action features of the steps;
 // soft-dot attention of each step's state over that step's 36 view features, tanh(W[ctx; h]);
 // a second bi-LSTM. Decoder: word embedding, LSTM initialised from the encoder's final state,
 // soft-dot attention over the encoder states (length-masked), dropout, linear to the vocabulary.
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
