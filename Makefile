@@ -20,11 +20,12 @@ configure: setup
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# Every library again with AddressSanitizer, UBSan and libFuzzer's coverage; only the fuzz targets.
+# Every library again with AddressSanitizer, UBSan and libFuzzer's coverage; only the fuzz targets
+# and the navforge_sim module (the tests run its thread programs on it).
 fuzz-build: setup
 	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
 	  -DCMAKE_CXX_COMPILER=clang++ -DNAVFORGE_FUZZ=ON >/dev/null
-	@cmake --build $(FUZZ_BUILD) --target fuzz -j $(JOBS)
+	@cmake --build $(FUZZ_BUILD) --target fuzz navforge_sim -j $(JOBS)
 
 # ctest's fuzz_smoke runs each fuzz target of $(FUZZ_BUILD) for a few seconds.
 test: build fuzz-build

@@ -4,9 +4,11 @@ walk on the C++ core (bench-sim) and on the pure-Python statement of MatterSim
 (tests/reference/mattersim_reference.py), in one run.
 
   bench_sim.py --bin build/bin --python build/python --shared ../shared [--batch 64] [--steps 200] [--rounds 3]
+  bench_sim.py ... --threads [1,2,8]   # N simulators in N Python threads: steps/s and the speed-up over 1
 
 Rendering off: the 90 Matterport graphs. Rendering on (640x480): a generated grid world with
-skyboxes (every viewpoint has one).
+skyboxes (every viewpoint has one). With --threads, each thread walks its own simulator (batch 1,
+rendering on and off); the speed-up should follow the cores while rendering dominates.
 """
 import argparse
 import math
@@ -15,6 +17,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -57,6 +60,37 @@ def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
     return batch * steps / (time.perf_counter() - t0)
 
 
+def threaded_rate(MatterSim, conn, images, render, threads, steps, w, h):
+    """Steps/s of `threads` simulators (batch 1), each walked by its own Python thread."""
+    start = threading.Barrier(threads + 1)
+
+    def walk(k):
+        sim = MatterSim.Simulator()
+        sim.setNavGraphPath(conn)
+        if images:
+            sim.setDatasetPath(images)
+        sim.setRenderingEnabled(render)
+        sim.setDiscretizedViewingAngles(True)
+        sim.setCameraResolution(w, h)
+        sim.setCameraVFOV(math.radians(60))
+        sim.initialize()
+        scan, vp = starts(conn, k + 1)
+        sim.newEpisode([scan[k]], [vp[k]], [0.0], [0.0])
+        start.wait()
+        for t in range(steps):
+            n = len(sim.getState()[0].navigableLocations)
+            sim.makeAction([1 + t % (n - 1) if n > 1 else 0], [0.0 if n > 1 else 1.0], [0.0])
+
+    pool = [threading.Thread(target=walk, args=(k,)) for k in range(threads)]
+    for t in pool:
+        t.start()
+    start.wait()
+    t0 = time.perf_counter()
+    for t in pool:
+        t.join()
+    return threads * steps / (time.perf_counter() - t0)
+
+
 def reference_rate(conn, batch, steps):
     sims = [mattersim_reference.Simulator(conn) for _ in range(batch)]
     scan, vp = starts(conn, batch)
@@ -87,6 +121,8 @@ def main():
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--threads", nargs="?", const="1,2,8", default=None,
+                    help="N simulators in N threads instead (a comma list; default 1,2,8)")
     args = ap.parse_args()
     sys.path.insert(0, args.python)
     import navforge_sim as MatterSim
@@ -97,6 +133,18 @@ def main():
                         "--seed", "1", "--skyboxes", "256", "-o", world],
                        check=True, capture_output=True)
         images = os.path.join(world, "images")
+        if args.threads:
+            counts = [int(n) for n in args.threads.split(",")]
+            for label, render in (("rendering 640x480", True), ("no rendering", False)):
+                steps = args.steps if render else 20 * args.steps
+                rates = {n: 0.0 for n in counts}
+                for _ in range(args.rounds):  # interleaved rounds, best of each
+                    for n in counts:
+                        rates[n] = max(rates[n], threaded_rate(MatterSim, world, images, render, n, steps, 640, 480))
+                print(f"{label}, grid world, {os.cpu_count()} cores: " + "   ".join(
+                    f"{n} thread{'s' if n > 1 else ''} {rates[n]:8.0f} steps/s ({rates[n] / rates[counts[0]]:.2f}x)"
+                    for n in counts), flush=True)
+            return
         for label, c, im, render, w, h in (("no rendering, 90 Matterport graphs", conn, None, False, 640, 480),
                                            ("rendering 640x480, grid world skyboxes", world, images, True, 640, 480)):
             mod = core = 0.0

@@ -52,6 +52,14 @@ add_test(NAME python_sim
 set_tests_properties(python_sim PROPERTIES TIMEOUT 600
   ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};NAVFORGE_PYTHON=${CMAKE_BINARY_DIR}/python")
 
+# navforge_sim under Python threads: two simulators in two threads (no warm-up), one shared by two
+# threads, eight rendering in eight threads against the same walks on one thread, every entry point
+# in random order from two threads. Again below against the sanitized build of the module.
+add_test(NAME python_sim_threads
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_sim_threads.py)
+set_tests_properties(python_sim_threads PROPERTIES TIMEOUT 600
+  ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};NAVFORGE_PYTHON=${CMAKE_BINARY_DIR}/python")
+
 # eval-nav against an independent statement of R2R's metrics, nDTW, SDTW and CLS.
 add_test(NAME python_eval_nav
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_eval_nav.py)
@@ -112,6 +120,17 @@ set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXT
                      RESOURCE_LOCK demo_output_folder)
 # A few seconds of libFuzzer per fuzz target (tests/fuzz) in the sanitized build `make test` makes
 # beside this one (the Makefile names it); a fresh working corpus each time, from the seeds.
+# The thread programs again, on the AddressSanitizer/UBSan build of navforge_sim (the fuzz build's;
+# the Makefile builds it there): the interpreter is not instrumented, so the sanitizer's runtime is
+# preloaded. (ThreadSanitizer cannot be preloaded into an uninstrumented interpreter.)
+if(NAVFORGE_FUZZ_BUILD)
+  execute_process(COMMAND clang++ -print-file-name=libclang_rt.asan-x86_64.so OUTPUT_VARIABLE navforge_asan_runtime
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  add_test(NAME python_sim_threads_asan
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_sim_threads.py)
+  set_tests_properties(python_sim_threads_asan PROPERTIES TIMEOUT 900
+    ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};NAVFORGE_PYTHON=${NAVFORGE_FUZZ_BUILD}/python;NAVFORGE_SIM_PRELOAD=${navforge_asan_runtime};NAVFORGE_THREAD_TIMEOUT=600")
+endif()
 if(NAVFORGE_FUZZ_BUILD)
   add_test(NAME fuzz_smoke
     COMMAND bash -c "rm -rf '${CMAKE_BINARY_DIR}/fuzz-smoke' && FUZZ_WORK='${CMAKE_BINARY_DIR}/fuzz-smoke' bash '${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh' '${NAVFORGE_FUZZ_BUILD}' 5")

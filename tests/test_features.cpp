@@ -1,7 +1,9 @@
 // Orientation features, the feature store, and the R2R release TSV.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "navforge/features/feature_store.h"
 #include "navforge/features/orientation.h"
@@ -112,6 +114,42 @@ TEST(FeatureStore, RoundTripsInBothPrecisions) {
     }
   }
   EXPECT_THROW(FeatureStoreWriter(dir.file("f32"), info_of(8)), InputError);  // exists already
+}
+
+// One store opened once and read from several threads at once (the follower's, the speaker's and
+// the reader's workers do this): every read is what the same read gives on one thread.
+TEST(FeatureStore, ReadsFromManyThreadsAtOnceGiveTheOneThreadValues) {
+  TempDir dir;
+  const int n = 64, dim = 32;
+  {
+    FeatureStoreWriter w(dir.file("store"), info_of(dim, DType::F16), 7);
+    for (int k = 0; k < n; ++k) w.add("scan" + std::to_string(k % 3), "vp" + std::to_string(k), pattern(36, dim, k).data());
+    w.finish({});
+  }
+  const FeatureStore s(dir.file("store"));
+  std::vector<std::vector<float>> want(n);
+  for (int k = 0; k < n; ++k) want[size_t(k)] = s.get(s.keys()[size_t(k)]);
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t)
+    threads.emplace_back([&, t] {
+      std::vector<float> one(dim), all(size_t(36) * dim);
+      for (int round = 0; round < 200; ++round)
+        for (int i = 0; i < n; ++i) {
+          const int k = (i * (2 * t + 1) + round) % n;  // each thread its own order
+          const std::string& key = s.keys()[size_t(k)];
+          const int64_t index = s.find(key);
+          if (index != k) ++wrong;
+          s.get(size_t(index), all.data());
+          if (all != want[size_t(k)]) ++wrong;
+          const int view = (k + round) % 36;
+          s.get_view(size_t(index), view, one.data());
+          if (!std::equal(one.begin(), one.end(), want[size_t(k)].begin() + view * dim)) ++wrong;
+          if (s.get(key) != want[size_t(k)]) ++wrong;
+        }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 TEST(FeatureStore, AbandonedWriterLeavesNothing) {

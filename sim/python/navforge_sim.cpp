@@ -3,6 +3,8 @@
 // code unchanged, with no OpenGL. Both call styles are served: the batched one (lists in,
 // getState() a list) and the single-episode one of EnvDrop-era code (init(), scalars in,
 // getState() one state).
+#include <mutex>
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -15,28 +17,85 @@ using navforge::SimViewpoint;
 
 namespace {
 
+// Threads (docs/simulator.md, "Threads"). Python threads may call one Simulator or many at once.
+// Every call on a simulator first releases the GIL and then takes that simulator's mutex, so the
+// calls on one simulator are serialised (as MatterSim's, which keep the GIL) while calls on
+// different simulators run in parallel; the work under the mutex never touches Python, so it can
+// never wait for the GIL while holding the mutex. getState() copies the states under the mutex and
+// builds the Python objects after, with the GIL.
+
 // MatterSim's Simulator: the core plus the Python-side details (call style, images as arrays).
 class PySimulator {
  public:
-  navforge::Simulator sim;
-  bool single = false;  // the last newEpisode was the single-episode (scalar) form
-  py::object blank;     // rendering off: one unused H×W×3 buffer shared by every state, as MatterSim's
-
+  // f(sim) with the GIL released and this simulator's mutex held; f must not touch Python.
+  template <class F> auto locked(F&& f) {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return f(sim_);
+  }
   // Configuration that MatterSim ignores once the simulator is initialized.
   template <class F> void before_init(F&& f) {
-    if (!sim.initialized()) f(sim.settings());
+    locked([&](navforge::Simulator& sim) {
+      if (!sim.initialized()) f(sim.settings());
+    });
+  }
+  void new_episode(const std::vector<std::string>& scan, const std::vector<std::string>& vp,
+                   const std::vector<double>& heading, const std::vector<double>& elevation, bool single) {
+    locked([&](navforge::Simulator& sim) {
+      sim.new_episode(scan, vp, heading, elevation);
+      single_ = single;
+    });
+  }
+  void initialize(bool single) {
+    locked([&](navforge::Simulator& sim) {
+      if (single) single_ = true;
+      sim.initialize();
+    });
   }
 
-  void new_episode(const std::vector<std::string>& scan, const std::vector<std::string>& vp,
-                   const std::vector<double>& heading, const std::vector<double>& elevation) {
-    py::gil_scoped_release release;
-    sim.new_episode(scan, vp, heading, elevation);
+  // What getState() returns, copied under the mutex: the states, each one's store features, the
+  // call style and the camera size (for the blank image).
+  struct Snapshot {
+    std::vector<SimState> states;
+    std::vector<std::vector<float>> features;
+    int views = 0, dim = 0, width = 0, height = 0;
+    bool single = false;
+  };
+  Snapshot snapshot() {
+    return locked([&](navforge::Simulator& sim) {
+      if (!sim.initialized()) throw std::runtime_error("MatterSim: newEpisode must be called before getState");
+      Snapshot out;
+      out.states = sim.states();
+      if (const navforge::FeatureStore* store = sim.feature_store()) {
+        out.views = store->info().views;
+        out.dim = store->info().dim;
+        for (size_t i = 0; i < out.states.size(); ++i) out.features.push_back(sim.features(i));
+      }
+      out.width = sim.settings().width;
+      out.height = sim.settings().height;
+      out.single = single_;
+      return out;
+    });
   }
-  void make_action(const std::vector<int64_t>& index, const std::vector<double>& heading,
-                   const std::vector<double>& elevation) {
-    py::gil_scoped_release release;
-    sim.make_action(index, heading, elevation);
+  // Rendering off: one unused H×W×3 buffer shared by every state, as MatterSim's. Read and
+  // written with the GIL held only.
+  py::object blank(int width, int height) {
+    if (!blank_ || blank_width_ != width || blank_height_ != height) {
+      py::array_t<uint8_t> zeros({height, width, 3});
+      std::memset(zeros.mutable_data(), 0, zeros.nbytes());
+      blank_ = zeros;
+      blank_width_ = width;
+      blank_height_ = height;
+    }
+    return blank_;
   }
+
+ private:
+  std::mutex mutex_;
+  navforge::Simulator sim_;  // under mutex_
+  bool single_ = false;      // under mutex_: the last newEpisode was the single-episode (scalar) form
+  py::object blank_;         // under the GIL
+  int blank_width_ = 0, blank_height_ = 0;
 };
 
 // The observation of one environment, as MatterSim's SimState reads in Python; `features` is
@@ -52,23 +111,17 @@ py::array_t<uint8_t> image_array(const cv::Mat& m) {
   return a;
 }
 
-PyState make_state(PySimulator& p, size_t i) {
-  PyState out{p.sim.states()[i], py::none(), py::none()};
+PyState make_state(PySimulator& p, PySimulator::Snapshot& snap, size_t i) {
+  PyState out{std::move(snap.states[i]), py::none(), py::none()};
   if (out.s.rgb.empty()) {
-    if (!p.blank) {
-      const navforge::SimSettings& set = p.sim.settings();
-      py::array_t<uint8_t> zeros({set.height, set.width, 3});
-      std::memset(zeros.mutable_data(), 0, zeros.nbytes());
-      p.blank = zeros;
-    }
-    out.rgb = p.blank;
+    out.rgb = p.blank(snap.width, snap.height);
   } else {
     out.rgb = image_array(out.s.rgb);
     out.s.rgb.release();
   }
-  if (const navforge::FeatureStore* store = p.sim.feature_store()) {
-    const std::vector<float> f = p.sim.features(i);
-    py::array_t<float> a({store->info().views, store->info().dim});
+  if (!snap.features.empty()) {
+    const std::vector<float>& f = snap.features[i];
+    py::array_t<float> a({snap.views, snap.dim});
     std::memcpy(a.mutable_data(), f.data(), f.size() * 4);
     out.features = a;
   }
@@ -79,6 +132,11 @@ PyState make_state(PySimulator& p, size_t i) {
 
 PYBIND11_MODULE(navforge_sim, m) {
   m.doc() = "The Matterport3D Simulator's Python API over navforge's graphs, skyboxes and feature stores (no OpenGL).";
+  // pybind11 looks numpy's C API up once, in a function-local static, on the first array made.
+  // Made first from two threads, one waits for that static holding the GIL while the other needs
+  // the GIL to finish the lookup: a deadlock. So the lookup happens here, at import, on one thread.
+  (void)py::array_t<uint8_t>(0);
+  (void)py::array_t<float>(0);
   py::class_<SimViewpoint>(m, "ViewPoint")
       .def_readonly("viewpointId", &SimViewpoint::viewpointId)
       .def_readonly("ix", &SimViewpoint::ix)
@@ -112,11 +170,15 @@ PYBIND11_MODULE(navforge_sim, m) {
       .def("setFeaturesPath", [](P& p, const std::string& v) { p.before_init([&](auto& s) { s.feature_store = v; }); },
            "navforge: a feature store whose [36, D] features each state carries as `features`")
       .def("setCameraResolution", [](P& p, int w, int h) {
-        p.sim.settings().width = w;
-        p.sim.settings().height = h;
+        p.locked([&](navforge::Simulator& sim) {
+          sim.settings().width = w;
+          sim.settings().height = h;
+        });
       })
-      .def("setCameraVFOV", [](P& p, double v) { p.sim.settings().vfov = v; })
-      .def("setElevationLimits", [](P& p, double lo, double hi) { return p.sim.set_elevation_limits(lo, hi); })
+      .def("setCameraVFOV", [](P& p, double v) { p.locked([&](navforge::Simulator& sim) { sim.settings().vfov = v; }); })
+      .def("setElevationLimits", [](P& p, double lo, double hi) {
+        return p.locked([&](navforge::Simulator& sim) { return sim.set_elevation_limits(lo, hi); });
+      })
       .def("setRenderingEnabled", [](P& p, bool v) { p.before_init([&](auto& s) { s.rendering = v; }); })
       .def("setDiscretizedViewingAngles", [](P& p, bool v) { p.before_init([&](auto& s) { s.discretized = v; }); })
       .def("setRestrictedNavigation", [](P& p, bool v) { p.before_init([&](auto& s) { s.restricted = v; }); })
@@ -125,37 +187,33 @@ PYBIND11_MODULE(navforge_sim, m) {
       .def("setBatchSize", [](P& p, unsigned int v) { p.before_init([&](auto& s) { s.batch_size = v; }); })
       .def("setCacheSize", [](P& p, unsigned int v) { p.before_init([&](auto& s) { s.cache_size = v; }); })
       .def("setSeed", [](P& p, int v) { p.before_init([&](auto& s) { s.seed = v; }); })
-      .def("initialize", [](P& p) { p.sim.initialize(); })
-      .def("init", [](P& p) {  // the single-episode API's name
-        p.single = true;
-        p.sim.initialize();
-      })
+      .def("initialize", [](P& p) { p.initialize(false); })
+      .def("init", [](P& p) { p.initialize(true); })  // the single-episode API's name
       .def("newEpisode", [](P& p, const std::vector<std::string>& scan, const std::vector<std::string>& vp,
                             const std::vector<double>& heading, const std::vector<double>& elevation) {
-        p.new_episode(scan, vp, heading, elevation);
-        p.single = false;
+        p.new_episode(scan, vp, heading, elevation, false);
       }, py::arg("scanId"), py::arg("viewpointId"), py::arg("heading"), py::arg("elevation"))
       .def("newEpisode", [](P& p, const std::string& scan, const std::string& vp, double heading, double elevation) {
-        p.new_episode({scan}, {vp}, {heading}, {elevation});
-        p.single = true;
+        p.new_episode({scan}, {vp}, {heading}, {elevation}, true);
       }, py::arg("scanId"), py::arg("viewpointId"), py::arg("heading"), py::arg("elevation") = 0.0)
       .def("newRandomEpisode", [](P& p, const std::vector<std::string>& scan) {
-        py::gil_scoped_release release;
-        p.sim.new_random_episode(scan);
+        p.locked([&](navforge::Simulator& sim) { sim.new_random_episode(scan); });
       })
       .def("makeAction", [](P& p, const std::vector<int64_t>& index, const std::vector<double>& heading,
-                            const std::vector<double>& elevation) { p.make_action(index, heading, elevation); })
+                            const std::vector<double>& elevation) {
+        p.locked([&](navforge::Simulator& sim) { sim.make_action(index, heading, elevation); });
+      })
       .def("makeAction", [](P& p, int64_t index, double heading, double elevation) {
-        p.make_action({index}, {heading}, {elevation});
+        p.locked([&](navforge::Simulator& sim) { sim.make_action({index}, {heading}, {elevation}); });
       })
       .def("getState", [](P& p) -> py::object {
-        if (!p.sim.initialized()) throw std::runtime_error("MatterSim: newEpisode must be called before getState");
-        if (p.single && p.sim.states().size() == 1) return py::cast(make_state(p, 0));
+        PySimulator::Snapshot snap = p.snapshot();
+        if (snap.single && snap.states.size() == 1) return py::cast(make_state(p, snap, 0));
         py::list out;
-        for (size_t i = 0; i < p.sim.states().size(); ++i) out.append(make_state(p, i));
+        for (size_t i = 0; i < snap.states.size(); ++i) out.append(make_state(p, snap, i));
         return out;
       })
-      .def("close", [](P& p) { p.sim.close(); })
+      .def("close", [](P& p) { p.locked([](navforge::Simulator& sim) { sim.close(); }); })
       .def("resetTimers", [](P&) {})
       .def("timingInfo", [](P&) { return std::string("navforge_sim: no timers\n"); });
 }
