@@ -26,11 +26,21 @@ UNSEEN = $(DEMO)/instructions_unseen.json
 # The demo's pipeline has run (an order-only prerequisite: the experiment remakes the report).
 DEMO_READY ?= $(DEMO)/report/index.html
 COMMON = --connectivity $(WORLD) --features $(DEMO)/features --threads $(THREADS)
-TRAIN_ARGS = --train $(TRAIN) --min-count 1 --iterations $(ITERATIONS) --batch 32 --hidden 128 --word-embedding 64 \
-             --feedback teacher --val-every $(ITERATIONS) --log-every 100
+TRAIN_ARGS = --train $(TRAIN) --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
+# Teacher forcing, ITERATIONS iterations and lr 1e-4 unless a configuration names its own
+# (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
+# set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
+# at 150 iterations and lr 1e-4 its val-seen SPL is half its SR (it stops late); at twice the
+# iterations and lr 3e-4 its val-seen SR equals teacher forcing's and its TL is 1.2x the reference
+# paths'.
+FEEDBACK_sample = sample
+ITERATIONS_sample = $(shell echo $$(( 2 * $(ITERATIONS) )))
+LR_sample = 3e-4
+iterations_of = $(or $(ITERATIONS_$(1)),$(ITERATIONS))
 
 # The trained configurations: what each adds to the one before, as train-follower arguments.
 ARGS_scratch =
+ARGS_sample =
 ARGS_aug = --aug $(AUG)
 ARGS_features = --aug $(AUG) --language features --train-features $(OUT)/words/train.safetensors \
                 --aug-features $(OUT)/words/aug.safetensors
@@ -42,11 +52,12 @@ BLIND_OF ?= scratch
 ARGS_blind = $(ARGS_$(BLIND_OF)) --blind
 RUN_features = --word-features $(OUT)/words/unseen.safetensors
 RUN_blind = $(RUN_$(BLIND_OF)) --blind
-TRAINED = scratch aug features finetune finetune_mlm blind
+TRAINED = scratch sample aug features finetune finetune_mlm blind
 CONFIGS ?= random shortest $(TRAINED)
 LABEL_random = random walk (5 moves)
 LABEL_shortest = shortest-path oracle
 LABEL_scratch = follower from scratch, templates
+LABEL_sample = from scratch, EnvDrop's feedback (imitation + A2C)
 LABEL_aug = from scratch, templates + speaker aug
 LABEL_features = PREVALENT feature-based, + aug
 LABEL_finetune = PREVALENT fine-tuned, + aug
@@ -82,7 +93,9 @@ DEPS_features = $(OUT)/words/train.safetensors $(OUT)/words/aug.safetensors $(OU
 define trained_rule
 $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEPS_$(BLIND_OF))) | $(DEMO_READY)
 	@mkdir -p $$(@D)
-	$(BIN)/train-follower $(COMMON) $(TRAIN_ARGS) $(ARGS_$(1)) --seed $$* -o $$(@D) 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
+	$(BIN)/train-follower $(COMMON) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
+	  --iterations $(call iterations_of,$(1)) --val-every $(call iterations_of,$(1)) --lr $(or $(LR_$(1)),1e-4) \
+	  $(ARGS_$(1)) --seed $$* -o $$(@D) 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
 $(OUT)/$(1)/seed%/unseen.json: $(OUT)/$(1)/seed%/last.safetensors
 	$(BIN)/run-follower $(COMMON) $(RUN_$(1)) --follower $$< --split $(UNSEEN) -o $$@
 endef

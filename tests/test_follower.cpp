@@ -107,7 +107,7 @@ TEST(FollowerA2c, RewardsAndReturnsAreEnvDrops) {
 TEST_F(FollowerTraining, A2cIsDeterministicAndResumes) {
   NAVFORGE_NEED_SHARED();
   const std::string a = dir_.file("a"), b = dir_.file("b");
-  const std::string args = "--a2c --feedback sample --val-every 4 --seed 3";
+  const std::string args = "--feedback sample --val-every 4 --seed 3";  // EnvDrop's sample: imitation + A2C
   auto r = test::run(train_cmd(a, 8, args));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = test::run(train_cmd(b, 4, args));

@@ -343,9 +343,10 @@ namespace {
 using Batch = std::vector<const FollowerEpisode*>;
 
 // Imitation of the shortest-path teacher: the cross-entropy of the logits against the teacher's
-// action at every live step, summed and averaged over the live steps. The action taken is the
-// teacher's (teacher forcing) or drawn from the policy (student forcing); the label is recomputed
-// wherever the agent is.
+// action at every live step, summed and divided by the batch size (EnvDrop's `ml_loss / batch_size`:
+// a sum over each episode's steps, so that beside A2C, which is a mean over steps, the imitation
+// keeps EnvDrop's weight). The action taken is the teacher's (teacher forcing) or drawn from the
+// policy (student forcing); the label is recomputed wherever the agent is.
 torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bool teacher_forcing,
                              torch::Device device, StepInputs& in) {
   env.reset(nav_of(part));
@@ -353,7 +354,6 @@ torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bo
   FollowerContext ctx = encode_batch(model, part, device, &state);
   torch::Tensor angles = torch::zeros({int64_t(part.size()), kOrientationDim}, torch::TensorOptions().device(device));
   torch::Tensor loss = torch::zeros({}, torch::TensorOptions().device(device));
-  int64_t counted = 0;
   std::vector<int> actions(part.size());
   std::vector<int64_t> targets(part.size());
   while (!env.all_done()) {
@@ -361,7 +361,6 @@ torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bo
     auto logits = model->step(ctx, angles, in.views_t, in.cands_t, in.valid_t, &state);
     for (size_t b = 0; b < part.size(); ++b) {
       targets[b] = env.done(b) ? -100 : env.teacher_action(b);
-      counted += !env.done(b);
     }
     auto target = torch::from_blob(targets.data(), {int64_t(targets.size())}, torch::kLong).to(device, false, true);
     loss = loss + torch::nn::functional::cross_entropy(
@@ -375,7 +374,7 @@ torch::Tensor imitation_loss(Follower& model, NavEnv& env, const Batch& part, bo
     angles = in.chosen_angles(actions, env.feature_dim(), env.max_candidates(), device);
     env.step(actions);
   }
-  return loss / double(std::max<int64_t>(1, counted));
+  return loss / double(part.size());
 }
 
 // EnvDrop's A2C on one sampled rollout. Reward per live step: moving, +1 if the distance to the
@@ -456,8 +455,9 @@ double train_follower(const FollowerTrainOptions& o) {
   const torch::Device device = parse_device(o.device);
   if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0) || o.max_steps < 1)
     throw InputError("", "options", "batch, iterations, --val-every, --log-every, --max-steps and --lr must be positive");
-  if (o.feedback != "teacher" && o.feedback != "sample")
-    throw InputError("", "--feedback", "'" + o.feedback + "' is not teacher or sample");
+  if (o.feedback != "teacher" && o.feedback != "sample" && o.feedback != "student")
+    throw InputError("", "--feedback", "'" + o.feedback + "' is not sample, teacher or student");
+  const bool teacher_forcing = o.feedback != "student", with_a2c = o.a2c || o.feedback == "sample";
   if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
   if (!(o.ml_weight >= 0) || !(o.gamma >= 0 && o.gamma <= 1) || !(o.entropy_weight >= 0))
     throw InputError("", "--ml-weight", "--ml-weight and --entropy-weight must be >= 0, --gamma in [0, 1]");
@@ -560,7 +560,7 @@ double train_follower(const FollowerTrainOptions& o) {
   const std::string log_path = o.output_dir + "/train_log.tsv";
   std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", start);
   nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
-                                  {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", o.a2c},
+                                  {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", with_a2c},
                                   {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps},
                                   {"seed", o.seed}};
@@ -589,8 +589,8 @@ double train_follower(const FollowerTrainOptions& o) {
     for (int64_t k = 0; k < o.batch; ++k)
       part.push_back(&train[order[size_t(((it % per_epoch) * o.batch + k) % int64_t(order.size()))]]);
     model->train();
-    torch::Tensor loss = imitation_loss(model, env, part, o.feedback == "teacher", device, in);
-    if (o.a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
+    torch::Tensor loss = imitation_loss(model, env, part, teacher_forcing, device, in);
+    if (with_a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
     loss_acc += optimizer_step(opt, *model, loss, o.clip);
     ++loss_n;
     const int64_t done = it + 1;

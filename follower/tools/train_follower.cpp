@@ -34,11 +34,14 @@ int main(int argc, char** argv) {
   app.add_option("--val-features", o.val_features, "features: `encode` output of --val");
   app.add_option("--prevalent", o.prevalent_checkpoint, "prevalent: the pretrain checkpoint the encoder starts from");
   app.add_option("--bert-vocab", o.bert_vocab, "prevalent: bert-base-uncased vocab.txt (the checkpoint's)");
-  app.add_option("--feedback", o.feedback, "teacher (teacher forcing) or sample (student forcing)")->capture_default_str();
-  app.add_flag("--a2c", o.a2c, "add EnvDrop's A2C loss on a sampled rollout (imitation weighted by --ml-weight)");
-  app.add_option("--ml-weight", o.ml_weight, "with --a2c: the imitation loss's weight")->capture_default_str();
-  app.add_option("--gamma", o.gamma, "with --a2c: the discount")->capture_default_str();
-  app.add_option("--entropy-weight", o.entropy_weight, "with --a2c: the entropy bonus")->capture_default_str();
+  app.add_option("--feedback", o.feedback,
+                 "sample (EnvDrop's: teacher-forced imitation x --ml-weight + A2C on a sampled rollout), teacher "
+                 "(teacher-forced imitation) or student (imitation along sampled actions, R2R's seq2seq)")
+      ->capture_default_str();
+  app.add_flag("--a2c", o.a2c, "teacher, student: add EnvDrop's A2C loss on a sampled rollout (imitation x --ml-weight)");
+  app.add_option("--ml-weight", o.ml_weight, "with A2C: the imitation loss's weight")->capture_default_str();
+  app.add_option("--gamma", o.gamma, "with A2C: the discount")->capture_default_str();
+  app.add_option("--entropy-weight", o.entropy_weight, "with A2C: the entropy bonus")->capture_default_str();
   app.add_flag("--blind", o.blind, "read the store's features as zeros (does vision matter?)");
   app.add_option("--iterations", o.iterations, "training iterations (batches)")->capture_default_str();
   app.add_option("--batch", o.batch, "episodes per batch")->capture_default_str();

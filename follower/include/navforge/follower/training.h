@@ -83,9 +83,14 @@ struct FollowerTrainOptions {
   // prevalent_checkpoint and tokenizes with bert_vocab.
   std::string train_features, val_features, prevalent_checkpoint, bert_vocab;
   std::vector<std::string> aug_features;
-  std::string feedback = "sample";     // teacher | sample: the imitation rollout's actions
+  // What a batch trains on (docs/follower.md, "Training"), as EnvDrop's --feedback:
+  //   sample:  EnvDrop's default: the teacher-forced imitation loss x ml_weight + A2C;
+  //   teacher: the teacher-forced imitation loss alone;
+  //   student: the imitation loss along actions drawn from the policy (R2R's seq2seq "sample").
+  std::string feedback = "sample";
   // EnvDrop's A2C: a second, sampled rollout per batch whose reward is progress toward the goal
   // (+1 closer, -1 farther) and ±2 for stopping within 3 m or not; loss = A2C + ml_weight x imitation.
+  // Always on for `sample`; `a2c` adds it to `teacher` (= sample) or `student`.
   bool a2c = false;
   double ml_weight = 0.2, gamma = 0.9, entropy_weight = 0.01;
   bool blind = false;                  // the store's features as zeros (NavEnvOptions::blind)
