@@ -36,7 +36,7 @@ def starts(conn, batch):
             [included[b % len(scans)][(b // len(scans)) % len(included[b % len(scans)])] for b in range(batch)])
 
 
-def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
+def simulator(MatterSim, conn, images, render, batch, w, h):
     sim = MatterSim.Simulator()
     sim.setNavGraphPath(conn)
     if images:
@@ -47,6 +47,11 @@ def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
     sim.setCameraVFOV(math.radians(60))
     sim.setBatchSize(batch)
     sim.initialize()
+    return sim
+
+
+def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
+    sim = simulator(MatterSim, conn, images, render, batch, w, h)
     scan, vp = starts(conn, batch)
     sim.newEpisode(scan, vp, [0.0] * batch, [0.0] * batch)
     t0 = time.perf_counter()
@@ -65,15 +70,7 @@ def threaded_rate(MatterSim, conn, images, render, threads, steps, w, h):
     start = threading.Barrier(threads + 1)
 
     def walk(k):
-        sim = MatterSim.Simulator()
-        sim.setNavGraphPath(conn)
-        if images:
-            sim.setDatasetPath(images)
-        sim.setRenderingEnabled(render)
-        sim.setDiscretizedViewingAngles(True)
-        sim.setCameraResolution(w, h)
-        sim.setCameraVFOV(math.radians(60))
-        sim.initialize()
+        sim = simulator(MatterSim, conn, images, render, 1, w, h)
         scan, vp = starts(conn, k + 1)
         sim.newEpisode([scan[k]], [vp[k]], [0.0], [0.0])
         start.wait()

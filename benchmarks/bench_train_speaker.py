@@ -32,19 +32,10 @@ import time
 import torch
 import torch.nn as nn
 
+from envdrop_torch import SoftDotAttention, split_sentence
+
 ANGLE = 128
 MAX_INPUT = 80
-
-
-def split_sentence(s):
-    """EnvDrop's Tokenizer.split_sentence."""
-    toks = []
-    for word in [w.strip().lower() for w in re.split(r"(\W+)", s.strip()) if len(w.strip()) > 0]:
-        if all(not c.isalnum() for c in word) and len(word) > 1 and not all(c == "." for c in word):
-            toks += list(word)
-        else:
-            toks.append(word)
-    return toks
 
 
 def encode(text, index):
@@ -52,21 +43,6 @@ def encode(text, index):
     if len(ids) > MAX_INPUT:
         ids = ids[:MAX_INPUT - 1] + [index["<EOS>"]]
     return ids
-
-
-class SoftDotAttention(nn.Module):
-    def __init__(self, query_dim, ctx_dim):
-        super().__init__()
-        self.linear_in = nn.Linear(query_dim, ctx_dim, bias=False)
-        self.linear_out = nn.Linear(query_dim + ctx_dim, query_dim, bias=False)
-
-    def forward(self, h, context, mask=None):
-        attn = torch.bmm(context, self.linear_in(h).unsqueeze(2)).squeeze(2)
-        if mask is not None:
-            attn = attn.masked_fill(mask, -float("inf"))
-        attn = torch.softmax(attn, -1)
-        weighted = torch.bmm(attn.unsqueeze(1), context).squeeze(1)
-        return torch.tanh(self.linear_out(torch.cat((weighted, h), 1)))
 
 
 class SpeakerEncoder(nn.Module):
@@ -83,7 +59,7 @@ class SpeakerEncoder(nn.Module):
         ctx, _ = self.lstm(packed)
         ctx = self.drop(nn.utils.rnn.pad_packed_sequence(ctx, batch_first=True, total_length=actions.size(1))[0])
         b, t, _ = ctx.size()
-        x = self.attention_layer(ctx.contiguous().view(-1, self.hidden), feature.view(b * t, -1, self.feature_size))
+        x, _ = self.attention_layer(ctx.contiguous().view(-1, self.hidden), feature.view(b * t, -1, self.feature_size))
         x = self.drop(x.view(b, t, -1))
         out, (hn, cn) = self.post_lstm(nn.utils.rnn.pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False))
         out = nn.utils.rnn.pad_packed_sequence(out, batch_first=True, total_length=t)[0]
@@ -113,7 +89,7 @@ class SpeakerDecoder(nn.Module):
             x = self.attention_layer(
                 x.contiguous().view(b * l, self.hidden),
                 ctx.unsqueeze(1).expand(-1, l, -1, -1).contiguous().view(b * l, -1, self.hidden),
-                mask=ctx_mask.unsqueeze(1).expand(-1, l, -1).contiguous().view(b * l, -1)).view(b, l, self.hidden)
+                mask=ctx_mask.unsqueeze(1).expand(-1, l, -1).contiguous().view(b * l, -1))[0].view(b, l, self.hidden)
         return self.projection(self.drop(x))
 
 

@@ -130,8 +130,9 @@ section "12. the follower (examples/finetune.mk, one seed): from scratch on the 
 echo "       forcing, and EnvDrop's --feedback sample: imitation + A2C), and with speaker augmentation and PREVALENT's"
 echo "       encoder fine-tuned; the held-out houses navigated by each (last"
 echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
-make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 ITERATIONS=150 \
-  CONFIGS="random shortest scratch sample finetune" THREADS="$threads" "$out/navigation/experiment.tsv"
+# One run per core, each on one thread: these models are too small for two threads to halve a run.
+make -s -j "$threads" -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 \
+  ITERATIONS=150 CONFIGS="random shortest scratch sample finetune" THREADS=1 "$out/navigation/experiment.tsv"
 cat "$out/navigation/experiment.md"
 
 section "13. navforge report: an HTML page of the corpus (plots beside R2R train's when ../shared is there)"

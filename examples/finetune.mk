@@ -30,11 +30,11 @@ TRAIN_ARGS = --train $(TRAIN) --min-count 1 --batch 32 --hidden 128 --word-embed
 # Teacher forcing, ITERATIONS iterations and lr 1e-4 unless a configuration names its own
 # (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
 # set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
-# at 150 iterations and lr 1e-4 its val-seen SPL is half its SR (it stops late); at twice the
-# iterations and lr 3e-4 its val-seen SR equals teacher forcing's and its TL is 1.2x the reference
-# paths'.
+# at 150 iterations and lr 1e-4 its val-seen SPL is half its SR (it stops late); at three times
+# the iterations and lr 3e-4 its val-seen SR is teacher forcing's or above (2 seeds) and its TL
+# 1.15-1.26x the reference paths'.
 FEEDBACK_sample = sample
-ITERATIONS_sample = $(shell echo $$(( 2 * $(ITERATIONS) )))
+ITERATIONS_sample = $(shell echo $$(( 3 * $(ITERATIONS) )))
 LR_sample = 3e-4
 iterations_of = $(or $(ITERATIONS_$(1)),$(ITERATIONS))
 
