@@ -66,26 +66,29 @@ def module_rate(MatterSim, conn, images, render, batch, steps, w, h):
 
 
 def threaded_rate(MatterSim, conn, images, render, threads, steps, w, h):
-    """Steps/s of `threads` simulators (batch 1), each walked by its own Python thread."""
-    start = threading.Barrier(threads + 1)
+    """Steps/s of `threads` simulators (batch 1), each walked by its own Python thread: all the
+    steps over the time from the first thread's start to the last one's end (each thread clocks
+    itself: with the GIL kept, a walk may be over before the main thread runs again)."""
+    start = threading.Barrier(threads)
+    spans = []
 
     def walk(k):
         sim = simulator(MatterSim, conn, images, render, 1, w, h)
         scan, vp = starts(conn, k + 1)
         sim.newEpisode([scan[k]], [vp[k]], [0.0], [0.0])
         start.wait()
+        t0 = time.perf_counter()
         for t in range(steps):
             n = len(sim.getState()[0].navigableLocations)
             sim.makeAction([1 + t % (n - 1) if n > 1 else 0], [0.0 if n > 1 else 1.0], [0.0])
+        spans.append((t0, time.perf_counter()))
 
     pool = [threading.Thread(target=walk, args=(k,)) for k in range(threads)]
     for t in pool:
         t.start()
-    start.wait()
-    t0 = time.perf_counter()
     for t in pool:
         t.join()
-    return threads * steps / (time.perf_counter() - t0)
+    return threads * steps / (max(e for _, e in spans) - min(b for b, _ in spans))
 
 
 def reference_rate(conn, batch, steps):

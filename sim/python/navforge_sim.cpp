@@ -3,6 +3,7 @@
 // code unchanged, with no OpenGL. Both call styles are served: the batched one (lists in,
 // getState() a list) and the single-episode one of EnvDrop-era code (init(), scalars in,
 // getState() one state).
+#include <atomic>
 #include <mutex>
 
 #include <pybind11/numpy.h>
@@ -18,20 +19,43 @@ using navforge::SimViewpoint;
 namespace {
 
 // Threads (docs/simulator.md, "Threads"). Python threads may call one Simulator or many at once.
-// Every call on a simulator first releases the GIL and then takes that simulator's mutex, so the
-// calls on one simulator are serialised (as MatterSim's, which keep the GIL) while calls on
-// different simulators run in parallel; the work under the mutex never touches Python, so it can
-// never wait for the GIL while holding the mutex. getState() copies the states under the mutex and
-// builds the Python objects after, with the GIL.
+// Every call on a simulator runs under that simulator's mutex, so the calls on one simulator are
+// serialised (as MatterSim's, which keep the GIL). A simulator whose calls are long (rendering on,
+// or a batch of kLongBatch or more) releases the GIL before it takes the mutex, so that simulators
+// in different threads run in parallel. One whose calls are short keeps the GIL, as MatterSim
+// does: handing the GIL over costs more than such a call's work (measured: two threads walking
+// two simulators without rendering went 0.29x the speed of one when every call released it, and
+// 0.96x with the GIL kept: benchmarks/bench_sim.py --threads).
+// The work under the mutex never touches Python, so a thread holding the mutex never waits for
+// the GIL, and a thread waiting for the mutex with the GIL held waits for one that needs nothing
+// of it. getState() copies the states under the mutex and builds the Python objects after.
 
 // MatterSim's Simulator: the core plus the Python-side details (call style, images as arrays).
 class PySimulator {
  public:
-  // f(sim) with the GIL released and this simulator's mutex held; f must not touch Python.
-  template <class F> auto locked(F&& f) {
-    py::gil_scoped_release release;
+  static constexpr unsigned kLongBatch = 8;
+
+ private:
+  template <class F> auto under_mutex(F& f) {
     std::lock_guard<std::mutex> lock(mutex_);
+    // After the call, whatever it did (initialize, close, a setter, an exception): are the next
+    // calls long? Rendering and the batch size are fixed once the simulator is initialized.
+    struct Update {
+      PySimulator* p;
+      ~Update() {
+        const navforge::SimSettings& s = p->sim_.settings();
+        p->long_calls_ = p->sim_.initialized() && (s.rendering || s.batch_size >= kLongBatch);
+      }
+    } update{this};
     return f(sim_);
+  }
+ public:
+  // f(sim) with this simulator's mutex held, and the GIL released if the calls are long; f must
+  // not touch Python.
+  template <class F> auto locked(F&& f) {
+    if (!long_calls_.load()) return under_mutex(f);
+    py::gil_scoped_release release;
+    return under_mutex(f);
   }
   // Configuration that MatterSim ignores once the simulator is initialized.
   template <class F> void before_init(F&& f) {
@@ -92,6 +116,7 @@ class PySimulator {
 
  private:
   std::mutex mutex_;
+  std::atomic<bool> long_calls_{false};  // written under mutex_, read before taking it
   navforge::Simulator sim_;  // under mutex_
   bool single_ = false;      // under mutex_: the last newEpisode was the single-episode (scalar) form
   py::object blank_;         // under the GIL
