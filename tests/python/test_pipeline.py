@@ -176,14 +176,28 @@ class GridCorpus(unittest.TestCase):
             self.skipTest("torch is not importable")
         ds = PretrainDataset(self.pretrain, self.store, seed=4, shuffle_epochs=True)
         ds.set_epoch(1)
-        loader = torch.utils.data.DataLoader(ds, batch_size=32, shuffle=False)
         order = ds.reader.epoch_order(1)
-        for b, got in enumerate(loader):
-            want = ds.reader.batch(order, 1, b, 32)
-            for k in want:
-                self.assertTrue(np.array_equal(got[k].numpy(), want[k]), k)
-            if b == 2:
-                break
+        # In the main process, and in two worker processes (each reads the shards it inherited).
+        for workers in (0, 2):
+            loader = torch.utils.data.DataLoader(ds, batch_size=32, shuffle=False, num_workers=workers)
+            for b, got in enumerate(loader):
+                want = ds.reader.batch(order, 1, b, 32)
+                for k in want:
+                    self.assertTrue(np.array_equal(got[k].numpy(), want[k]), (workers, k))
+                if b == 2:
+                    break
+
+    def test_reader_batches_from_several_threads_are_the_one_thread_batches(self):
+        from concurrent.futures import ThreadPoolExecutor
+        reader = nd.PretrainReader(self.pretrain, self.store, seed=4)
+        order = reader.epoch_order(0)
+        n = min(8, len(order) // 16)
+        want = [reader.batch(order, 0, b, 16) for b in range(n)]
+        with ThreadPoolExecutor(4) as pool:
+            got = list(pool.map(lambda b: reader.batch(order, 0, b % n, 16), range(4 * n)))
+        for i, g in enumerate(got):
+            for k in want[i % n]:
+                self.assertTrue(np.array_equal(g[k], want[i % n][k]), (i, k))
 
     def test_masking_rates_and_epochs(self):
         reader = nd.PretrainReader(self.pretrain, None, seed=11)
