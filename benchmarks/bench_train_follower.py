@@ -175,7 +175,7 @@ def main():
     torch.set_num_threads(args.threads)
     eps, vocab = episodes(args.shared)
     batches = peer_batches(eps, 64, args.iterations + args.warmup, 1)
-    mean_steps = sum(len(s) for b in batches for s in [b[2]]) / len(batches)
+    mean_steps = sum(len(steps) for _, _, steps in batches) / len(batches)
     print(f"{len(eps)} val_seen episodes; peer batches of 64, {mean_steps:.1f} steps (the longest path of each), "
           f"{args.threads} threads", flush=True)
     best_nav = best_peer = math.inf

@@ -27,7 +27,7 @@ UNSEEN = $(DEMO)/instructions_unseen.json
 DEMO_READY ?= $(DEMO)/report/index.html
 COMMON = --connectivity $(WORLD) --features $(DEMO)/features --threads $(THREADS)
 TRAIN_ARGS = --train $(TRAIN) --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
-# Teacher forcing, ITERATIONS iterations and lr 1e-4 unless a configuration names its own
+# Teacher forcing, ITERATIONS iterations and train-follower's lr (1e-4) unless a configuration names its own
 # (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
 # set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
 # at 150 iterations and lr 1e-4 its val-seen SPL is half its SR (it stops late); at three times
@@ -94,7 +94,7 @@ define trained_rule
 $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEPS_$(BLIND_OF))) | $(DEMO_READY)
 	@mkdir -p $$(@D)
 	$(BIN)/train-follower $(COMMON) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
-	  --iterations $(call iterations_of,$(1)) --val-every $(call iterations_of,$(1)) --lr $(or $(LR_$(1)),1e-4) \
+	  --iterations $(call iterations_of,$(1)) --val-every $(call iterations_of,$(1)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
 	  $(ARGS_$(1)) --seed $$* -o $$(@D) 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
 $(OUT)/$(1)/seed%/unseen.json: $(OUT)/$(1)/seed%/last.safetensors
 	$(BIN)/run-follower $(COMMON) $(RUN_$(1)) --follower $$< --split $(UNSEEN) -o $$@

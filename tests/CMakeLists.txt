@@ -118,8 +118,6 @@ add_test(NAME report_chromium
           ${CMAKE_BINARY_DIR}/demo-test-out)
 set_tests_properties(report_chromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE FIXTURES_REQUIRED demo_output
                      RESOURCE_LOCK demo_output_folder)
-# A few seconds of libFuzzer per fuzz target (tests/fuzz) in the sanitized build `make test` makes
-# beside this one (the Makefile names it); a fresh working corpus each time, from the seeds.
 # The thread programs again, on the AddressSanitizer/UBSan build of navforge_sim (the fuzz build's;
 # the Makefile builds it there): the interpreter is not instrumented, so the sanitizer's runtime is
 # preloaded. (ThreadSanitizer cannot be preloaded into an uninstrumented interpreter.)
@@ -130,8 +128,8 @@ if(NAVFORGE_FUZZ_BUILD)
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/python/test_sim_threads.py)
   set_tests_properties(python_sim_threads_asan PROPERTIES TIMEOUT 900
     ENVIRONMENT "NAVFORGE_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};NAVFORGE_PYTHON=${NAVFORGE_FUZZ_BUILD}/python;NAVFORGE_SIM_PRELOAD=${navforge_asan_runtime};NAVFORGE_THREAD_TIMEOUT=600")
-endif()
-if(NAVFORGE_FUZZ_BUILD)
+  # A few seconds of libFuzzer per fuzz target (tests/fuzz) in the sanitized build `make test` makes
+  # beside this one (the Makefile names it); a fresh working corpus each time, from the seeds.
   add_test(NAME fuzz_smoke
     COMMAND bash -c "rm -rf '${CMAKE_BINARY_DIR}/fuzz-smoke' && FUZZ_WORK='${CMAKE_BINARY_DIR}/fuzz-smoke' bash '${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh' '${NAVFORGE_FUZZ_BUILD}' 5")
   set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 300)

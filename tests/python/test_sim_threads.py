@@ -79,7 +79,18 @@ def check(s, rendering=False):
     assert 0 <= s.viewIndex < 36
     assert s.rgb.shape == (24, 32, 3), s.rgb.shape
 
-def join(threads, errors):
+def run_threads(target, n):
+    # target(k) on n threads at once; a thread still running near the time limit is a deadlock, and
+    # any exception a thread raised fails the program.
+    errors = []
+    def guarded(k):
+        try:
+            target(k)
+        except BaseException as e:
+            errors.append(repr(e))
+    threads = [threading.Thread(target=guarded, args=(k,)) for k in range(n)]
+    for t in threads:
+        t.start()
     for t in threads:
         t.join(timeout=float(os.environ["TIMEOUT"]) - 10)
     if any(t.is_alive() for t in threads):
@@ -92,23 +103,17 @@ def join(threads, errors):
 
 # Two simulators, two threads, nothing called on the main thread first.
 TWO_SIMULATORS = PRELUDE + r"""
-errors = []
 def walk(k):
-    try:
-        sim = simulator()
-        scan, vp = start(k)
-        sim.newEpisode([scan], [vp], [0.0], [0.0])
-        rng = random.Random(k)
-        for _ in range(steps):
-            s = sim.getState()[0]
-            check(s)
-            n = len(s.navigableLocations)
-            sim.makeAction([rng.randrange(n)], [rng.choice([-1.0, 0.0, 1.0])], [rng.choice([-1.0, 0.0, 1.0])])
-    except BaseException as e:
-        errors.append(repr(e))
-threads = [threading.Thread(target=walk, args=(k,)) for k in range(2)]
-for t in threads: t.start()
-join(threads, errors)
+    sim = simulator()
+    scan, vp = start(k)
+    sim.newEpisode([scan], [vp], [0.0], [0.0])
+    rng = random.Random(k)
+    for _ in range(steps):
+        s = sim.getState()[0]
+        check(s)
+        n = len(s.navigableLocations)
+        sim.makeAction([rng.randrange(n)], [rng.choice([-1.0, 0.0, 1.0])], [rng.choice([-1.0, 0.0, 1.0])])
+run_threads(walk, 2)
 print("ok", 2 * steps, flush=True)
 """
 
@@ -119,24 +124,19 @@ sim = simulator(rendering=True, features=True)
 scan, vp = start(0)
 sim.newEpisode([scan], [vp], [0.0], [0.0])
 check(sim.getState()[0], True)
-errors, stale = [], [0]
+stale = [0]
 def walk(k):
     rng = random.Random(k)
-    try:
-        for _ in range(steps):
-            s = sim.getState()[0]
-            check(s, True)
-            assert s.features.shape == (36, 4)
-            try:
-                sim.makeAction([rng.randrange(len(s.navigableLocations))], [rng.choice([-1.0, 0.0, 1.0])], [0.0])
-            except ValueError as e:
-                assert "Invalid action index" in str(e), e
-                stale[0] += 1
-    except BaseException as e:
-        errors.append(repr(e))
-threads = [threading.Thread(target=walk, args=(k,)) for k in range(2)]
-for t in threads: t.start()
-join(threads, errors)
+    for _ in range(steps):
+        s = sim.getState()[0]
+        check(s, True)
+        assert s.features.shape == (36, 4)
+        try:
+            sim.makeAction([rng.randrange(len(s.navigableLocations))], [rng.choice([-1.0, 0.0, 1.0])], [0.0])
+        except ValueError as e:
+            assert "Invalid action index" in str(e), e
+            stale[0] += 1
+run_threads(walk, 2)
 assert sim.getState()[0].step + stale[0] == 2 * steps, (sim.getState()[0].step, stale[0])
 print("ok", 2 * steps, "stale", stale[0], flush=True)
 """
@@ -157,16 +157,8 @@ def walk(k, out):
         sim.makeAction([rng.randrange(len(s.navigableLocations)) for s in states],
                        [rng.choice([-1.0, 0.0, 1.0]) for _ in states], [rng.choice([-1.0, 0.0, 1.0]) for _ in states])
 
-errors = []
 threaded = [[] for _ in range(8)]
-def guarded(k):
-    try:
-        walk(k, threaded[k])
-    except BaseException as e:
-        errors.append(repr(e))
-threads = [threading.Thread(target=guarded, args=(k,)) for k in range(8)]
-for t in threads: t.start()
-join(threads, errors)
+run_threads(lambda k: walk(k, threaded[k]), 8)
 for k in range(8):
     alone = []
     walk(k, alone)
@@ -178,7 +170,7 @@ print("ok", 8 * steps, flush=True)
 STATE_MACHINE = PRELUDE + r"""
 allowed = (ValueError, IndexError, RuntimeError, TypeError)
 sim = MatterSim.Simulator()
-errors, calls = [], [0]
+calls = [0]
 def one_call(rng):
     c = rng.randrange(14)
     scan, vp = start(rng.randrange(50))
@@ -202,18 +194,13 @@ def one_call(rng):
     else: sim.close()
 def fuzz(k):
     rng = random.Random(7 + k)
-    try:
-        for _ in range(steps):
-            try:
-                one_call(rng)
-            except allowed:
-                pass
-            calls[0] += 1
-    except BaseException as e:
-        errors.append(repr(e))
-threads = [threading.Thread(target=fuzz, args=(k,)) for k in range(2)]
-for t in threads: t.start()
-join(threads, errors)
+    for _ in range(steps):
+        try:
+            one_call(rng)
+        except allowed:
+            pass
+        calls[0] += 1
+run_threads(fuzz, 2)
 print("ok", calls[0], flush=True)
 """
 
