@@ -48,6 +48,41 @@ function(navforge_use_torch_pch target)
   target_precompile_headers(${target} REUSE_FROM navforge_nn)
 endfunction()
 
+# What `cmake --install` puts where (docs/install.md): tools in bin/, static libraries in lib/,
+# public headers in include/navforge/, the CMake package in lib/cmake/navforge/.
+include(GNUInstallDirs)
+set(NAVFORGE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/navforge)
+# `tools`: every command-line tool and the Python module; what `make demo` builds (no tests).
+add_custom_target(tools)
+
+# navforge_library(TARGET): a library of the CMake package, navforge::<TARGET without navforge_>,
+# installed with the public headers of its folder (include/navforge/<folder>/).
+function(navforge_library target)
+  string(REGEX REPLACE "^navforge_" "" export_name ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  target_include_directories(${target} PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  install(TARGETS ${target} EXPORT navforge ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  get_directory_property(headers_installed NAVFORGE_HEADERS_INSTALLED)
+  if(NOT headers_installed AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    set_directory_properties(PROPERTIES NAVFORGE_HEADERS_INSTALLED ON)
+  endif()
+endfunction()
+
+# navforge_tool(NAME SOURCE LIBRARY... [TORCH]): a command-line tool, built into build/bin,
+# installed into bin/, part of `tools`; TORCH reuses the precompiled libtorch header.
+function(navforge_tool name source)
+  set(libraries ${ARGN})
+  list(REMOVE_ITEM libraries TORCH)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${libraries})
+  if("TORCH" IN_LIST ARGN)
+    navforge_use_torch_pch(${name})
+  endif()
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  add_dependencies(tools ${name})
+endfunction()
+
 add_subdirectory(formats)
 add_subdirectory(dist)
 add_subdirectory(sampler)
@@ -70,3 +105,4 @@ if(NAVFORGE_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 add_subdirectory(benchmarks)
+add_subdirectory(packaging)

@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc)
 NAVFORGE_SHARED ?= $(abspath ../shared)
 export NAVFORGE_SHARED
 
-.PHONY: all setup configure build fuzz-build test demo bench fuzz clean
+.PHONY: all setup configure build tools fuzz-build test demo install deb bench fuzz clean
 
 all: build
 
@@ -20,6 +20,10 @@ configure: setup
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# The command-line tools only (no tests, no Python module): what the demo runs.
+tools: configure
+	@cmake --build $(BUILD) --target tools -j $(JOBS)
+
 # Every library again with AddressSanitizer, UBSan and libFuzzer's coverage; only the fuzz targets
 # and the navforge_sim module (the tests run its thread programs on it).
 fuzz-build: setup
@@ -31,8 +35,18 @@ fuzz-build: setup
 test: build fuzz-build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
-demo: build
+demo: tools
 	bash examples/demo.sh $(BUILD)/bin demo-out
+
+# Everything a user runs or builds against, under PREFIX (docs/install.md): bin/, lib/ (libraries,
+# CMake package, Python module and reader package), include/, share/.
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The install tree as a Debian package: $(BUILD)/packages/navforge_<version>_<arch>.deb.
+deb: build
+	cd $(BUILD) && cpack -G DEB
 
 # Fuzzing (tests/fuzz, docs/robustness.md): every target runs FUZZ_SECONDS on its checked-in
 # seeds and a corpus kept in $(FUZZ_BUILD)/corpus.

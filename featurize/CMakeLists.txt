@@ -4,8 +4,8 @@ add_library(navforge_featurize
   src/backbone.cpp
   src/featurize.cpp
 )
-target_include_directories(navforge_featurize PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_featurize PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(navforge_featurize PUBLIC navforge_views navforge_features opencv_dnn)
+navforge_library(navforge_featurize)
 
-add_executable(featurize tools/featurize.cpp)
-target_link_libraries(featurize PRIVATE navforge_featurize navforge_dist)
+navforge_tool(featurize tools/featurize.cpp navforge_featurize navforge_dist)

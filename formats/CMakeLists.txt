@@ -20,10 +20,12 @@ add_library(navforge_formats
   src/partial_dataset.cpp
 )
 target_include_directories(navforge_formats PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include
-  ${CMAKE_CURRENT_BINARY_DIR}/include)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 target_link_libraries(navforge_formats PUBLIC nlohmann_json::nlohmann_json Threads::Threads
                                         PRIVATE simdjson::simdjson)
+navforge_library(navforge_formats)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/navforge/formats/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/navforge/formats)
 
-add_executable(shard-info tools/shard_info.cpp)
-target_link_libraries(shard-info PRIVATE navforge_formats navforge_common)
+navforge_tool(shard-info tools/shard_info.cpp navforge_formats navforge_common)

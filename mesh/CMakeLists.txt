@@ -7,11 +7,9 @@ add_library(navforge_mesh
   src/render.cpp
   src/navgraph.cpp
 )
-target_include_directories(navforge_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(navforge_mesh PUBLIC navforge_views PRIVATE assimp::assimp embree)
+navforge_library(navforge_mesh)
 
-add_executable(mesh-graph tools/mesh_graph.cpp)
-target_link_libraries(mesh-graph PRIVATE navforge_mesh navforge_common)
-
-add_executable(render-skyboxes tools/render_skyboxes.cpp)
-target_link_libraries(render-skyboxes PRIVATE navforge_mesh navforge_common)
+navforge_tool(mesh-graph tools/mesh_graph.cpp navforge_mesh navforge_common)
+navforge_tool(render-skyboxes tools/render_skyboxes.cpp navforge_mesh navforge_common)

@@ -3,11 +3,11 @@ add_library(navforge_pipeline
   src/pretrain.cpp
   src/exporters.cpp
 )
-target_include_directories(navforge_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(navforge_pipeline PUBLIC navforge_features navforge_sampler navforge_formats)
+navforge_library(navforge_pipeline)
 
 foreach(tool make-triplets pretrain-shards pretrain-batches export-pretrain)
   string(REPLACE "-" "_" source ${tool})
-  add_executable(${tool} tools/${source}.cpp)
-  target_link_libraries(${tool} PRIVATE navforge_pipeline navforge_dist)
+  navforge_tool(${tool} tools/${source}.cpp navforge_pipeline navforge_dist)
 endforeach()

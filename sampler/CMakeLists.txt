@@ -3,11 +3,9 @@ add_library(navforge_sampler
   src/geometry.cpp
   src/sampling.cpp
 )
-target_include_directories(navforge_sampler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_sampler PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(navforge_sampler PUBLIC navforge_formats Eigen3::Eigen)
+navforge_library(navforge_sampler)
 
-add_executable(sample-paths tools/sample_paths.cpp)
-target_link_libraries(sample-paths PRIVATE navforge_sampler navforge_dist)
-
-add_executable(export-candviews tools/export_candviews.cpp)
-target_link_libraries(export-candviews PRIVATE navforge_sampler navforge_common)
+navforge_tool(sample-paths tools/sample_paths.cpp navforge_sampler navforge_dist)
+navforge_tool(export-candviews tools/export_candviews.cpp navforge_sampler navforge_common)

@@ -27,6 +27,9 @@ packages=(
   chromium
   # navforge_sim, the MatterSim-compatible Python module
   pybind11-dev python3-dev
+  # installing (docs/install.md): pip into a virtual environment with Debian's setuptools, the .deb
+  # (dpkg-shlibdeps), and the install test's record of the files the installed tools open
+  python3-venv python3-pip python3-setuptools python3-wheel dpkg-dev strace
   # the fuzz targets (tests/fuzz): clang with libFuzzer, ASan and UBSan; `make test` fuzzes briefly
   clang libclang-rt-14-dev
 )

@@ -5,8 +5,9 @@ add_library(navforge_speaker_data
   src/speaker_data.cpp
   src/metrics.cpp
 )
-target_include_directories(navforge_speaker_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_speaker_data PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(navforge_speaker_data PUBLIC navforge_features navforge_sampler navforge_formats)
+navforge_library(navforge_speaker_data)
 
 add_library(navforge_speaker
   src/speaker.cpp      # the model
@@ -15,16 +16,12 @@ add_library(navforge_speaker
   src/decoding.cpp     # argmax, sampling, beam search
   src/training.cpp     # train_speaker
 )
-target_include_directories(navforge_speaker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(navforge_speaker PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(navforge_speaker SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_link_libraries(navforge_speaker PUBLIC navforge_speaker_data navforge_nn)
 navforge_use_torch_pch(navforge_speaker)
+navforge_library(navforge_speaker)
 
-foreach(tool train-speaker synth-instructions eval-speaker)
-  string(REPLACE "-" "_" src ${tool})
-  add_executable(${tool} tools/${src}.cpp)
-  target_link_libraries(${tool} PRIVATE navforge_speaker navforge_dist)
-  if(NOT tool STREQUAL eval-speaker)  # eval-speaker reads no model
-    navforge_use_torch_pch(${tool})
-  endif()
-endforeach()
+navforge_tool(train-speaker tools/train_speaker.cpp navforge_speaker navforge_dist TORCH)
+navforge_tool(synth-instructions tools/synth_instructions.cpp navforge_speaker navforge_dist TORCH)
+navforge_tool(eval-speaker tools/eval_speaker.cpp navforge_speaker navforge_dist)  # reads no model

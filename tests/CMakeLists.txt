@@ -27,9 +27,7 @@ target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_feature
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(navforge_tests sample-paths make-grid-world shard-info feature-store featurize make-grid-instructions export-candviews train-speaker synth-instructions eval-speaker
-  make-triplets pretrain-shards pretrain-batches export-pretrain pretrain encode
-  make-houses mesh-graph render-skyboxes make-house-instructions navforge_sim eval-nav train-follower run-follower)
+add_dependencies(navforge_tests tools navforge_sim)
 gtest_discover_tests(navforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The pipeline stages end to end from outside, with the Python reader package (numpy, torch,
@@ -134,3 +132,8 @@ if(NAVFORGE_FUZZ_BUILD)
     COMMAND bash -c "rm -rf '${CMAKE_BINARY_DIR}/fuzz-smoke' && FUZZ_WORK='${CMAKE_BINARY_DIR}/fuzz-smoke' bash '${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh' '${NAVFORGE_FUZZ_BUILD}' 5")
   set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 300)
 endif()
+# navforge installed the ordinary ways (cmake --install, the CMake package, pip into a fresh
+# virtual environment, the .deb) and used from outside the source tree (tests/install).
+add_test(NAME install_tree
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/install/test_install.py ${CMAKE_BINARY_DIR})
+set_tests_properties(install_tree PROPERTIES TIMEOUT 600)

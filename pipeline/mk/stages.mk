@@ -17,9 +17,12 @@
 #   HUMAN          R2R-format human (or template) instructions merged into the triplets
 #   BERT_VOCAB     bert-base-uncased vocab.txt
 #   PRETRAIN_ARGS  pretrain's configuration and schedule
-# and optionally NAVFORGE_BIN (build/bin), THREADS, SEED, MPIRUN (e.g. "mpirun -np 4": the
+# and optionally NAVFORGE_BIN, THREADS, SEED, MPIRUN (e.g. "mpirun -np 4": the
 # stages that scale out split their work by rank and give the same bytes).
-NAVFORGE_BIN ?= build/bin
+# NAVFORGE_BIN by default: the install tree's bin/ when this file is the installed one
+# (<prefix>/share/navforge/mk/stages.mk), else build/bin.
+stages_mk_installed_bin := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))../../../bin)
+NAVFORGE_BIN ?= $(if $(wildcard $(stages_mk_installed_bin)/sample-paths),$(stages_mk_installed_bin),build/bin)
 THREADS ?= $(shell nproc)
 SEED ?= 1
 MPIRUN ?=
