@@ -6,10 +6,11 @@
 1. skybox -> 36 views (panoramas/s), 1024^2 faces -> 640x480 views: navforge's cv::remap renderer
    vs the same projection written in vectorised torch (ray rotation, face choice, bilinear gather);
    and with JPEG decoding of the six faces (OpenCV vs PIL).
-2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's OpenCV DNN path
-   on an ONNX export vs torchvision's own model in torch; and each one's FLOP rate (the
-   convolutions' and linear layers' multiply-adds, counted on the torch model) beside torch's
-   1024^2 GEMM rate measured in the same run, the limit either runtime works against.
+2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's two runtimes (libtorch
+   on the safetensors state dict, OpenCV DNN on an ONNX export) vs torchvision's own model in
+   torch; and each one's FLOP rate (the convolutions' and linear layers' multiply-adds, counted
+   on the torch model) beside torch's 1024^2 GEMM rate measured in the same run, the limit every
+   runtime works against.
 """
 import argparse
 import math
@@ -117,29 +118,35 @@ def bench_render(args, tmp):
 
 
 def bench_cnn(args, tmp, arch, views, batch):
-    onnx = os.path.join(tmp, arch + ".onnx")
+    onnx, weights = os.path.join(tmp, arch + ".onnx"), os.path.join(tmp, arch + ".safetensors")
     subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
-                    arch, "--onnx", onnx], check=True, capture_output=True)
+                    arch, "--onnx", onnx, "--safetensors", weights], check=True, capture_output=True)
     model = export_resnet.make_model(arch, 0)[0]  # the trunk: what featurize runs
     x = torch.rand(views, 3, 224, 224)
-    nav = peer = 0.0
+    best = {"libtorch": 0.0, "OpenCV DNN": 0.0, "torchvision": 0.0}
     # Interleaved rounds, best of each: this machine is shared and its speed drifts.
     for _ in range(args.rounds):
-        nav = max(nav, rate(run([args.bin + "/bench-featurize", "cnn", "--model", onnx, "--input", "224", "--views",
-                                 str(views), "--batch", str(batch), "--threads", str(args.threads)]), "views/s"))
+        # libtorch at featurize's default batch (6: one pass per thread, 36 = 6 x 6 views balances 2 and 3 threads).
+        for name, path, b in (("libtorch", weights, 6), ("OpenCV DNN", onnx, batch)):
+            best[name] = max(best[name], rate(run([args.bin + "/bench-featurize", "cnn", "--model", path, "--input", "224",
+                                                   "--views", str(views), "--batch", str(b), "--threads",
+                                                   str(args.threads)]), "views/s"))
         with torch.no_grad():
             model(x[:batch])  # warm-up
             t0 = time.perf_counter()
             for i in range(0, views, batch):
                 model(x[i:i + batch])
-            peer = max(peer, views / (time.perf_counter() - t0))
+            best["torchvision"] = max(best["torchvision"], views / (time.perf_counter() - t0))
     # The limit: each runtime's FLOP rate on this network beside the GEMM rate, in the same run.
     gflop = conv_gflop(model)
     gemm = gemm_gflops()
-    print("  %-10s navforge (OpenCV DNN) %7.2f views/s   torchvision %7.2f   ratio %.2fx   (%d views, batch %d)"
-          % (arch, nav, peer, nav / peer, views, batch))
-    print("  %-10s %.2f GFLOP a view: OpenCV DNN %.1f GFLOP/s = %.2f of GEMM, torch %.1f GFLOP/s = %.2f of GEMM (%.1f)"
-          % ("", gflop, gflop * nav, gflop * nav / gemm, gflop * peer, gflop * peer / gemm, gemm))
+    peer = best["torchvision"]
+    print("  %-10s torchvision %7.2f views/s (%d views, batch %d); %.2f GFLOP a view; GEMM %.1f GFLOP/s"
+          % (arch, peer, views, batch, gflop, gemm))
+    for name in ("libtorch", "OpenCV DNN", "torchvision"):
+        v = best[name]
+        print("  %-10s %-12s %7.2f views/s   ratio to torchvision %.2fx   %.1f GFLOP/s = %.2f of GEMM"
+              % ("", name, v, v / peer, gflop * v, gflop * v / gemm))
 
 
 def conv_gflop(model):

@@ -19,6 +19,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/navforge_data DESTINATION ${NAVFO
 install(FILES ${PROJECT_SOURCE_DIR}/pipeline/mk/stages.mk DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/mk)
 install(FILES ${PROJECT_SOURCE_DIR}/examples/data/bert-base-uncased-vocab.txt ${PROJECT_SOURCE_DIR}/examples/data/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/data)
+# The script that writes a torchvision ResNet's weights for featurize (run where torch is installed).
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/resnet_to_safetensors.py DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/scripts)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples PATTERN data EXCLUDE)

@@ -1,6 +1,7 @@
-// OpenCV DNN backbones against torchvision: a randomly initialised ResNet exported to ONNX by
-// Debian's python3-torchvision, run by both on the same images. This is the guard on
-// preprocessing: channel order, scaling, normalisation and layout all show in the features.
+// Backbones against torchvision: a randomly initialised ResNet (random batch norms too) written
+// by Debian's python3-torchvision as ONNX (OpenCV DNN) or as its safetensors state dict
+// (libtorch), run by both on the same images. This is the guard on preprocessing (channel order,
+// scaling, normalisation and layout all show in the features) and on the libtorch ResNet itself.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "navforge/featurize/backbone.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
+#include "navforge/formats/shard.h"
 #include "test_util.h"
 
 namespace navforge {
@@ -44,13 +46,14 @@ std::vector<float> read_floats(const std::string& path) {
   return out;
 }
 
-// Exports the model and computes torchvision's features of `images` into dir.
+// Exports the model (`format` onnx or safetensors) into dir as *model and computes torchvision's
+// features of `images`.
 std::vector<float> torchvision_features(const test::TempDir& dir, const std::string& arch,
-                                        const std::vector<std::string>& images, std::string* onnx,
-                                        const std::string& extra = "") {
-  *onnx = dir.file(arch + ".onnx");
+                                        const std::vector<std::string>& images, std::string* model,
+                                        const std::string& extra = "", const std::string& format = "onnx") {
+  *model = dir.file(arch + "." + format);
   std::string cmd = "/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/export_resnet.py --arch " +
-                    arch + " --seed 3 --onnx " + *onnx + " --features " + dir.file("ref.bin") + " " + extra + " --images";
+                    arch + " --seed 3 --" + format + " " + *model + " --features " + dir.file("ref.bin") + " " + extra + " --images";
   for (auto& p : images) cmd += " " + p;
   test::RunResult r = test::run(cmd);
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -71,15 +74,19 @@ double max_relative_error(const std::vector<float>& got, const std::vector<float
   return worst;
 }
 
-void check_against_torchvision(const std::string& arch, int expected_dim, int count, int size) {
+// OpenCV DNN reads the ONNX export to 1e-3; libtorch runs the state dict to 1e-4 (its batch
+// norms folded into the convolutions, in double, then float32).
+void check_against_torchvision(const std::string& arch, int expected_dim, int count, int size,
+                               const std::string& format = "onnx") {
   test::TempDir dir;
   const std::vector<std::string> images = write_images(dir, count, size, size);
-  std::string onnx;
-  const std::vector<float> want = torchvision_features(dir, arch, images, &onnx);
+  std::string model;
+  const std::vector<float> want = torchvision_features(dir, arch, images, &model, "", format);
   ASSERT_EQ(want.size(), size_t(count) * expected_dim);
+  const double tolerance = format == "onnx" ? 1e-3 : 1e-4;
 
   BackboneOptions o;
-  o.model = onnx;
+  o.model = model;
   ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
   o.input_w = o.input_h = size;  // the images are already the network's input size
   o.batch = 2;
@@ -91,15 +98,17 @@ void check_against_torchvision(const std::string& arch, int expected_dim, int co
   std::vector<float> got(want.size());
   net.extract(views, got.data());
   const double err = max_relative_error(got, want, expected_dim);
-  std::printf("%s: max relative error %.3g over %d images\n", arch.c_str(), err, count);
-  EXPECT_LT(err, 1e-3);
+  std::printf("%s (%s): max relative error %.3g over %d images\n", arch.c_str(), format.c_str(), err, count);
+  EXPECT_LT(err, tolerance);
 
-  // The same features whatever the batch size and thread count, to the bit.
-  o.batch = 1;
+  // The same features whatever the thread count and however the views are split between calls,
+  // to the bit; with OpenCV DNN whatever the batch size too (libtorch records its batch size).
+  if (format == "onnx") o.batch = 1;
   o.threads = 1;
   Backbone one(o, size, size);
   std::vector<float> again(want.size());
-  one.extract(views, again.data());
+  one.extract({views.begin(), views.begin() + 1}, again.data());
+  one.extract({views.begin() + 1, views.end()}, again.data() + expected_dim);
   EXPECT_EQ(std::memcmp(again.data(), got.data(), got.size() * 4), 0) << "batch/threads changed the features";
 
   // Swapping the channel order must show: the guard is not blind to it.
@@ -114,6 +123,76 @@ void check_against_torchvision(const std::string& arch, int expected_dim, int co
 
 TEST(Backbone, ResNet18FeaturesEqualTorchvision) { check_against_torchvision("resnet18", 512, 5, 64); }
 TEST(Backbone, ResNet152FeaturesEqualTorchvision) { check_against_torchvision("resnet152", 2048, 2, 64); }
+TEST(Backbone, LibtorchResNet18FeaturesEqualTorchvision) { check_against_torchvision("resnet18", 512, 5, 64, "safetensors"); }
+// Bottleneck blocks, a stride-1 downsample in layer1; ResNet-152 is the same code with more blocks.
+TEST(Backbone, LibtorchResNet50FeaturesEqualTorchvision) { check_against_torchvision("resnet50", 2048, 3, 64, "safetensors"); }
+TEST(Backbone, LibtorchResNet152FeaturesEqualTorchvision) { check_against_torchvision("resnet152", 2048, 2, 64, "safetensors"); }
+// Grouped convolutions, read from conv2's shape.
+TEST(Backbone, LibtorchResNeXtFeaturesEqualTorchvision) { check_against_torchvision("resnext50_32x4d", 2048, 2, 64, "safetensors"); }
+
+// The libtorch ResNet's logits (fc on the pooled trunk) against torch's, through the preset's names.
+TEST(Backbone, LibtorchLogitsEqualTorchvision) {
+  test::TempDir dir;
+  const int size = 48, count = 4;
+  const std::vector<std::string> images = write_images(dir, count, size, size);
+  std::string model;
+  const std::vector<float> want = torchvision_features(dir, "resnet34", images, &model, "--logits " + dir.file("logits.bin"),
+                                                       "safetensors");
+  const std::vector<float> want_logits = read_floats(dir.file("logits.bin"));
+  BackboneOptions o;
+  o.model = model;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o, /*logits=*/true));
+  o.input_w = o.input_h = size;
+  Backbone net(o, size, size);
+  ASSERT_EQ(net.dim(), 512);
+  ASSERT_EQ(net.logits_dim(), 1000);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> got(want.size()), logits(want_logits.size());
+  net.extract(views, got.data(), logits.data());
+  EXPECT_LT(max_relative_error(got, want, 512), 1e-4);
+  EXPECT_LT(max_relative_error(logits, want_logits, 1000), 1e-4);
+}
+
+// A state dict that is not a ResNet's, or options libtorch's ResNet does not have: named.
+TEST(Backbone, BadLibtorchModelsAreNamed) {
+  test::TempDir dir;
+  std::string model;
+  const std::vector<std::string> images = write_images(dir, 1, 32, 32);
+  torchvision_features(dir, "resnet18", images, &model, "", "safetensors");
+  auto expect_error = [&](const BackboneOptions& o, const std::string& words) {
+    try {
+      Backbone b(o, 32, 32);
+      ADD_FAILURE() << "accepted: " << words;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  BackboneOptions o;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.model = model;
+  o.output_layer = "pool5";
+  expect_error(o, "'features'");
+  o.output_layer = "";
+  o.device = "tpu";
+  expect_error(o, "--device");
+  o.device = "cpu";
+  // A state dict without layer3: the missing tensor is named with the file.
+  const std::string cut = dir.file("cut.safetensors");
+  {
+    const ShardReader full(model);
+    ShardWriter w;
+    for (const std::string& name : full.names())
+      if (name.rfind("layer3", 0) != 0) {
+        const TensorView& t = full.tensor(name);
+        w.add(name, t.dtype, t.shape, t.data, t.bytes);
+      }
+    w.write(cut);
+  }
+  o.model = cut;
+  expect_error(o, "layer3.0.conv1.weight");
+  expect_error(o, "cut.safetensors");
+}
 
 // A torchvision ResNet exported with its classifier: featurize's --logits layer (the torchvision
 // preset's "features" and "logits" outputs) equals torch's logits, and HAMT's MRC rows

@@ -21,18 +21,19 @@ namespace fs = std::filesystem;
 
 const std::string kPy = "/usr/bin/python3 " + std::string(NAVFORGE_SOURCE_DIR) + "/tests/reference/export_resnet.py";
 
-// A world of two small grid houses with painted skyboxes and a random ResNet-18, made once per test.
+// A world of two small grid houses with painted skyboxes and a random ResNet-18, made once per
+// test: as ONNX (OpenCV DNN) or as its safetensors state dict (libtorch).
 struct World {
   test::TempDir dir;
-  std::string world, images, model;
-  World(const std::string& layout = "strip") {
+  std::string world, images, model, format;
+  explicit World(const std::string& layout = "strip", const std::string& model_format = "onnx") : format(model_format) {
     world = dir.file("world");
     images = world + "/images";
-    model = dir.file("resnet18.onnx");
+    model = dir.file("resnet18." + format);
     test::RunResult r = test::run(test::tool("make-grid-world") + " --houses 2 --min-side 2 --max-side 3 --seed 4" +
                                   " --skyboxes 48 --skybox-layout " + layout + " -o " + world);
     EXPECT_EQ(r.exit_code, 0) << r.output;
-    r = test::run(kPy + " --arch resnet18 --seed 1 --onnx " + model);
+    r = test::run(kPy + " --arch resnet18 --seed 1 --" + format + " " + model);
     EXPECT_EQ(r.exit_code, 0) << r.output;
   }
   std::string featurize(const std::string& out, const std::string& extra = "") const {
@@ -54,8 +55,7 @@ int64_t included_viewpoints(const std::string& world) {
   return n;
 }
 
-TEST(Featurize, FeaturesEqualTorchvisionOnTheSameViews) {
-  World w;
+void check_features_equal_torchvision(const World& w) {
   const std::string store = w.dir.file("store");
   test::RunResult r = test::run(w.featurize(store, "--dtype f32 --threads 2"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -89,12 +89,16 @@ TEST(Featurize, FeaturesEqualTorchvisionOnTheSameViews) {
     num += (got[i] - ref[i]) * (got[i] - ref[i]);
     den += ref[i] * ref[i];
   }
-  EXPECT_LT(std::sqrt(num / den), 1e-3);
+  // The store keeps float32 here; OpenCV DNN's convolutions are within 1e-3 of torch's, libtorch's within 1e-4.
+  EXPECT_LT(std::sqrt(num / den), w.format == "onnx" ? 1e-3 : 1e-4);
   // Views differ from one another (the painting is not uniform), so the order above is checked.
   double diff = 0;
   for (int k = 0; k < 512; ++k) diff += std::abs(got[k] - got[512 * 18 + k]);
   EXPECT_GT(diff, 1e-3);
 }
+
+TEST(Featurize, FeaturesEqualTorchvisionOnTheSameViews) { check_features_equal_torchvision(World()); }
+TEST(Featurize, LibtorchFeaturesEqualTorchvisionOnTheSameViews) { check_features_equal_torchvision(World("strip", "safetensors")); }
 
 // featurize --logits through the tools: the store keeps the classifier's 1000 outputs per view
 // beside the same features, and export-hdf5 --logits / import-hdf5 --logits carry them.
@@ -133,8 +137,7 @@ TEST(Featurize, LogitsAreKeptBesideTheFeatures) {
   EXPECT_FALSE(fs::exists(w.dir.file("never.h5")));
 }
 
-TEST(Featurize, SameBytesWhateverTheShardsAndThreads) {
-  World w;
+void check_same_bytes_whatever_the_shards_and_threads(const World& w) {
   const std::string one = w.dir.file("one"), split = w.dir.file("split");
   test::RunResult r = test::run(w.featurize(one, "--threads 1"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -146,6 +149,11 @@ TEST(Featurize, SameBytesWhateverTheShardsAndThreads) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("store complete"), std::string::npos) << r.output;
   EXPECT_EQ(folder_bytes(one), folder_bytes(split));
+}
+
+TEST(Featurize, SameBytesWhateverTheShardsAndThreads) { check_same_bytes_whatever_the_shards_and_threads(World()); }
+TEST(Featurize, LibtorchSameBytesWhateverTheShardsAndThreads) {
+  check_same_bytes_whatever_the_shards_and_threads(World("strip", "safetensors"));
 }
 
 TEST(Featurize, ResumesFromTheShardsAlreadyWritten) {

@@ -9,13 +9,131 @@
 #include <opencv2/imgproc.hpp>
 
 #include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
+#include "navforge/nn/torch_io.h"
+#include "torch_resnet.h"
 
 namespace navforge {
 namespace fs = std::filesystem;
 
+// The network behind a Backbone, by the model file: a torchvision ResNet's state dict
+// (.safetensors) runs on libtorch, anything else (ONNX, Caffe) on OpenCV DNN. run(): the feature
+// layer's output (and the logits layer's) for an NCHW float blob of any number of views, each
+// [n, C, ...]; the runtime batches them.
 struct Backbone::Net {
-  cv::dnn::Net net;
+  virtual ~Net() = default;
+  virtual void run(const cv::Mat& blob, std::vector<cv::Mat>* outs) = 0;
 };
+
+namespace {
+bool is_torch_model(const std::string& path) { return fs::path(path).extension() == ".safetensors"; }
+
+class OpenCvNet : public Backbone::Net {
+ public:
+  explicit OpenCvNet(const BackboneOptions& o) : o_(o) {
+    try {
+      net_ = cv::dnn::readNet(o.model, o.config);
+    } catch (const cv::Exception& e) {
+      throw InputError(o.model, "", std::string("OpenCV DNN cannot read this network: ") + e.what());
+    }
+    if (net_.empty()) throw InputError(o.model, "", "OpenCV DNN read an empty network");
+    net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    if (!o.output_layer.empty() && net_.getLayerId(o.output_layer) < 0)
+      throw InputError(o.model, o.output_layer, "the network has no layer of this name");
+    if (!o.logits_layer.empty()) {
+      if (o.output_layer.empty())
+        throw InputError(o.model, o.logits_layer, "keeping logits needs the feature layer named (--output-layer)");
+      if (net_.getLayerId(o.logits_layer) < 0)
+        throw InputError(o.model, o.logits_layer, "the network has no logits layer of this name");
+    }
+    cv::setNumThreads(std::max(1, o.threads));
+  }
+  // --batch views at a time (the features do not depend on it), each batch's outputs copied into
+  // rows [at, at + m) of the whole blob's.
+  void run(const cv::Mat& blob, std::vector<cv::Mat>* outs) override {
+    const int n = blob.size[0];
+    outs->clear();
+    for (int at = 0; at < n; at += o_.batch) {
+      const int m = std::min(n - at, o_.batch);
+      const cv::Mat part({m, blob.size[1], blob.size[2], blob.size[3]}, CV_32F, const_cast<float*>(blob.ptr<float>(at)));
+      std::vector<cv::Mat> got;
+      net_.setInput(part);
+      if (o_.logits_layer.empty()) got.assign(1, net_.forward(o_.output_layer));
+      else net_.forward(got, std::vector<cv::String>{o_.output_layer, o_.logits_layer});
+      if (outs->empty())
+        for (const cv::Mat& g : got) {
+          std::vector<int> shape(g.size.p, g.size.p + g.dims);
+          shape[0] = n;
+          outs->emplace_back(shape, CV_32F);
+        }
+      for (size_t k = 0; k < got.size(); ++k) {
+        if (got[k].type() != CV_32F || got[k].size[0] != m || got[k].total() * n != (*outs)[k].total() * m)
+          throw std::runtime_error("backbone output has an unexpected shape");
+        std::memcpy((*outs)[k].ptr<float>(at), got[k].ptr<float>(), got[k].total() * sizeof(float));
+      }
+    }
+  }
+
+ private:
+  BackboneOptions o_;
+  cv::dnn::Net net_;
+};
+
+// The libtorch ResNet's two outputs go by the names of the torchvision preset's export.
+//
+// Why batches of exactly --batch views, one thread each: oneDNN's convolutions give other last
+// bits at another thread count (bottleneck ResNets) or another batch size (any), though not for
+// other contents of the rest of a batch. So on the CPU every forward pass is --batch views (the
+// last batch padded with zeros) on one thread, and --threads such passes run at once: the
+// features depend on --batch (recorded with them: describe_backbone) but not on --threads, the
+// sharding, or how many views a call gives. On a GPU the batches run one after another.
+class TorchNet : public Backbone::Net {
+ public:
+  explicit TorchNet(const BackboneOptions& o)
+      : resnet_(o.model, parse_device(o.device)), logits_(!o.logits_layer.empty()), batch_(o.batch),
+        threads_(std::max(1, o.threads)) {
+    if (!o.config.empty()) throw InputError(o.config, "", "a .safetensors ResNet takes no model config");
+    if (!o.output_layer.empty() && o.output_layer != "features")
+      throw InputError(o.model, o.output_layer, "a libtorch ResNet's feature layer is 'features' (the pooled trunk)");
+    if (logits_ && o.logits_layer != "logits")
+      throw InputError(o.model, o.logits_layer, "a libtorch ResNet's logits layer is 'logits' (fc)");
+    if (logits_ && resnet_.classes() == 0) throw InputError(o.model, "fc.weight", "no classifier in the state dict to keep logits of");
+    // One intra-op thread for every pass: libtorch's threads take this count when they start.
+    torch::set_num_threads(1);
+  }
+  void run(const cv::Mat& blob, std::vector<cv::Mat>* outs) override {
+    const int64_t n = blob.size[0], c = blob.size[1], h = blob.size[2], w = blob.size[3];
+    const int64_t batches = (n + batch_ - 1) / batch_;
+    const int64_t logits_dim = logits_ ? resnet_.classes() : 0;
+    outs->assign(1, cv::Mat(int(n), int(resnet_.feature_dim()), CV_32F));
+    if (logits_) outs->push_back(cv::Mat(int(n), int(logits_dim), CV_32F));
+    auto pass = [&](size_t b) {
+      const int64_t at = int64_t(b) * batch_, m = std::min<int64_t>(batch_, n - at);
+      torch::Tensor x = torch::zeros({batch_, c, h, w});
+      x.narrow(0, 0, m).copy_(torch::from_blob(const_cast<float*>(blob.ptr<float>(int(at))), {m, c, h, w}));
+      auto [features, logits] = resnet_.forward(x, logits_);
+      auto copy_rows = [&](const torch::Tensor& t, cv::Mat& dst) {
+        const torch::Tensor rows = t.narrow(0, 0, m).to(torch::kCPU).contiguous();
+        std::memcpy(dst.ptr<float>(int(at)), rows.data_ptr<float>(), size_t(rows.numel()) * sizeof(float));
+      };
+      copy_rows(features, (*outs)[0]);
+      if (logits_) copy_rows(logits, (*outs)[1]);
+    };
+    if (resnet_.device().is_cpu()) {
+      parallel_for(size_t(batches), int(std::min<int64_t>(threads_, batches)), pass);
+    } else {
+      for (int64_t b = 0; b < batches; ++b) pass(size_t(b));
+    }
+  }
+
+ private:
+  TorchResNet resnet_;
+  bool logits_;
+  int64_t batch_;
+  int threads_;
+};
+}  // namespace
 
 bool apply_backbone_preset(const std::string& name, BackboneOptions* o, bool logits) {
   if (name == "caffe-resnet152") {
@@ -49,30 +167,24 @@ std::string describe_backbone(const BackboneOptions& o) {
     << " input=" << o.input_w << "x" << o.input_h << " crop=" << o.crop_w << "x" << o.crop_h
     << " resize=" << (o.resize_area ? "area" : "linear");
   if (!o.logits_layer.empty()) s << " logits_layer=" << o.logits_layer;
+  // libtorch's features depend on the batch size (TorchNet) and may on the device; OpenCV's on
+  // neither. Absent for OpenCV DNN on the CPU, so that older runs' descriptions stand.
+  if (is_torch_model(o.model)) s << " runtime=libtorch batch=" << o.batch;
+  if (o.device != "cpu") s << " device=" << o.device;
   return s.str();
 }
 
-Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : net_(std::make_unique<Net>()), o_(o) {
+Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : o_(o) {
   if (!fs::exists(o_.model)) throw InputError(o_.model, "", "model file does not exist");
   if (!o_.config.empty() && !fs::exists(o_.config)) throw InputError(o_.config, "", "model config does not exist");
   if (o_.batch <= 0) throw InputError("", "options", "--batch must be positive");
   if (!(o_.scale > 0) || o_.std[0] <= 0 || o_.std[1] <= 0 || o_.std[2] <= 0)
     throw InputError("", "options", "scale and std must be positive");
-  try {
-    net_->net = cv::dnn::readNet(o_.model, o_.config);
-  } catch (const cv::Exception& e) {
-    throw InputError(o_.model, "", std::string("OpenCV DNN cannot read this network: ") + e.what());
-  }
-  if (net_->net.empty()) throw InputError(o_.model, "", "OpenCV DNN read an empty network");
-  net_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  net_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-  if (!o_.output_layer.empty() && net_->net.getLayerId(o_.output_layer) < 0)
-    throw InputError(o_.model, o_.output_layer, "the network has no layer of this name");
-  if (!o_.logits_layer.empty()) {
-    if (o_.output_layer.empty())
-      throw InputError(o_.model, o_.logits_layer, "keeping logits needs the feature layer named (--output-layer)");
-    if (net_->net.getLayerId(o_.logits_layer) < 0)
-      throw InputError(o_.model, o_.logits_layer, "the network has no logits layer of this name");
+  if (is_torch_model(o_.model)) {
+    net_ = std::make_unique<TorchNet>(o_);
+  } else {
+    if (o_.device != "cpu") throw InputError(o_.model, "--device", "OpenCV DNN runs on the CPU only; a device needs a .safetensors ResNet (libtorch)");
+    net_ = std::make_unique<OpenCvNet>(o_);
   }
   in_w_ = o_.input_w > 0 ? o_.input_w : view_w;
   in_h_ = o_.input_h > 0 ? o_.input_h : view_h;
@@ -82,7 +194,6 @@ Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : net_(std:
     in_w_ = o_.crop_w;
     in_h_ = o_.crop_h;
   }
-  cv::setNumThreads(std::max(1, o_.threads));
   // The probe: one black view tells the feature size.
   cv::Mat probe(view_h, view_w, CV_8UC3, cv::Scalar::all(0));
   cv::Mat blob({1, 3, in_h_, in_w_}, CV_32F);
@@ -101,11 +212,7 @@ Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : net_(std:
   if (outs.size() > 1) logits_dim_ = outs[1].size[1];
 }
 
-void Backbone::run(const cv::Mat& blob, std::vector<cv::Mat>* outs) {
-  net_->net.setInput(blob);
-  if (o_.logits_layer.empty()) outs->assign(1, net_->net.forward(o_.output_layer));
-  else net_->net.forward(*outs, std::vector<cv::String>{o_.output_layer, o_.logits_layer});
-}
+void Backbone::run(const cv::Mat& blob, std::vector<cv::Mat>* outs) { net_->run(blob, outs); }
 
 Backbone::~Backbone() = default;
 
@@ -158,14 +265,14 @@ void Backbone::forward(const cv::Mat& blob, float* out, float* logits, int n) {
   if (logits_dim_ > 0 && logits) pool_output(outs[1], n, logits_dim_, logits);
 }
 
+// Every view preprocessed into one blob; the runtime batches it (Net::run).
 void Backbone::extract(const std::vector<cv::Mat>& views, float* out, float* logits) {
+  if (views.empty()) return;
   const size_t plane = size_t(3) * in_w_ * in_h_;
-  for (size_t at = 0; at < views.size(); at += size_t(o_.batch)) {
-    const int n = int(std::min(views.size() - at, size_t(o_.batch)));
-    cv::Mat blob({n, 3, in_h_, in_w_}, CV_32F);
-    for (int i = 0; i < n; ++i) preprocess(views[at + i], blob.ptr<float>() + i * plane);
-    forward(blob, out + at * size_t(dim_), logits ? logits + at * size_t(logits_dim_) : nullptr, n);
-  }
+  const int n = int(views.size());
+  cv::Mat blob({n, 3, in_h_, in_w_}, CV_32F);
+  for (int i = 0; i < n; ++i) preprocess(views[size_t(i)], blob.ptr<float>() + size_t(i) * plane);
+  forward(blob, out, logits, n);
 }
 
 }  // namespace navforge

@@ -63,7 +63,8 @@ void dump_views(const FeaturizeOptions& o, const std::string& which, const std::
 
 int main(int argc, char** argv) {
   CLI::App app{"Render the 36 MatterSim views of every included viewpoint from its skybox, run a CNN over\n"
-               "them (OpenCV DNN) and write a feature store. Rerun the same command to resume a killed run.",
+               "them (a torchvision ResNet on libtorch, or an ONNX/Caffe network on OpenCV DNN) and write a\n"
+               "feature store. Rerun the same command to resume a killed run.",
                "featurize"};
   FeaturizeOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -83,7 +84,9 @@ int main(int argc, char** argv) {
   app.add_option("--width", o.view.width, "view width")->capture_default_str();
   app.add_option("--height", o.view.height, "view height")->capture_default_str();
   app.add_option("--vfov", o.view.vfov_deg, "vertical field of view, degrees")->capture_default_str();
-  app.add_option("--model", o.backbone.model, "network: .onnx, or .caffemodel with --model-config");
+  app.add_option("--model", o.backbone.model, "network: .safetensors (a torchvision ResNet's state dict: libtorch), "
+                                              ".onnx, or .caffemodel with --model-config (OpenCV DNN)");
+  app.add_option("--device", o.backbone.device, "where a .safetensors ResNet runs: cpu or cuda[:N]")->capture_default_str();
   app.add_option("--model-config", o.backbone.config, "the .prototxt of a Caffe model");
   app.add_option("--preset", preset, "preprocessing and output: caffe-resnet152, torchvision or none")->capture_default_str();
   app.add_option("--output-layer", o.backbone.output_layer, "layer whose output is the feature (default: the preset's)");
@@ -155,7 +158,7 @@ int main(int argc, char** argv) {
     p.arguments["view"] = {{"width", o.view.width}, {"height", o.view.height}, {"vfov", o.view.vfov_deg}};
     p.arguments["model"] = o.backbone.model;
     p.arguments["preset"] = preset;
-    p.arguments["preprocessing"] = describe_backbone(o.backbone);
+    p.arguments["preprocessing"] = describe_backbone(o.backbone);  // and the device, where not the CPU
     p.arguments["dtype"] = dtype;
     p.arguments["per_shard"] = o.per_shard;
     p.arguments["skip_missing"] = o.skip_missing;

@@ -7,7 +7,8 @@ the global pool plus a Flatten, but rejects the Identity nodes the exporter writ
 parameters are identical, as freshly initialised BatchNorms are: so every BatchNorm gets random
 weights, biases and running statistics before export.
 
-  export_resnet.py --arch resnet18 --seed 0 --onnx model.onnx [--images a.png b.png --features f.bin]
+  export_resnet.py --arch resnet18 --seed 0 [--onnx model.onnx] [--safetensors model.safetensors]
+                   [--images a.png b.png --features f.bin]
                    [--with-logits [--logits l.bin]]
 
 --features writes float32 [n, D] (little-endian, raw) computed by torch with the torchvision
@@ -30,19 +31,17 @@ MEAN = [0.485, 0.456, 0.406]
 STD = [0.229, 0.224, 0.225]
 
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from resnet_to_safetensors import random_resnet, write_safetensors  # noqa: E402
+
+
 def make_model(arch, seed):
-    torch.manual_seed(seed)
-    net = getattr(torchvision.models, arch)(weights=None)
-    with torch.no_grad():
-        for m in net.modules():
-            if isinstance(m, torch.nn.BatchNorm2d):
-                m.weight.uniform_(0.5, 1.5)
-                m.bias.normal_(0.0, 0.1)
-                m.running_mean.normal_(0.0, 0.1)
-                m.running_var.uniform_(0.5, 1.5)
+    """The random network (random batch norms too) as its pooled trunk and its classifier, and
+    the whole network (whose state dict --safetensors writes)."""
+    net = random_resnet(arch, seed)
     # Up to the global average pool, then Flatten: [N, 3, H, W] -> [N, D].
     trunk = torch.nn.Sequential(*list(net.children())[:-1], torch.nn.Flatten(1))
-    return trunk.eval(), net.fc.eval()
+    return trunk.eval(), net.fc.eval(), net
 
 
 class WithLogits(torch.nn.Module):
@@ -61,7 +60,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--arch", default="resnet18")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--onnx", required=True)
+    ap.add_argument("--onnx", help="the network as ONNX (OpenCV DNN's input)")
+    ap.add_argument("--safetensors", help="its state dict as safetensors (featurize's libtorch input)")
     ap.add_argument("--size", type=int, default=224, help="export input size (any size works at run time)")
     ap.add_argument("--images", nargs="*", default=[])
     ap.add_argument("--features")
@@ -71,16 +71,19 @@ def main():
                     help="torchvision's center_crop of each image before normalising")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    trunk, fc = make_model(args.arch, args.seed)
-    model = WithLogits(trunk, fc).eval() if args.with_logits else trunk
-    outputs = ["features", "logits"] if args.with_logits else ["features"]
-    dummy = torch.zeros(1, 3, args.size, args.size)
-    tmp = args.onnx + ".tmp-%d" % os.getpid()
-    axes = {"input": {0: "batch", 2: "height", 3: "width"}}
-    axes.update({name: {0: "batch"} for name in outputs})
-    torch.onnx.export(model, dummy, tmp, opset_version=13, input_names=["input"], output_names=outputs,
-                      dynamic_axes=axes)
-    os.replace(tmp, args.onnx)
+    trunk, fc, net = make_model(args.arch, args.seed)
+    if args.safetensors:
+        write_safetensors(net.state_dict(), args.safetensors)
+    if args.onnx:
+        model = WithLogits(trunk, fc).eval() if args.with_logits else trunk
+        outputs = ["features", "logits"] if args.with_logits else ["features"]
+        dummy = torch.zeros(1, 3, args.size, args.size)
+        tmp = args.onnx + ".tmp-%d" % os.getpid()
+        axes = {"input": {0: "batch", 2: "height", 3: "width"}}
+        axes.update({name: {0: "batch"} for name in outputs})
+        torch.onnx.export(model, dummy, tmp, opset_version=13, input_names=["input"], output_names=outputs,
+                          dynamic_axes=axes)
+        os.replace(tmp, args.onnx)
     if args.features:
         mean = torch.tensor(MEAN).view(1, 3, 1, 1)
         std = torch.tensor(STD).view(1, 3, 1, 1)

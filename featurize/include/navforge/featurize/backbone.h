@@ -1,6 +1,8 @@
 #pragma once
-// CNN backbones through OpenCV DNN: a network file (ONNX, or a Caffe model with its prototxt),
-// the preprocessing that network was trained with, and the layer whose output is the feature.
+// CNN backbones: a network file and the preprocessing it was trained with. A torchvision ResNet
+// (ResNet-18 ... 152) as a safetensors state dict (.safetensors) runs on libtorch, on the CPU or a
+// --device; an ONNX network or a Caffe model with its prototxt runs on OpenCV DNN, on the CPU, with
+// the layer whose output is the feature named (docs/featurize.md: which to pick).
 //
 // Preprocessing of a BGR uint8 view: resize to the input size, centre crop, then per channel
 // value = (pixel · scale − mean) / std in the network's channel order (RGB when rgb is set),
@@ -16,7 +18,7 @@
 namespace navforge {
 
 struct BackboneOptions {
-  std::string model;         // .onnx, or .caffemodel (with config)
+  std::string model;         // .safetensors (libtorch), .onnx, or .caffemodel (with config)
   std::string config;        // .prototxt of a Caffe model
   std::string output_layer;  // "" = the network's own output
   std::string logits_layer;  // "" = none; else the classifier's output, kept beside the feature (MRC targets)
@@ -26,8 +28,9 @@ struct BackboneOptions {
   int input_w = 0, input_h = 0;  // 0 = the view's own size
   int crop_w = 0, crop_h = 0;    // 0 = no crop
   bool resize_area = true;       // INTER_AREA (anti-aliased) or INTER_LINEAR
-  int batch = 12;                // views per forward pass
+  int batch = 6;                 // views per forward pass (libtorch: part of what fixes the features' bits)
   int threads = 1;
+  std::string device = "cpu";  // libtorch's models only: cpu, cuda[:N]
 };
 
 // Presets (docs/featurize.md):
@@ -59,7 +62,11 @@ class Backbone {
  private:
   void run(const cv::Mat& blob, std::vector<cv::Mat>* outs);  // the feature (and logits) layer outputs
   void forward(const cv::Mat& blob, float* out, float* logits, int n);
-  struct Net;
+
+ public:
+  struct Net;  // the runtime (backbone.cpp)
+
+ private:
   std::unique_ptr<Net> net_;
   BackboneOptions o_;
   int in_w_ = 0, in_h_ = 0;  // network input size after resize and crop
