@@ -4,7 +4,7 @@
 # 15 synthetic houses (named rooms, doorways, furniture; OBJ meshes) -> navigation graphs built
 # from the meshes (Matterport connectivity format) -> skyboxes ray cast from the meshes ->
 # sample-paths (R2R format) -> featurize (36 views per viewpoint through a randomly initialised
-# ResNet-18 exported to ONNX) -> a feature store -> template instructions (rooms, turns,
+# torchvision ResNet-18 on libtorch) -> a feature store -> template instructions (rooms, turns,
 # furniture) -> train-speaker -> synth-instructions on held-out houses -> BLEU -> make-triplets ->
 # pretrain-shards -> exports -> pre-training the tiny PREVALENT encoder -> encode -> the EnvDrop follower
 # (from scratch, and PREVALENT fine-tuned) -> eval-nav -> the report.
@@ -52,10 +52,11 @@ for s in 0 1; do
     --path-id-base 2000000 --shard $s --num-shards 2 -o "$out/paths_unseen.$s.json"
 done
 
-section "4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (ONNX) -> feature store"
+section "4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (libtorch) -> feature store"
 mkdir -p "$out/models"
-/usr/bin/python3 "$src/tests/reference/export_resnet.py" --arch resnet18 --seed 0 --onnx "$out/models/resnet18.onnx"
-"$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.onnx" \
+# No weights can be downloaded here: a random torchvision ResNet-18 (random batch norms too).
+/usr/bin/python3 "$src/scripts/resnet_to_safetensors.py" --arch resnet18 --random-seed 0 -o "$out/models/resnet18.safetensors"
+"$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.safetensors" \
   --preset torchvision --width 128 --height 96 --input-size 64x48 --per-shard 128 --threads "$threads" \
   -o "$out/features"
 first_vp=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['image_id'])" "$world/house000_connectivity.json")
@@ -117,9 +118,18 @@ done
 
 section "11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
 echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
+# Section 12's follower runs (examples/finetune.mk), one per core, each on one thread: these models
+# are too small for two threads to halve a run. The longest (EnvDrop's feedback, three times the
+# iterations) needs no encoder, so it starts now on one core while the encoder trains on the other.
+finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
+          ITERATIONS=150 CONFIGS="random shortest scratch sample finetune" THREADS=1)
+"${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
+sample_run=$!
+trap 'kill $sample_run 2>/dev/null || true' EXIT
+pretrain_threads=$(( threads > 1 ? threads - 1 : 1 ))
 for loss in both mlm; do
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
-    --loss $loss --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 --threads "$threads" \
+    --loss $loss --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 --threads "$pretrain_threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
 "$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
@@ -130,9 +140,10 @@ section "12. the follower (examples/finetune.mk, one seed): from scratch on the 
 echo "       forcing, and EnvDrop's --feedback sample: imitation + A2C), and with speaker augmentation and PREVALENT's"
 echo "       encoder fine-tuned; the held-out houses navigated by each (last"
 echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
-# One run per core, each on one thread: these models are too small for two threads to halve a run.
-make -s -j "$threads" -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1 \
-  ITERATIONS=150 CONFIGS="random shortest scratch sample finetune" THREADS=1 "$out/navigation/experiment.tsv"
+# The other runs beside the one started in section 11 (on the cores it leaves), then the table.
+"${finetune[@]}" -j "$pretrain_threads" $(for c in random shortest scratch finetune; do echo "$out/navigation/$c/seed1/unseen.metrics.json"; done)
+wait $sample_run
+"${finetune[@]}" -j "$threads" "$out/navigation/experiment.tsv"
 cat "$out/navigation/experiment.md"
 
 section "13. navforge report: an HTML page of the corpus (plots beside R2R train's when ../shared is there)"

@@ -14,7 +14,7 @@ NAVFORGE_BIN ?= $(SRC)/build/bin
 CONNECTIVITY = $(OUT)/world/graphs
 IMAGES = $(OUT)/world/images
 IMAGES_READY = $(IMAGES)/.complete
-MODEL = $(OUT)/models/resnet18.onnx
+MODEL = $(OUT)/models/resnet18.safetensors
 PRESET = torchvision
 FEATURIZE_ARGS = --width 128 --height 96 --input-size 64x48 --per-shard 32
 PATH_ARGS = -n 400
@@ -40,7 +40,7 @@ $(IMAGES_READY): $(CONNECTIVITY)/scans.txt
 
 $(MODEL):
 	@mkdir -p $(@D)
-	/usr/bin/python3 $(SRC)/tests/reference/export_resnet.py --arch resnet18 --seed 0 --onnx $@
+	/usr/bin/python3 $(SRC)/scripts/resnet_to_safetensors.py --arch resnet18 --random-seed 0 -o $@
 
 # Template instructions: for the speaker's own paths, and for a validation set of other paths.
 $(OUT)/template_paths.json: $(CONNECTIVITY)/scans.txt

@@ -73,8 +73,9 @@ set_tests_properties(link_dependencies PROPERTIES TIMEOUT 60)
 # `make demo` end to end, into a scratch folder, so a broken demo fails the tests.
 add_test(NAME demo_runs
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
-# Alone (RUN_SERIAL): it is the one test whose time is a promise (make demo under 10 minutes).
-set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE FIXTURES_SETUP demo_output)
+# Started first (COST) and not alone: it leaves part of a core idle (1.6 of 2 cores), which the
+# unit tests fill. Its time under the 10 minutes `make demo` promises is make demo's own to show.
+set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 FIXTURES_SETUP demo_output COST 2000)
 # The demo again into the same folder: every output but the logs must have the same bytes.
 add_test(NAME demo_reproducible
   COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
