@@ -83,6 +83,14 @@ function(navforge_tool name source)
   add_dependencies(tools ${name})
 endfunction()
 
+# Python: Debian's python3 (the interpreter the tests and users run), not another one on PATH;
+# pybind11 for navforge_sim (sim/) and the fuzzer that embeds it (tests/fuzz).
+if(EXISTS /usr/bin/python3 AND NOT Python_EXECUTABLE)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG REQUIRED)
+
 add_subdirectory(formats)
 add_subdirectory(dist)
 add_subdirectory(sampler)

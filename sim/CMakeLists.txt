@@ -8,12 +8,6 @@ navforge_library(navforge_sim_core)
 set_target_properties(navforge_sim_core navforge_views navforge_features navforge_sampler navforge_formats
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Debian's python3 (the interpreter the tests and users run), not another one on PATH.
-if(EXISTS /usr/bin/python3 AND NOT Python_EXECUTABLE)
-  set(Python_EXECUTABLE /usr/bin/python3)
-endif()
-set(PYBIND11_FINDPYTHON ON)
-find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(navforge_sim NO_EXTRAS python/navforge_sim.cpp)  # NO_EXTRAS: no LTO or stripping
 target_link_libraries(navforge_sim PRIVATE navforge_sim_core)
 # build/python/navforge_sim*.so: PYTHONPATH=build/python python3 -c 'import navforge_sim as MatterSim'

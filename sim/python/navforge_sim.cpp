@@ -12,6 +12,15 @@
 
 #include "navforge/sim/simulator.h"
 
+// tests/fuzz/fuzz_python.cpp compiles this file into a fuzzer that embeds the interpreter: there
+// the module is registered with that interpreter instead of being loaded from a shared object.
+#ifdef NAVFORGE_SIM_EMBEDDED
+#include <pybind11/embed.h>
+#define NAVFORGE_SIM_MODULE PYBIND11_EMBEDDED_MODULE
+#else
+#define NAVFORGE_SIM_MODULE PYBIND11_MODULE
+#endif
+
 namespace py = pybind11;
 using navforge::SimState;
 using navforge::SimViewpoint;
@@ -155,7 +164,7 @@ PyState make_state(PySimulator& p, PySimulator::Snapshot& snap, size_t i) {
 
 }  // namespace
 
-PYBIND11_MODULE(navforge_sim, m) {
+NAVFORGE_SIM_MODULE(navforge_sim, m) {
   m.doc() = "The Matterport3D Simulator's Python API over navforge's graphs, skyboxes and feature stores (no OpenGL).";
   // pybind11 looks numpy's C API up once, in a function-local static, on the first array made.
   // Made first from two threads, one waits for that static holding the GIL while the other needs

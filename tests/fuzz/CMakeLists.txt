@@ -22,6 +22,12 @@ foreach(t ${NAVFORGE_FUZZ_TARGETS})
                              NAVFORGE_BERT_VOCAB="${PROJECT_SOURCE_DIR}/examples/data/bert-base-uncased-vocab.txt")
   add_dependencies(fuzz fuzz_${t})
 endforeach()
+# The Python module's entry points: its source compiled in, the interpreter embedded.
+add_executable(fuzz_python fuzz_python.cpp ${PROJECT_SOURCE_DIR}/sim/python/navforge_sim.cpp)
+target_compile_definitions(fuzz_python PRIVATE NAVFORGE_SIM_EMBEDDED NAVFORGE_FUZZ_WORLD="${CMAKE_CURRENT_SOURCE_DIR}/world")
+target_link_libraries(fuzz_python PRIVATE navforge_sim_core pybind11::embed)
+target_link_options(fuzz_python PRIVATE -fsanitize=fuzzer)
+add_dependencies(fuzz fuzz_python)
 # The HDF5 target writes its files with the HDF5 API itself.
 target_include_directories(fuzz_hdf5 SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(fuzz_hdf5 PRIVATE ${HDF5_C_LIBRARIES})

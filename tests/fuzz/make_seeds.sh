@@ -11,7 +11,7 @@ corpus=$here/corpus
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rm -rf "$corpus"
-for t in shard manifest dataset connectivity r2r house tsv hdf5 tokenizers trajectories sim; do mkdir -p "$corpus/$t"; done
+for t in shard manifest dataset connectivity r2r house tsv hdf5 tokenizers trajectories sim python; do mkdir -p "$corpus/$t"; done
 
 # A feature store of the three viewpoints, 36 views of 2 floats each (the TSV importer's input).
 /usr/bin/python3 - "$work/line.tsv" "$corpus/tsv/two_views.tsv" <<'PY'
@@ -59,4 +59,10 @@ printf '[{"instr_id": "1_0", "trajectory": [["a", 1.57, 0.0], ["b", 1.57, 0.0], 
 printf '[{"instr_id": "1_0", "trajectory": [["a", 0, 0]]}]' > "$corpus/trajectories/stay.json"
 printf '\x01\x01\x00\x00\x01\x00\x01\x01\x01\x02\x01\x01\x01\x01\x02\x01\x01\x01' > "$corpus/sim/episode_then_move"
 printf '\x02\x00\x01\x00\x02\x00\x01\x01\x01\x01\x00\x01\x01\x01\x01\x01\x00\x01\x01' > "$corpus/sim/batch_two"
+# fuzz_python: 4 bytes a call (call << 1 | thread, then a, b, c; tests/fuzz/fuzz_python.cpp).
+# Rendering off: graph path, discretized, init, newEpisode, makeAction, getState, on thread 0;
+# then the same simulator moved and read from thread 1.
+printf '\x00\x01\x00\x00\x04\x00\x00\x00\x0a\x01\x00\x00\x14\x00\x00\x00\x18\x01\x00\x80\x1e\x02\x00\x80\x20\x00\x00\x00\x1f\x02\x00\x80\x21\x00\x00\x00' > "$corpus/python/render_off_two_threads"
+# Rendering on (the start-up skyboxes), an 8x6 camera, a batch of 2 on the list API.
+printf '\x00\x01\x00\x00\x02\x01\x00\x00\x04\x01\x00\x00\x06\x00\x00\x00\x0c\x01\x00\x00\x12\x00\x00\x00\x16\x01\x02\x80\x1c\x02\x02\x80\x20\x00\x00\x00\x21\x00\x00\x00' > "$corpus/python/render_on_batch_two"
 echo "make_seeds: $(find "$corpus" -type f | wc -l) seeds in $corpus ($(du -sh "$corpus" | cut -f1))"

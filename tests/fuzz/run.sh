@@ -3,7 +3,8 @@
 # and a working corpus that grows across runs (WORK/corpus/T; WORK is $FUZZ_WORK, else BUILD),
 # and prints a line per target:
 # wall and CPU seconds (the fuzzer's own user + system time, less than the wall time when other
-# work shares the cores), executions, corpus size, and the outcome. A crash, a sanitizer report,
+# work shares the cores), executions, the coverage reached (libFuzzer's cov: instrumented edges,
+# and ft: features, from its last status line), corpus size, and the outcome. A crash, a sanitizer report,
 # a timeout (> 10 s on one input) or an out-of-memory (> 2 GB) leaves its input in
 # WORK/findings/T and fails the run.
 #   tests/fuzz/run.sh BUILD SECONDS [TARGET ...]
@@ -14,7 +15,7 @@ shift 2
 work=${FUZZ_WORK:-$build}
 here=$(cd "$(dirname "$0")" && pwd)
 targets=("$@")
-((${#targets[@]})) || targets=(shard manifest dataset connectivity r2r house tsv hdf5 tokenizers trajectories sim)
+((${#targets[@]})) || targets=(shard manifest dataset connectivity r2r house tsv hdf5 tokenizers trajectories sim python)
 for t in "${targets[@]}"; do
   [[ -x "$build/bin/fuzz_$t" ]] || { echo "run.sh: no fuzz target $build/bin/fuzz_$t (make fuzz-build builds them)" >&2; exit 1; }
 done
@@ -28,7 +29,7 @@ children_cpu() {
   times > "$times_file"
   cpu_now=$(awk 'NR == 2 { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%d", u[1] * 60 + u[2] + s[1] * 60 + s[2] }' "$times_file")
 }
-printf '%-13s %8s %8s %12s %8s  %s\n' target wall_s cpu_s executions corpus outcome
+printf '%-13s %8s %8s %12s %7s %7s %8s  %s\n' target wall_s cpu_s executions cov ft corpus outcome
 for t in "${targets[@]}"; do
   mkdir -p "$work/corpus/$t" "$work/findings/$t"
   log="$work/findings/$t.log"
@@ -40,6 +41,9 @@ for t in "${targets[@]}"; do
   took=$(($(date +%s) - start))
   children_cpu; cpu=$((cpu_now - cpu_before))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  status=$(grep -E '^#[0-9]+.*cov: ' "$log" | tail -1)
+  cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<< "$status")
+  ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<< "$status")
   size=$(ls "$work/corpus/$t" | wc -l)
   if ((rc == 0)); then
     outcome="clean"
@@ -47,6 +51,6 @@ for t in "${targets[@]}"; do
     outcome="FAILED (exit $rc, $log): $(grep -m1 -E 'ERROR|SUMMARY|deadly|Timeout|out-of-memory' "$log" | cut -c1-100)"
     failed=1
   fi
-  printf '%-13s %8s %8s %12s %8s  %s\n' "$t" "$took" "$cpu" "${execs:-?}" "$size" "$outcome"
+  printf '%-13s %8s %8s %12s %7s %7s %8s  %s\n' "$t" "$took" "$cpu" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$size" "$outcome"
 done
 exit $failed
