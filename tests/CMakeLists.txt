@@ -86,17 +86,19 @@ set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED 
 
 # Scale-out: every stage under mpirun -np 2 equals one process; a failed rank is named; reruns
 # keep finished shards (tests/scaleout/mpi_equivalence.sh). Only where the build has MPI.
+# Not serial (nor is pipeline_make): each works in a folder of its own, and run alone after the
+# demo's second run they added their 116 s to make test's critical path.
 if(NAVFORGE_MPI_BUILT)
   add_test(NAME mpi_equivalence
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/mpi_equivalence.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
             ${CMAKE_BINARY_DIR}/mpi-equivalence-out)
-  set_tests_properties(mpi_equivalence PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+  set_tests_properties(mpi_equivalence PROPERTIES TIMEOUT 900)
 endif()
 # The pipeline Makefiles: make reruns only what changed; killed mid-stage and rerun, the same bytes.
 add_test(NAME pipeline_make
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scaleout/pipeline_make.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
           ${CMAKE_BINARY_DIR}/pipeline-make-out)
-set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+set_tests_properties(pipeline_make PROPERTIES TIMEOUT 900)
 # The demo's navigation: the follower at least doubles the random walk's SR on the held-out houses.
 add_test(NAME follower_demo
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scaleout/follower_demo.py ${CMAKE_BINARY_DIR}/demo-test-out)
