@@ -1,6 +1,6 @@
 // The featurize hot paths, timed alone; bench_featurize.py runs this beside torch peers.
 //   bench-featurize render --face 1024 --width 640 --height 480 --panos 4 --threads 2 [--jpeg DIR]
-//   bench-featurize cnn --model m.onnx --input 224 --views 36 --batch 12 --threads 2
+//   bench-featurize cnn --model m.onnx --input 224 --views 36 --batch 12 --threads 2 [--precision bf16]
 // Each prints one line "<what> <rate> <unit>" after a warm-up.
 #include <cstdio>
 #include <filesystem>
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   CLI::App app{"featurize micro-benchmarks", "bench-featurize"};
   app.require_subcommand(1);
   int face = 1024, width = 640, height = 480, panos = 4, threads = 2, input = 224, views = 36, batch = 12;
-  std::string model, jpeg_dir;
+  std::string model, jpeg_dir, precision = "float32";
   auto* render = app.add_subcommand("render", "skybox -> 36 views");
   render->add_option("--face", face)->capture_default_str();
   render->add_option("--width", width)->capture_default_str();
@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   cnn->add_option("--views", views)->capture_default_str();
   cnn->add_option("--batch", batch)->capture_default_str();
   cnn->add_option("--threads", threads)->capture_default_str();
+  cnn->add_option("--precision", precision, "a .safetensors ResNet's: float32 or bf16")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
     if (*render) {
       const Skybox sky = random_skybox(face, 1);
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
       o.input_w = o.input_h = input;
       o.batch = batch;
       o.threads = threads;
+      o.precision = precision;
       Backbone net(o, input, input);
       cv::RNG rng(2);
       std::vector<cv::Mat> imgs(size_t(views), cv::Mat(input, input, CV_8UC3));

@@ -7,7 +7,8 @@
    vs the same projection written in vectorised torch (ray rotation, face choice, bilinear gather);
    and with JPEG decoding of the six faces (OpenCV vs PIL).
 2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's two runtimes (libtorch
-   on the safetensors state dict, OpenCV DNN on an ONNX export) vs torchvision's own model in
+   on the safetensors state dict, in float32 and, where the CPU has AVX512-BF16, --precision bf16;
+   OpenCV DNN on an ONNX export) vs torchvision's own model in
    torch; and each one's FLOP rate (the convolutions' and linear layers' multiply-adds, counted
    on the torch model) beside torch's 1024^2 GEMM rate measured in the same run, the limit every
    runtime works against.
@@ -117,20 +118,27 @@ def bench_render(args, tmp):
     print("  " + re.search(r"checksum \w+", nav).group(0) + " (a hash of every pixel of the first panorama's views)")
 
 
+BF16 = "avx512_bf16" in open("/proc/cpuinfo").read()
+
+
 def bench_cnn(args, tmp, arch, views, batch):
     onnx, weights = os.path.join(tmp, arch + ".onnx"), os.path.join(tmp, arch + ".safetensors")
     subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
                     arch, "--onnx", onnx, "--safetensors", weights], check=True, capture_output=True)
     model = export_resnet.make_model(arch, 0)[0]  # the trunk: what featurize runs
     x = torch.rand(views, 3, 224, 224)
-    best = {"libtorch": 0.0, "OpenCV DNN": 0.0, "torchvision": 0.0}
+    runtimes = [("libtorch", weights, 6, "float32"), ("OpenCV DNN", onnx, batch, "float32")]
+    if BF16:  # --precision bf16 where the CPU multiplies bfloat16
+        runtimes.insert(1, ("libtorch bf16", weights, 6, "bf16"))
+    best = {name: 0.0 for name, _, _, _ in runtimes}
+    best["torchvision"] = 0.0
     # Interleaved rounds, best of each: this machine is shared and its speed drifts.
     for _ in range(args.rounds):
         # libtorch at featurize's default batch (6: one pass per thread, 36 = 6 x 6 views balances 2 and 3 threads).
-        for name, path, b in (("libtorch", weights, 6), ("OpenCV DNN", onnx, batch)):
+        for name, path, b, precision in runtimes:
             best[name] = max(best[name], rate(run([args.bin + "/bench-featurize", "cnn", "--model", path, "--input", "224",
                                                    "--views", str(views), "--batch", str(b), "--threads",
-                                                   str(args.threads)]), "views/s"))
+                                                   str(args.threads), "--precision", precision]), "views/s"))
         with torch.no_grad():
             model(x[:batch])  # warm-up
             t0 = time.perf_counter()
@@ -143,7 +151,7 @@ def bench_cnn(args, tmp, arch, views, batch):
     peer = best["torchvision"]
     print("  %-10s torchvision %7.2f views/s (%d views, batch %d); %.2f GFLOP a view; GEMM %.1f GFLOP/s"
           % (arch, peer, views, batch, gflop, gemm))
-    for name in ("libtorch", "OpenCV DNN", "torchvision"):
+    for name in best:
         v = best[name]
         print("  %-10s %-12s %7.2f views/s   ratio to torchvision %.2fx   %.1f GFLOP/s = %.2f of GEMM"
               % ("", name, v, v / peer, gflop * v, gflop * v / gemm))

@@ -154,6 +154,43 @@ TEST(Backbone, LibtorchLogitsEqualTorchvision) {
   EXPECT_LT(max_relative_error(logits, want_logits, 1000), 1e-4);
 }
 
+// --precision bf16: the convolutions in bfloat16 (8 bits of mantissa), the pooling and fc in
+// float32. Where the CPU multiplies bfloat16 (AVX512-BF16) the features are torchvision's float32
+// ones to a few per cent (measured here: docs/featurize.md); elsewhere bf16 is refused, naming
+// the option, rather than emulated slower than float32.
+TEST(Backbone, LibtorchBf16IsCloseToFloat32OrRefused) {
+  test::TempDir dir;
+  const int size = 64, count = 4;
+  const std::vector<std::string> images = write_images(dir, count, size, size);
+  std::string model;
+  const std::vector<float> want = torchvision_features(dir, "resnet18", images, &model, "", "safetensors");
+  BackboneOptions o;
+  o.model = model;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.input_w = o.input_h = size;
+  o.precision = "bf16";
+  if (!__builtin_cpu_supports("avx512bf16")) {
+    try {
+      Backbone b(o, size, size);
+      ADD_FAILURE() << "bf16 accepted on a CPU without AVX512-BF16";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--precision"), std::string::npos) << e.what();
+    }
+    std::printf("this CPU has no AVX512-BF16: bf16 is refused (checked)\n");
+    return;
+  }
+  Backbone net(o, size, size);
+  std::vector<cv::Mat> views;
+  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  std::vector<float> got(want.size());
+  net.extract(views, got.data());
+  const double err = max_relative_error(got, want, 512);
+  std::printf("resnet18 bf16: max relative error %.3g against float32 torchvision\n", err);
+  EXPECT_LT(err, 5e-2);
+  EXPECT_GT(err, 1e-5) << "bf16 gave float32's features: the precision was not applied";
+  EXPECT_NE(describe_backbone(o).find("precision=bf16"), std::string::npos);
+}
+
 // A state dict that is not a ResNet's, or options libtorch's ResNet does not have: named.
 TEST(Backbone, BadLibtorchModelsAreNamed) {
   test::TempDir dir;
@@ -177,6 +214,9 @@ TEST(Backbone, BadLibtorchModelsAreNamed) {
   o.device = "tpu";
   expect_error(o, "--device");
   o.device = "cpu";
+  o.precision = "fp8";
+  expect_error(o, "--precision");
+  o.precision = "float32";
   // A state dict without layer3: the missing tensor is named with the file.
   const std::string cut = dir.file("cut.safetensors");
   {

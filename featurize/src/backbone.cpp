@@ -80,6 +80,16 @@ class OpenCvNet : public Backbone::Net {
   cv::dnn::Net net_;
 };
 
+// --precision: float32, or bf16 where the hardware multiplies bfloat16 (a GPU, or a CPU with
+// AVX512-BF16; elsewhere libtorch emulates it, slower than float32, so it is refused).
+torch::ScalarType convolution_type(const BackboneOptions& o) {
+  if (o.precision == "float32") return torch::kFloat32;
+  if (o.precision != "bf16") throw InputError("", "--precision", "is float32 or bf16, not '" + o.precision + "'");
+  if (parse_device(o.device).is_cpu() && !__builtin_cpu_supports("avx512bf16"))
+    throw InputError("", "--precision", "bf16 needs a CPU with AVX512-BF16 (or a GPU); this CPU would emulate it, slower than float32");
+  return torch::kBFloat16;
+}
+
 // The libtorch ResNet's two outputs go by the names of the torchvision preset's export.
 //
 // Why batches of exactly --batch views, one thread each: oneDNN's convolutions give other last
@@ -91,7 +101,7 @@ class OpenCvNet : public Backbone::Net {
 class TorchNet : public Backbone::Net {
  public:
   explicit TorchNet(const BackboneOptions& o)
-      : resnet_(o.model, parse_device(o.device)), logits_(!o.logits_layer.empty()), batch_(o.batch),
+      : resnet_(o.model, parse_device(o.device), convolution_type(o)), logits_(!o.logits_layer.empty()), batch_(o.batch),
         threads_(std::max(1, o.threads)) {
     if (!o.config.empty()) throw InputError(o.config, "", "a .safetensors ResNet takes no model config");
     if (!o.output_layer.empty() && o.output_layer != "features")
@@ -171,6 +181,7 @@ std::string describe_backbone(const BackboneOptions& o) {
   // neither. Absent for OpenCV DNN on the CPU, so that older runs' descriptions stand.
   if (is_torch_model(o.model)) s << " runtime=libtorch batch=" << o.batch;
   if (o.device != "cpu") s << " device=" << o.device;
+  if (o.precision != "float32") s << " precision=" << o.precision;
   return s.str();
 }
 
@@ -184,6 +195,7 @@ Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : o_(o) {
     net_ = std::make_unique<TorchNet>(o_);
   } else {
     if (o_.device != "cpu") throw InputError(o_.model, "--device", "OpenCV DNN runs on the CPU only; a device needs a .safetensors ResNet (libtorch)");
+    if (o_.precision != "float32") throw InputError(o_.model, "--precision", "OpenCV DNN runs float32 only; bf16 needs a .safetensors ResNet (libtorch)");
     net_ = std::make_unique<OpenCvNet>(o_);
   }
   in_w_ = o_.input_w > 0 ? o_.input_w : view_w;

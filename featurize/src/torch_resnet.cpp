@@ -70,7 +70,8 @@ torch::Tensor apply(const TorchResNet::Conv& c, const torch::Tensor& x) {
 }
 }  // namespace
 
-TorchResNet::TorchResNet(const std::string& path, torch::Device device) : device_(device) {
+TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::ScalarType dtype)
+    : device_(device), dtype_(dtype) {
   const StateDict sd(path);
   stem_ = fold(sd, "conv1", "bn1", 3, 2, 3);
   bottleneck_ = sd.has("layer1.0.conv3.weight");
@@ -109,8 +110,8 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device) : device
   }
   auto move = [&](Conv& c) {
     if (!c.w.defined()) return;
-    c.w = c.w.to(device_);
-    c.b = c.b.to(device_);
+    c.w = c.w.to(device_, dtype_);
+    c.b = c.b.to(device_, dtype_);
   };
   move(stem_);
   for (Block& b : blocks_) {
@@ -127,7 +128,7 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device) : device
 
 std::pair<torch::Tensor, torch::Tensor> TorchResNet::forward(const torch::Tensor& input, bool logits) const {
   torch::InferenceMode inference;
-  torch::Tensor x = apply(stem_, input.to(device_)).relu_();
+  torch::Tensor x = apply(stem_, input.to(device_, dtype_)).relu_();
   x = torch::max_pool2d(x, 3, 2, 1);
   for (const Block& b : blocks_) {
     const torch::Tensor identity = b.down.w.defined() ? apply(b.down, x) : x;
@@ -136,7 +137,7 @@ std::pair<torch::Tensor, torch::Tensor> TorchResNet::forward(const torch::Tensor
     else y = apply(b.c2, y);
     x = y.add_(identity).relu_();
   }
-  torch::Tensor features = x.mean({2, 3});  // the global average pool
+  torch::Tensor features = x.to(torch::kFloat32).mean({2, 3});  // the global average pool
   torch::Tensor out_logits;
   if (logits && fc_w_.defined()) out_logits = torch::linear(features, fc_w_, fc_b_);
   return {features, out_logits};

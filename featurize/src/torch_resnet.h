@@ -15,9 +15,11 @@ namespace navforge {
 class TorchResNet {
  public:
   // InputError naming the file and tensor when a parameter is missing or of the wrong shape.
-  TorchResNet(const std::string& safetensors_path, torch::Device device);
+  // dtype: the convolutions' type (float32, or bfloat16 for --precision bf16); the batch norms
+  // are folded in double first, and the pooling and fc run in float32 either way.
+  TorchResNet(const std::string& safetensors_path, torch::Device device, torch::ScalarType dtype = torch::kFloat32);
   // x: [n, 3, h, w] float32 (torchvision's preprocessing), on any device. Returns the pooled
-  // trunk [n, C] and, when logits is set, fc's output [n, classes] (undefined otherwise).
+  // trunk [n, C] and, when logits is set, fc's output [n, classes] (undefined otherwise), float32.
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x, bool logits) const;
   torch::Device device() const { return device_; }
   int64_t feature_dim() const { return feature_dim_; }
@@ -34,6 +36,7 @@ class TorchResNet {
 
  private:
   torch::Device device_;
+  torch::ScalarType dtype_;
   Conv stem_;
   std::vector<Block> blocks_;
   bool bottleneck_ = false;

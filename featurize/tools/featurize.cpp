@@ -87,6 +87,8 @@ int main(int argc, char** argv) {
   app.add_option("--model", o.backbone.model, "network: .safetensors (a torchvision ResNet's state dict: libtorch), "
                                               ".onnx, or .caffemodel with --model-config (OpenCV DNN)");
   app.add_option("--device", o.backbone.device, "where a .safetensors ResNet runs: cpu or cuda[:N]")->capture_default_str();
+  app.add_option("--precision", o.backbone.precision, "a .safetensors ResNet's convolutions: float32, or bf16 (a GPU, or a CPU with AVX512-BF16)")
+      ->capture_default_str();
   app.add_option("--model-config", o.backbone.config, "the .prototxt of a Caffe model");
   app.add_option("--preset", preset, "preprocessing and output: caffe-resnet152, torchvision or none")->capture_default_str();
   app.add_option("--output-layer", o.backbone.output_layer, "layer whose output is the feature (default: the preset's)");

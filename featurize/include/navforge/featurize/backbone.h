@@ -31,6 +31,7 @@ struct BackboneOptions {
   int batch = 6;                 // views per forward pass (libtorch: part of what fixes the features' bits)
   int threads = 1;
   std::string device = "cpu";  // libtorch's models only: cpu, cuda[:N]
+  std::string precision = "float32";  // libtorch's models only: float32, or bf16 (docs/featurize.md)
 };
 
 // Presets (docs/featurize.md):
