@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
     {
       FeatureStoreWriter w(dir, info);
       for (int v = 0; v < viewpoints; ++v) {
-        for (size_t k = 0; k < feat.size(); k += 97) feat[k] = float(v) + float(k);
+        // A sparse pattern in [0, 1): finite in float16, so the store is usable as a stand-in (prevalent.mk).
+        for (size_t k = 0; k < feat.size(); k += 97) feat[k] = float((size_t(v) * 31 + k) % 997) / 997.0f;
         char vp[40];
         std::snprintf(vp, sizeof vp, "%032x", v * 2654435761u);
         if (conn.empty()) w.add("scan" + std::to_string(v % 90), vp, feat.data());

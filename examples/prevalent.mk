@@ -15,8 +15,8 @@
 # one of the same path, which brings the count near the paper's.
 #
 # Without FEATURES the speaker sees orientation features only, and the triplets reference a
-# stand-in store: random float16 [36, 2048] features of the 10,567 panoramas (bench-feature-store,
-# from `make build`), because make-triplets and the pre-training reader need a store's rows. Such a
+# stand-in store: float16 [36, 2048] rows of a fixed sparse pattern in [0, 1) for the 10,567
+# panoramas (bench-feature-store, from `make build`), because make-triplets and the pre-training reader need a store's rows. Such a
 # corpus measures the pipeline (its counts and speed), not what pre-training on it would learn:
 # for that, give FEATURES a store of real ResNet features (featurize, or `feature-store
 # import-tsv` of the R2R release's ResNet-152 TSV).
