@@ -74,6 +74,26 @@ double max_relative_error(const std::vector<float>& got, const std::vector<float
   return worst;
 }
 
+// The image files as BGR views, as featurize reads them.
+std::vector<cv::Mat> read_views(const std::vector<std::string>& images) {
+  std::vector<cv::Mat> views;
+  for (const std::string& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  return views;
+}
+
+// A ResNet-18/34 with the torchvision preset's logits through Backbone: its features [n, 512]
+// and logits [n, 1000] for the images (already the network's input size).
+std::pair<std::vector<float>, std::vector<float>> features_and_logits(BackboneOptions o, int size,
+                                                                      const std::vector<std::string>& images) {
+  o.input_w = o.input_h = size;
+  Backbone net(o, size, size);
+  EXPECT_EQ(net.dim(), 512);
+  EXPECT_EQ(net.logits_dim(), 1000);
+  std::vector<float> got(images.size() * 512), logits(images.size() * 1000);
+  net.extract(read_views(images), got.data(), logits.data());
+  return {got, logits};
+}
+
 // OpenCV DNN reads the ONNX export to 1e-3; libtorch runs the state dict to 1e-4 (its batch
 // norms folded into the convolutions, in double, then float32).
 void check_against_torchvision(const std::string& arch, int expected_dim, int count, int size,
@@ -93,8 +113,7 @@ void check_against_torchvision(const std::string& arch, int expected_dim, int co
   o.threads = 2;
   Backbone net(o, size, size);
   ASSERT_EQ(net.dim(), expected_dim);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  const std::vector<cv::Mat> views = read_views(images);
   std::vector<float> got(want.size());
   net.extract(views, got.data());
   const double err = max_relative_error(got, want, expected_dim);
@@ -142,14 +161,7 @@ TEST(Backbone, LibtorchLogitsEqualTorchvision) {
   BackboneOptions o;
   o.model = model;
   ASSERT_TRUE(apply_backbone_preset("torchvision", &o, /*logits=*/true));
-  o.input_w = o.input_h = size;
-  Backbone net(o, size, size);
-  ASSERT_EQ(net.dim(), 512);
-  ASSERT_EQ(net.logits_dim(), 1000);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
-  std::vector<float> got(want.size()), logits(want_logits.size());
-  net.extract(views, got.data(), logits.data());
+  const auto [got, logits] = features_and_logits(o, size, images);
   EXPECT_LT(max_relative_error(got, want, 512), 1e-4);
   EXPECT_LT(max_relative_error(logits, want_logits, 1000), 1e-4);
 }
@@ -180,8 +192,7 @@ TEST(Backbone, LibtorchBf16IsCloseToFloat32OrRefused) {
     return;
   }
   Backbone net(o, size, size);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  const std::vector<cv::Mat> views = read_views(images);
   std::vector<float> got(want.size());
   net.extract(views, got.data());
   const double err = max_relative_error(got, want, 512);
@@ -252,15 +263,8 @@ TEST(Backbone, LogitsEqualTorchvisionAndTravelInHdf5Rows) {
   ASSERT_TRUE(apply_backbone_preset("torchvision", &o, /*logits=*/true));
   EXPECT_EQ(o.output_layer, "features");
   EXPECT_EQ(o.logits_layer, "logits");
-  o.input_w = o.input_h = size;
   o.threads = 2;
-  Backbone net(o, size, size);
-  ASSERT_EQ(net.dim(), 512);
-  ASSERT_EQ(net.logits_dim(), 1000);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
-  std::vector<float> got(want.size()), logits(want_logits.size());
-  net.extract(views, got.data(), logits.data());
+  const auto [got, logits] = features_and_logits(o, size, images);
   EXPECT_LT(max_relative_error(got, want, 512), 1e-3);
   const double err = max_relative_error(logits, want_logits, 1000);
   std::printf("resnet18 logits: max relative error %.3g over %d views\n", err, views_per_vp);
@@ -334,8 +338,7 @@ TEST(Backbone, CentreCropMatchesTorchvision) {
   o.input_h = 69;
   o.crop_w = o.crop_h = 64;
   Backbone net(o, 72, 69);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  const std::vector<cv::Mat> views = read_views(images);
   std::vector<float> got(want.size());
   net.extract(views, got.data());
   EXPECT_LT(max_relative_error(got, want, 512), 1e-3);
@@ -363,8 +366,7 @@ TEST(Backbone, AFourDimensionalOutputLayerIsAveragedOverSpace) {
   o.output_layer = last_relu;
   Backbone spatial(o, 64, 64);
   EXPECT_EQ(spatial.dim(), 512);
-  std::vector<cv::Mat> views;
-  for (auto& p : images) views.push_back(cv::imread(p, cv::IMREAD_COLOR));
+  const std::vector<cv::Mat> views = read_views(images);
   std::vector<float> a(3 * 512), b(3 * 512);
   pooled.extract(views, a.data());
   spatial.extract(views, b.data());
