@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "navforge/follower/training.h"
+#include "navforge/nn/dropout.h"
 #include "navforge/formats/shard.h"
 #include "navforge/pretrain/training.h"
 #include "navforge/formats/atomic_file.h"
@@ -84,6 +85,28 @@ TEST_F(FollowerTraining, BadInputsAreNamed) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("train24.json"), std::string::npos) << r.output;  // not a checkpoint at all: named
   EXPECT_FALSE(fs::exists(dir_.file("never.json")));
+}
+
+// The follower's dropout (nn/dropout.h) is torch::nn::Dropout's distribution: in training about p
+// of the elements are zero and the rest x / (1 - p), so the mean is kept; the gradient is the
+// mask itself; evaluation is the identity; and the same seed gives the same mask.
+TEST(FollowerDropout, IsTorchsDropoutDistribution) {
+  const double p = 0.3;
+  torch::manual_seed(5);
+  const torch::Tensor x = torch::full({400, 500}, 2.0, torch::requires_grad());
+  Dropout drop(p);
+  const torch::Tensor y = drop(x);
+  const torch::Tensor zero = y.eq(0);
+  const double zeroed = zero.to(torch::kDouble).mean().item<double>();
+  EXPECT_NEAR(zeroed, p, 4 * std::sqrt(p * (1 - p) / 200000.0));  // 4 standard deviations
+  EXPECT_TRUE(torch::allclose(y.masked_select(zero.logical_not()), torch::full({1}, 2.0 / (1 - p))));
+  EXPECT_NEAR(y.mean().item<double>(), 2.0, 0.02);
+  y.sum().backward();
+  EXPECT_TRUE(torch::equal(x.grad(), y.detach() / 2.0));
+  torch::manual_seed(5);
+  EXPECT_TRUE(torch::equal(drop(x), y));
+  drop->eval();
+  EXPECT_TRUE(torch::equal(drop(x), x));
 }
 
 TEST(FollowerA2c, RewardsAndReturnsAreEnvDrops) {

@@ -81,9 +81,9 @@ FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
   word_query_ = register_module("word_query", nn::Linear(nn::LinearOptions(H, H).bias(false)));
   word_out_ = register_module("word_out", nn::Linear(nn::LinearOptions(2 * H, H).bias(false)));
   candidate_query_ = register_module("candidate_query", nn::Linear(nn::LinearOptions(H, F).bias(false)));
-  drop_ = register_module("drop", nn::Dropout(c.dropout));
-  feat_drop_ = register_module("feat_drop", nn::Dropout(c.feature_dropout));
-  critic_ = register_module("critic", nn::Sequential(nn::Linear(H, H), nn::ReLU(), nn::Dropout(c.dropout), nn::Linear(H, 1)));
+  drop_ = register_module("drop", Dropout(c.dropout));
+  feat_drop_ = register_module("feat_drop", Dropout(c.feature_dropout));
+  critic_ = register_module("critic", nn::Sequential(nn::Linear(H, H), nn::ReLU(), Dropout(c.dropout), nn::Linear(H, 1)));
 }
 
 torch::Tensor FollowerImpl::value(const FollowerState& state) { return critic_->forward(state.h).squeeze(1); }

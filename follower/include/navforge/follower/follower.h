@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "navforge/nn/dropout.h"
 #include "navforge/pretrain/model.h"
 
 namespace navforge {
@@ -80,7 +81,7 @@ class FollowerImpl : public torch::nn::Module {
   torch::nn::Linear encoder_to_decoder_{nullptr}, action_in_{nullptr}, view_query_{nullptr}, word_query_{nullptr},
       word_out_{nullptr}, candidate_query_{nullptr};
   torch::nn::LSTMCell cell_{nullptr};
-  torch::nn::Dropout drop_{nullptr}, feat_drop_{nullptr};
+  Dropout drop_{nullptr}, feat_drop_{nullptr};  // nn/dropout.h: libtorch's CPU dropout is 11x slower
   torch::nn::Sequential critic_{nullptr};
   Prevalent prevalent_{nullptr};
 };
