@@ -33,6 +33,7 @@ import navforge_sim as MatterSim
 ALLOWED = (ValueError, IndexError, RuntimeError, TypeError)
 SCANS = ["line", "nowhere"]
 VIEWPOINTS = ["a", "b", "c", "zz"]
+GRAPH = set(VIEWPOINTS[:3])  # the line world's viewpoints ("zz" is not one)
 
 def check(sim):
     st = sim.getState()
@@ -40,11 +41,11 @@ def check(sim):
         if s.scanId == "" and s.location.viewpointId == "" and s.step == 0:
             continue  # initialized, no episode yet: MatterSim's blank states
         assert s.scanId == "line", f"scan {s.scanId!r} at {s.location.viewpointId!r}, step {s.step}"
-        assert s.location.viewpointId in "abc", s.location.viewpointId
+        assert s.location.viewpointId in GRAPH, s.location.viewpointId
         assert 0 <= s.viewIndex < 36, s.viewIndex
         assert 0 <= s.heading < 2 * math.pi and math.isfinite(s.elevation), (s.heading, s.elevation)
         for loc in s.navigableLocations:
-            assert loc.viewpointId in "abc", loc.viewpointId
+            assert loc.viewpointId in GRAPH, loc.viewpointId
         if s.rgb is not None:
             assert s.rgb.ndim == 3 and s.rgb.shape[2] == 3, s.rgb.shape
 
