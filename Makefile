@@ -35,8 +35,10 @@ fuzz-build: setup
 test: build fuzz-build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
+# The demo's world: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7" for make-houses' full-size houses.
+HOUSE_ARGS ?= --floors 1-2 --rooms 3-4
 demo: tools
-	bash examples/demo.sh $(BUILD)/bin demo-out
+	HOUSE_ARGS="$(HOUSE_ARGS)" bash examples/demo.sh $(BUILD)/bin demo-out
 
 # Everything a user runs or builds against, under PREFIX (docs/install.md): bin/, lib/ (libraries,
 # CMake package, Python module and reader package), include/, share/.

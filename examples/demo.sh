@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make demo: the whole pipeline on a world the project generates itself.
 #   examples/demo.sh BIN_DIR OUT_DIR
-# 15 synthetic houses (named rooms, doorways, furniture; OBJ meshes) -> navigation graphs built
+# 15 synthetic houses (one or two floors, typed rooms, furniture, lights; OBJ meshes) -> navigation graphs built
 # from the meshes (Matterport connectivity format) -> skyboxes ray cast from the meshes ->
 # sample-paths (R2R format) -> featurize (36 views per viewpoint through a randomly initialised
 # torchvision ResNet-18 on libtorch) -> a feature store -> template instructions (rooms, turns,
@@ -31,8 +31,9 @@ section() {  # section TITLE: ends the previous section's timing, starts this on
   [[ -z $1 ]] || echo "== $1"
 }
 
-section "1. synthetic world: 15 houses (OBJ meshes + rooms/objects JSON) -> graphs from the meshes -> skyboxes"
-"$bin/make-houses" --houses 15 --seed 1 --threads "$threads" -o "$out/world/houses"
+section "1. synthetic world: 15 houses of 1-2 floors (OBJ meshes + labels JSON + lighting) -> graphs from the meshes -> skyboxes"
+# A world one make variable away is larger: HOUSE_ARGS="--floors 1-3 --rooms 4-7" (make-houses' defaults).
+"$bin/make-houses" --houses 15 ${HOUSE_ARGS:---floors 1-2 --rooms 3-4} --seed 1 --threads "$threads" -o "$out/world/houses"
 "$bin/mesh-graph" --meshes "$out/world/houses" --seed 1 --threads "$threads" -o "$out/world/graphs" \
   2> "$out/world/graphs_report.txt"
 cat "$out/world/graphs_report.txt"

@@ -7,6 +7,7 @@
 # (`make demo` runs the fuller examples/demo.sh: held-out houses, BLEU, every export.)
 OUT ?= synthetic-out
 HOUSES ?= 8
+HOUSE_ARGS ?= --floors 1-2 --rooms 3-4
 FACE ?= 64
 SRC := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))..
 NAVFORGE_BIN ?= $(SRC)/build/bin
@@ -28,7 +29,7 @@ PRETRAIN_ARGS = --config tiny --steps 50 --batch 16 --eval-every 50
 include $(SRC)/pipeline/mk/stages.mk
 
 $(OUT)/world/houses/scans.txt:
-	$(NAVFORGE_BIN)/make-houses --houses $(HOUSES) --seed $(SEED) --threads $(THREADS) -o $(@D)
+	$(NAVFORGE_BIN)/make-houses --houses $(HOUSES) $(HOUSE_ARGS) --seed $(SEED) --threads $(THREADS) -o $(@D)
 
 $(CONNECTIVITY)/scans.txt: $(OUT)/world/houses/scans.txt
 	$(NAVFORGE_BIN)/mesh-graph --meshes $(OUT)/world/houses --seed $(SEED) --threads $(THREADS) -o $(@D)

@@ -5,6 +5,7 @@ add_library(navforge_mesh
   src/mesh.cpp
   src/raycast.cpp
   src/render.cpp
+  src/lighting.cpp
   src/navgraph.cpp
 )
 target_include_directories(navforge_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -66,6 +66,17 @@ const std::vector<Built>& built_houses() {
 }
 
 std::array<double, 2> xy(const Viewpoint& v) { return {v.pose[3], v.pose[7]}; }
+// The height of the floor a viewpoint stands on, and the house floor that is.
+double floor_z(const Viewpoint& v) { return v.pose[11] - v.height; }
+int floor_of(const House& h, const Viewpoint& v) { return h.floor_at(floor_z(v)); }
+// Is the viewpoint on a floor (not part-way up a flight)?
+// (within 0.1 m: a rug, a mat or a shower tray is floor to walk on).
+bool on_a_floor(const House& h, const Viewpoint& v) { return std::abs(floor_z(v) - h.floor_z(floor_of(h, v))) < 0.1; }
+// Objects one bumps into: not flat (rugs, mats), reaching between the knee and the head.
+bool obstacle(const House& h, const HouseObject& o, int floor) {
+  const double z = h.floor_z(floor);
+  return h.rooms[size_t(o.room)].floor == floor && o.max[2] - o.min[2] > 0.05 && o.min[2] < z + 1.9 && o.max[2] > z + 0.05;
+}
 
 // Does the segment p–q pass through the solid part of the wall (a slab of the wall's thickness)?
 bool crosses_wall(const House& h, const HouseWall& w, std::array<double, 2> p, std::array<double, 2> q) {
@@ -85,71 +96,143 @@ bool crosses_wall(const House& h, const HouseWall& w, std::array<double, 2> p, s
   return false;
 }
 
-bool crosses_box(const HouseObject& o, std::array<double, 2> p, std::array<double, 2> q) {
-  for (int i = 0; i <= 2000; ++i) {
-    const double f = i / 2000.0, x = p[0] + f * (q[0] - p[0]), y = p[1] + f * (q[1] - p[1]);
-    if (x > o.min[0] && x < o.max[0] && y > o.min[1] && y < o.max[1]) return true;
+// Does the segment p–q (on a floor at height z) pass through a part of the object that stands
+// between the knee and the head (3 cm inside its edges: a ray may graze a corner)?
+bool crosses_box(const HouseObject& o, std::array<double, 2> p, std::array<double, 2> q, double z) {
+  for (auto& part : o.parts) {
+    if (part.max[2] < z + GraphOptions{}.knee_height - 0.05 || part.min[2] > z + GraphOptions{}.headroom) continue;
+    const double m = std::min({0.03, (part.max[0] - part.min[0]) / 4, (part.max[1] - part.min[1]) / 4});
+    for (int i = 0; i <= 2000; ++i) {
+      const double f = i / 2000.0, x = p[0] + f * (q[0] - p[0]), y = p[1] + f * (q[1] - p[1]);
+      if (x > part.min[0] + m && x < part.max[0] - m && y > part.min[1] + m && y < part.max[1] - m) return true;
+    }
   }
   return false;
 }
 
-// Rooms holding a point, with a tolerance: a viewpoint in a doorway belongs to both rooms.
-std::vector<int> rooms_of(const House& h, std::array<double, 2> p, double tol = 0.1) {
+// Rooms of a floor holding a point, with a tolerance: a viewpoint in a doorway belongs to both rooms.
+std::vector<int> rooms_of(const House& h, int floor, std::array<double, 2> p, double tol = 0.1) {
   std::vector<int> out;
   for (size_t r = 0; r < h.rooms.size(); ++r) {
     const auto& b = h.rooms[r].box;
-    if (p[0] >= b[0] - tol && p[0] <= b[1] + tol && p[1] >= b[2] - tol && p[1] <= b[3] + tol) out.push_back(int(r));
+    if (h.rooms[r].floor == floor && p[0] >= b[0] - tol && p[0] <= b[1] + tol && p[1] >= b[2] - tol && p[1] <= b[3] + tol)
+      out.push_back(int(r));
   }
+  return out;
+}
+// The rooms a viewpoint stands in: on a flight, both stairwells it climbs between.
+std::vector<int> rooms_of(const House& h, const Viewpoint& v) {
+  std::vector<int> out = rooms_of(h, floor_of(h, v), xy(v));
+  if (!on_a_floor(h, v))
+    for (auto& s : h.stairs) {
+      const auto p = xy(v);
+      if (p[0] >= s.box[0] - 0.1 && p[0] <= s.box[1] + 0.1 && p[1] >= s.box[2] - 0.1 && p[1] <= s.box[3] + 0.1) {
+        out.push_back(s.room_low);
+        out.push_back(s.room_high);
+      }
+    }
   return out;
 }
 }  // namespace
 
 TEST(SyntheticHouse, RoomsDoorsAndObjectsAreConsistent) {
+  std::set<std::string> categories, types;
+  std::set<int> floors;
   for (auto& b : built_houses()) {
     const House& h = b.house;
+    floors.insert(h.floors);
     ASSERT_GE(h.rooms.size(), 3u);
     EXPECT_EQ(h.rooms[0].type, "hallway");
-    std::set<std::string> colours;
-    for (auto& r : h.rooms) colours.insert(r.colour);
-    EXPECT_EQ(colours.size(), h.rooms.size()) << "wall colours name rooms: they must differ within a house";
-    // Every room opens onto the hallway.
-    std::set<int> on_hall;
-    for (auto& d : h.doors)
-      if (d.room_a == 0) on_hall.insert(d.room_b);
-    EXPECT_EQ(on_hall.size(), h.rooms.size() - 1);
+    std::set<std::string> names;
+    size_t named = 0;
+    for (auto& r : h.rooms) {
+      types.insert(r.type);
+      if (r.type == "staircase") continue;
+      names.insert(r.name());
+      ++named;
+    }
+    EXPECT_EQ(names.size(), named) << "a room's colour and type name one room of the house";
+    // Every room is reached through doorways from its floor's hallway, and every floor through the stairs.
+    std::vector<std::vector<int>> links(h.rooms.size());
+    for (auto& d : h.doors) links[size_t(d.room_a)].push_back(d.room_b), links[size_t(d.room_b)].push_back(d.room_a);
+    for (auto& s : h.stairs) {
+      EXPECT_EQ(h.rooms[size_t(s.room_low)].type, "staircase");
+      EXPECT_EQ(h.rooms[size_t(s.room_high)].floor, h.rooms[size_t(s.room_low)].floor + 1);
+      links[size_t(s.room_low)].push_back(s.room_high), links[size_t(s.room_high)].push_back(s.room_low);
+    }
+    EXPECT_EQ(int(h.stairs.size()), h.floors - 1);
+    std::vector<char> seen(h.rooms.size(), 0);
+    std::vector<int> todo = {0};
+    seen[0] = 1;
+    while (!todo.empty()) {
+      const int r = todo.back();
+      todo.pop_back();
+      for (int n : links[size_t(r)])
+        if (!seen[size_t(n)]) seen[size_t(n)] = 1, todo.push_back(n);
+    }
+    for (size_t r = 0; r < h.rooms.size(); ++r) EXPECT_TRUE(seen[r]) << h.scan << " room " << r << " (" << h.rooms[r].name() << ") is not reached";
     for (auto& o : h.objects) {
+      categories.insert(o.category);
       const auto& box = h.rooms[size_t(o.room)].box;
-      EXPECT_GE(o.min[0], box[0]);
-      EXPECT_LE(o.max[0], box[1]);
-      EXPECT_GE(o.min[1], box[2]);
-      EXPECT_LE(o.max[1], box[3]);
+      EXPECT_GE(o.min[0], box[0]) << o.category;
+      EXPECT_LE(o.max[0], box[1]) << o.category;
+      EXPECT_GE(o.min[1], box[2]) << o.category;
+      EXPECT_LE(o.max[1], box[3]) << o.category;
+      EXPECT_GE(o.min[2], h.floor_z(h.rooms[size_t(o.room)].floor) - 1e-9) << o.category;
+      EXPECT_FALSE(o.parts.empty()) << o.category;
     }
     EXPECT_EQ(house_to_json(h).dump(), house_to_json(generate_house(h.scan, 7)).dump()) << "JSON round trip";
   }
+  // What the world issue asks of the generator, over these 8 houses.
+  EXPECT_GE(types.size(), 10u);
+  EXPECT_GE(categories.size(), 30u);
+  EXPECT_GE(*floors.rbegin(), 2);
 }
 
 TEST(MeshGraph, NoEdgeCrossesAWallOrFurniture) {
-  size_t edges = 0;
+  size_t edges = 0, climbing = 0;
   for (auto& b : built_houses()) {
+    const House& h = b.house;
     const auto& vps = b.graph.viewpoints;
     for (size_t i = 0; i < vps.size(); ++i) {
       const auto p = xy(vps[i]);
-      EXPECT_FALSE(rooms_of(b.house, p).empty()) << b.house.scan << " viewpoint " << i << " is outside the house";
-      for (auto& o : b.house.objects) {
-        const double dx = std::max({o.min[0] - p[0], 0.0, p[0] - o.max[0]}), dy = std::max({o.min[1] - p[1], 0.0, p[1] - o.max[1]});
-        EXPECT_GE(std::hypot(dx, dy), GraphOptions{}.clearance - 0.02)  // 32 rays, not a disc
-            << b.house.scan << " viewpoint " << i << " stands in or on the " << o.category;
+      const int f = floor_of(h, vps[i]);
+      EXPECT_FALSE(rooms_of(h, vps[i]).empty()) << h.scan << " viewpoint " << i << " is outside the house";
+      for (auto& o : h.objects) {
+        if (!obstacle(h, o, f) || !on_a_floor(h, vps[i])) continue;
+        for (auto& part : o.parts) {  // the parts, not the object's box: a table's legs stand apart
+          const double z = floor_z(vps[i]);
+          if (part.max[2] < z + GraphOptions{}.knee_height - 0.05 || part.min[2] > z + GraphOptions{}.headroom) continue;
+          const double dx = std::max({part.min[0] - p[0], 0.0, p[0] - part.max[0]}), dy = std::max({part.min[1] - p[1], 0.0, p[1] - part.max[1]});
+          EXPECT_GE(std::hypot(dx, dy), GraphOptions{}.clearance - 0.02)  // 64 rays, not a disc
+              << h.scan << " viewpoint " << i << " stands in or on the " << o.category << "'s " << part.name;
+        }
       }
       for (size_t j = i + 1; j < vps.size(); ++j) {
         if (!vps[i].unobstructed[j]) continue;
         ++edges;
         const auto q = xy(vps[j]);
-        for (auto& w : b.house.walls) EXPECT_FALSE(crosses_wall(b.house, w, p, q)) << b.house.scan << " edge " << i << "-" << j;
-        for (auto& o : b.house.objects) EXPECT_FALSE(crosses_box(o, p, q)) << b.house.scan << " edge through the " << o.category;
+        if (!on_a_floor(h, vps[i]) || !on_a_floor(h, vps[j]) || floor_of(h, vps[j]) != f) {
+          // A climbing edge runs over a flight (or from its foot or head): within a stairwell.
+          ++climbing;
+          for (auto e : {p, q}) {
+            double nearest = 1e9;  // to a flight's footprint
+            for (auto& s : h.stairs)
+              nearest = std::min(nearest, std::hypot(std::max({s.box[0] - e[0], 0.0, e[0] - s.box[1]}), std::max({s.box[2] - e[1], 0.0, e[1] - s.box[3]})));
+            EXPECT_LE(nearest, GraphOptions{}.max_edge) << h.scan << " edge " << i << "-" << j << " climbs away from every flight: floors at "
+                                    << floor_z(vps[i]) << " and " << floor_z(vps[j]) << ", at " << e[0] << ", " << e[1];
+          }
+          continue;
+        }
+        for (auto& w : h.walls)
+          if (w.floor == f) EXPECT_FALSE(crosses_wall(h, w, p, q)) << h.scan << " edge " << i << "-" << j;
+        for (auto& o : h.objects)
+          if (obstacle(h, o, f)) EXPECT_FALSE(crosses_box(o, p, q, floor_z(vps[i]))) << h.scan << " edge " << i << "-" << j << " through the " << o.category;
       }
     }
   }
   EXPECT_GT(edges, 200u);
+  EXPECT_GT(climbing, 0u);
 }
 
 TEST(MeshGraph, DoorwayConnectedRoomsAreConnected) {
@@ -157,7 +240,7 @@ TEST(MeshGraph, DoorwayConnectedRoomsAreConnected) {
     const House& h = b.house;
     const auto& vps = b.graph.viewpoints;
     std::vector<std::vector<int>> in_rooms(vps.size());
-    for (size_t i = 0; i < vps.size(); ++i) in_rooms[i] = rooms_of(h, xy(vps[i]));
+    for (size_t i = 0; i < vps.size(); ++i) in_rooms[i] = rooms_of(h, vps[i]);
     for (size_t r = 0; r < h.rooms.size(); ++r) {
       size_t n = 0;
       for (auto& rs : in_rooms) n += std::count(rs.begin(), rs.end(), int(r));
@@ -196,7 +279,8 @@ TEST(MeshGraph, SpacingWithinBounds) {
       double nearest = 1e9;
       for (size_t j = 0; j < vps.size(); ++j) {
         if (i == j) continue;
-        const double d = std::hypot(vps[i].pose[3] - vps[j].pose[3], vps[i].pose[7] - vps[j].pose[7]);
+        const double d = std::hypot(std::hypot(vps[i].pose[3] - vps[j].pose[3], vps[i].pose[7] - vps[j].pose[7]),
+                                    vps[i].pose[11] - vps[j].pose[11]);
         nearest = std::min(nearest, d);
         EXPECT_GE(d, o.min_spacing / 2 - 1e-4) << b.house.scan;
         if (j > i && d < o.min_spacing - 1e-4) ++close_pairs;
@@ -206,7 +290,7 @@ TEST(MeshGraph, SpacingWithinBounds) {
       }
       nn_sum += nearest;
       ++nn_count;
-      EXPECT_NEAR(vps[i].pose[11], o.camera_height, 1e-4);
+      EXPECT_NEAR(vps[i].height, o.camera_height, 1e-4);
     }
     // Only bridges stand closer than min_spacing, each to at most a few viewpoints.
     EXPECT_LE(close_pairs, 6 * b.report.bridges) << b.house.scan;
@@ -214,15 +298,17 @@ TEST(MeshGraph, SpacingWithinBounds) {
     // and furniture by clearance + 0.2 m) has a viewpoint within min_spacing + a grid diagonal.
     const House& h = b.house;
     for (auto& room : h.rooms) {
+      if (room.type == "staircase") continue;  // its flight and opening are not in the objects
       const double m = h.wall_thickness / 2 + o.clearance + 0.2;
       for (double x = room.box[0] + m; x <= room.box[1] - m; x += 0.5)
         for (double y = room.box[2] + m; y <= room.box[3] - m; y += 0.5) {
           bool clear = true;
           for (auto& ob : h.objects)
-            clear = clear && !(x > ob.min[0] - m && x < ob.max[0] + m && y > ob.min[1] - m && y < ob.max[1] + m);
+            clear = clear && !(obstacle(h, ob, room.floor) && x > ob.min[0] - m && x < ob.max[0] + m && y > ob.min[1] - m && y < ob.max[1] + m);
           if (!clear) continue;
           double best = 1e9;
-          for (auto& v : vps) best = std::min(best, std::hypot(v.pose[3] - x, v.pose[7] - y));
+          for (auto& v : vps)
+            if (on_a_floor(h, v) && floor_of(h, v) == room.floor) best = std::min(best, std::hypot(v.pose[3] - x, v.pose[7] - y));
           EXPECT_LE(best, o.min_spacing + o.grid * std::sqrt(0.5) + 1e-3) << h.scan << " (" << x << ", " << y << ")";
         }
     }
@@ -317,10 +403,13 @@ struct ObjScene {
     }
   }
 
-  // Möller–Trumbore against every triangle, then the documented shading rule.
-  cv::Vec3b trace(const std::array<double, 3>& o, const std::array<double, 3>& d) const {
-    double best = 1e30, bu = 0, bv = 0;
-    int hit = -1;
+  struct Hit {
+    double t = 1e30, u = 0, v = 0;
+    int tri = -1;
+  };
+  // Möller–Trumbore against every triangle: the nearest hit beyond tnear.
+  Hit nearest(const std::array<double, 3>& o, const std::array<double, 3>& d, double tnear = 0) const {
+    Hit best;
     for (size_t i = 0; i < tris.size(); ++i) {
       const auto &a = v[size_t(tris[i].a)], &b = v[size_t(tris[i].b)], &c = v[size_t(tris[i].c)];
       const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -334,21 +423,27 @@ struct ObjScene {
       const double w = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
       if (w < 0 || u + w > 1) continue;
       const double t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
-      if (t > 0 && t < best) best = t, hit = int(i), bu = u, bv = w;
+      if (t > tnear && t < best.t) best = {t, u, w, int(i)};
     }
-    if (hit < 0) return {0, 0, 0};
-    const Tri& tr = tris[size_t(hit)];
+    return best;
+  }
+  std::array<double, 3> unit_normal(int tri) const {
+    const Tri& tr = tris[size_t(tri)];
     const auto &a = v[size_t(tr.a)], &b = v[size_t(tr.b)], &c = v[size_t(tr.c)];
     const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    std::array<double, 3> n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    const ShadeOptions so;
-    const double lit = so.ambient + (1 - so.ambient) * std::abs((n[0] * so.light[0] + n[1] * so.light[1] + n[2] * so.light[2]) / len);
+    for (auto& x : n) x /= len;
+    return n;
+  }
+  // Material colour × texture (bilinear, wrapping), BGR 0..255.
+  std::array<double, 3> base(const Hit& h) const {
+    const Tri& tr = tris[size_t(h.tri)];
     std::array<double, 3> rgb = kd[size_t(tr.material)];
     std::array<double, 3> tex = {255, 255, 255};  // bgr
     if (const cv::Mat& m = map[size_t(tr.material)]; !m.empty()) {
       const auto &ta = vt[size_t(tr.ta)], &tb = vt[size_t(tr.tb)], &tc = vt[size_t(tr.tc)];
-      const double su = (1 - bu - bv) * ta[0] + bu * tb[0] + bv * tc[0], sv = (1 - bu - bv) * ta[1] + bu * tb[1] + bv * tc[1];
+      const double su = (1 - h.u - h.v) * ta[0] + h.u * tb[0] + h.v * tc[0], sv = (1 - h.u - h.v) * ta[1] + h.u * tb[1] + h.v * tc[1];
       const double x = su * m.cols - 0.5, y = (1 - sv) * m.rows - 0.5;
       const double fx = std::floor(x), fy = std::floor(y);
       auto at = [&](double yy, double xx) {
@@ -359,27 +454,71 @@ struct ObjScene {
         tex[size_t(k)] = (1 - (y - fy)) * ((1 - (x - fx)) * at(fy, fx)[k] + (x - fx) * at(fy, fx + 1)[k]) +
                          (y - fy) * ((1 - (x - fx)) * at(fy + 1, fx)[k] + (x - fx) * at(fy + 1, fx + 1)[k]);
     }
-    return {uint8_t(std::lround(std::clamp(rgb[2] * tex[0] * lit, 0.0, 255.0))),
-            uint8_t(std::lround(std::clamp(rgb[1] * tex[1] * lit, 0.0, 255.0))),
-            uint8_t(std::lround(std::clamp(rgb[0] * tex[2] * lit, 0.0, 255.0)))};
+    return {rgb[2] * tex[0], rgb[1] * tex[1], rgb[0] * tex[2]};
+  }
+  static cv::Vec3b bgr(const std::array<double, 3>& base, const std::array<double, 3>& light_rgb) {
+    cv::Vec3b out;
+    for (int k = 0; k < 3; ++k) out[k] = uint8_t(std::lround(std::clamp(base[size_t(k)] * light_rgb[size_t(2 - k)], 0.0, 255.0)));
+    return out;
+  }
+
+  // The fixed sky-light rule of render.h.
+  cv::Vec3b trace(const std::array<double, 3>& o, const std::array<double, 3>& d) const {
+    const Hit h = nearest(o, d);
+    if (h.tri < 0) return {0, 0, 0};
+    const auto n = unit_normal(h.tri);
+    const ShadeOptions so;
+    const double lit = so.ambient + (1 - so.ambient) * std::abs(n[0] * so.light[0] + n[1] * so.light[1] + n[2] * so.light[2]);
+    return bgr(base(h), {lit, lit, lit});
+  }
+
+  // The lit rule of render.h, from a house's <scan>_lighting.json read here with nlohmann.
+  cv::Vec3b trace_lit(const nlohmann::json& l, const std::array<double, 3>& o, const std::array<double, 3>& d) const {
+    auto vec = [](const nlohmann::json& a) { return std::array<double, 3>{a[0].get<double>(), a[1].get<double>(), a[2].get<double>()}; };
+    const Hit h = nearest(o, d);
+    if (h.tri < 0) {
+      const auto zen = vec(l["sky"]["zenith"]), hor = vec(l["sky"]["horizon"]), gr = vec(l["sky"]["ground"]);
+      std::array<double, 3> c;
+      for (size_t k = 0; k < 3; ++k) c[k] = d[2] <= 0 ? gr[k] : hor[k] + std::sqrt(d[2]) * (zen[k] - hor[k]);
+      return bgr({255, 255, 255}, c);
+    }
+    auto n = unit_normal(h.tri);
+    if (n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0)
+      for (auto& x : n) x = -x;
+    const std::array<double, 3> p = {o[0] + h.t * d[0], o[1] + h.t * d[1], o[2] + h.t * d[2]};
+    const std::array<double, 3> from = {p[0] + 2e-3 * n[0], p[1] + 2e-3 * n[1], p[2] + 2e-3 * n[2]};
+    auto blocked = [&](const std::array<double, 3>& dir, double dist) { return nearest(from, dir, 0).t < dist; };
+    std::array<double, 3> acc = {0, 0, 0};
+    bool in_room = false;
+    const double ambient = l["ambient"].get<double>();
+    for (auto& light : l["lights"]) {
+      const auto lo = vec(light["lo"]), hi = vec(light["hi"]), at = vec(light["position"]), c = vec(light["rgb"]);
+      if (p[0] < lo[0] || p[0] > hi[0] || p[1] < lo[1] || p[1] > hi[1] || p[2] < lo[2] || p[2] > hi[2]) continue;
+      in_room = true;
+      std::array<double, 3> to = {at[0] - p[0], at[1] - p[1], at[2] - p[2]};
+      const double dist = std::sqrt(to[0] * to[0] + to[1] * to[1] + to[2] * to[2]);
+      for (auto& x : to) x /= dist;
+      const double cosine = n[0] * to[0] + n[1] * to[1] + n[2] * to[2];
+      const double direct = cosine > 0 && !blocked(to, dist - 2e-3) ? cosine / (1 + (dist / 3) * (dist / 3)) : 0;
+      for (size_t k = 0; k < 3; ++k) acc[k] += c[k] * (ambient + direct);
+    }
+    if (!in_room) acc = vec(l["outside_ambient"]);
+    const auto sun = vec(l["sun"]["direction"]), sun_rgb = vec(l["sun"]["rgb"]);
+    const double cosine = n[0] * sun[0] + n[1] * sun[1] + n[2] * sun[2];
+    if (cosine > 0 && !blocked(sun, 1e4))
+      for (size_t k = 0; k < 3; ++k) acc[k] += sun_rgb[k] * cosine;
+    return bgr(base(h), acc);
   }
 };
-}  // namespace
 
-TEST(MeshRender, SkyboxMatchesABruteForceRayCaster) {
-  TempDir dir;
-  write_house(dir.path().string(), generate_house("render", 21));
-  const std::string obj = find_scan_mesh(dir.path().string(), "render");
-  const TriangleMesh mesh = load_mesh(obj);
-  const RayScene scene(mesh);
-  const Connectivity c = build_graph(scene, "render", GraphOptions{});
-  const ObjScene reference(obj);
-  ASSERT_EQ(reference.tris.size(), mesh.triangles.size());
+// The fraction of a skybox's texels within 2 of what the brute-force caster gives.
+double agreement(const Connectivity& c, const RayScene& scene, const ObjScene& reference, const ShadeOptions& so,
+                 const nlohmann::json* lighting, size_t* texels) {
   const int n = 24;
-  size_t texels = 0, close = 0;
+  size_t close = 0, total = 0;
   for (size_t k = 0; k < c.viewpoints.size(); k += std::max<size_t>(1, c.viewpoints.size() / 4)) {
     const auto& pose = c.viewpoints[k].pose;
-    const Skybox sky = render_skybox(scene, pose, n);
+    const Skybox sky = render_skybox(scene, pose, n, so);
     for (int f = 0; f < 6; ++f)
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
@@ -388,89 +527,129 @@ TEST(MeshRender, SkyboxMatchesABruteForceRayCaster) {
           for (int i = 0; i < 3; ++i) w[size_t(i)] = -(pose[size_t(4 * i)] * u[0] + pose[size_t(4 * i + 1)] * u[1] + pose[size_t(4 * i + 2)] * u[2]);
           const double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
           for (auto& e : w) e /= len;
-          const cv::Vec3b want = reference.trace({pose[3], pose[7], pose[11]}, w);
+          const std::array<double, 3> o = {pose[3], pose[7], pose[11]};
+          const cv::Vec3b want = lighting ? reference.trace_lit(*lighting, o, w) : reference.trace(o, w);
           const cv::Vec3b got = sky.faces[size_t(f)].at<cv::Vec3b>(y, x);
-          ++texels;
+          ++total;
           close += std::abs(want[0] - got[0]) <= 2 && std::abs(want[1] - got[1]) <= 2 && std::abs(want[2] - got[2]) <= 2;
         }
   }
-  EXPECT_GT(texels, 10000u);
+  *texels = total;
+  return double(close) / double(total);
+}
+}  // namespace
+
+TEST(MeshRender, SkyboxMatchesABruteForceRayCaster) {
+  // A one-floor house (the caster is brute force: every triangle for every ray), shaded by the
+  // fixed rule and by the house's own lighting (room lights, sun, shadows, sky through windows).
+  TempDir dir;
+  HouseOptions ho;
+  ho.max_floors = 1;
+  ho.max_rooms = 5;
+  write_house(dir.path().string(), generate_house("render", 21, ho));
+  const std::string obj = find_scan_mesh(dir.path().string(), "render");
+  const TriangleMesh mesh = load_mesh(obj);
+  const RayScene scene(mesh);
+  const Connectivity c = build_graph(scene, "render", GraphOptions{});
+  const ObjScene reference(obj);
+  ASSERT_EQ(reference.tris.size(), mesh.triangles.size());
+  size_t texels = 0;
   // Rays grazing an edge may pick the neighbouring surface; nothing else may differ.
-  EXPECT_GE(double(close) / double(texels), 0.995) << close << " of " << texels;
+  EXPECT_GE(agreement(c, scene, reference, ShadeOptions{}, nullptr, &texels), 0.995);
+  EXPECT_GT(texels, 10000u);
+  const nlohmann::json lit_file = nlohmann::json::parse(read_file(lighting_file(dir.path().string(), "render")));
+  const Lighting lit = read_lighting(lighting_file(dir.path().string(), "render"));
+  ShadeOptions so;
+  so.lighting = &lit;
+  // Shadow rays that graze an edge may also flip: a little more room than the fixed rule.
+  EXPECT_GE(agreement(c, scene, reference, so, &lit_file, &texels), 0.99);
 }
 
 namespace {
-// What a horizontal ray at camera height sees first, from the house's description alone: the
-// wall slab or tall object it reaches, as the expected shaded BGR colour; nullopt when the ray
-// leaves the room through a doorway or passes near an edge (0.1 m + 4% of the distance), an opening or an object (ambiguous).
-std::optional<cv::Vec3b> expected_colour(const House& h, double x, double y, double heading, double z) {
+// What a horizontal ray at height z sees first, from the house's description alone: "room<r>_"
+// (the wall of room r, the room the ray is in when it reaches it) or "object<i>_"; nullopt when
+// it leaves through a doorway or window, enters a stairwell (its flight is not in the
+// description) or passes near an edge (0.1 m + 4% of the distance), an opening or an object.
+std::optional<std::string> expected_surface(const House& h, double x, double y, double heading, double z) {
   const double dx = std::sin(heading), dy = std::cos(heading);
-  const ShadeOptions so;
-  auto shaded = [&](const std::array<float, 3>& rgb, double nx, double ny) {
-    const double lit = so.ambient + (1 - so.ambient) * std::abs(nx * so.light[0] + ny * so.light[1]);
-    return cv::Vec3b(uint8_t(std::lround(rgb[2] * 255 * lit)), uint8_t(std::lround(rgb[1] * 255 * lit)),
-                     uint8_t(std::lround(rgb[0] * 255 * lit)));
-  };
-  int last_room = h.room_at(x, y);
+  const int floor = h.floor_at(z - 1.5);
+  int last_room = h.room_at(x, y, z - 1.5);
   for (double t = 0.05; t < 30; t += 0.005) {
     const double m = 0.1 + 0.04 * t;  // the ambiguous band around edges grows with distance (texels, filtering)
     const double px = x + t * dx, py = y + t * dy;
-    for (auto& o : h.objects) {
-      if (z > o.max[2] + 0.1) continue;
-      if (z > o.max[2] - 0.1 && px > o.min[0] - m && px < o.max[0] + m && py > o.min[1] - m && py < o.max[1] + m)
-        return std::nullopt;  // grazing the top
+    for (size_t i = 0; i < h.objects.size(); ++i) {
+      const HouseObject& o = h.objects[i];
+      if (h.rooms[size_t(o.room)].floor != floor || z > o.max[2] + 0.1 || z < o.min[2] - 0.1) continue;
+      const bool near = px > o.min[0] - m && px < o.max[0] + m && py > o.min[1] - m && py < o.max[1] + m;
+      if (near && (z > o.max[2] - 0.1 || z < o.min[2] + 0.1)) return std::nullopt;  // grazing its top or bottom
       if (px > o.min[0] && px < o.max[0] && py > o.min[1] && py < o.max[1]) {
-        // Which face: the one the ray crossed last step.
-        const double qx = px - 0.005 * dx;  // x of the previous step: outside the box in x means an x face
+        if (o.parts.size() > 1) return std::nullopt;  // parts may leave gaps (legs, shelves): only whole boxes are sure
+        const double qx = px - 0.005 * dx;
         const bool x_face = qx <= o.min[0] || qx >= o.max[0];
         const double ex = x_face ? std::min(std::abs(py - o.min[1]), std::abs(py - o.max[1]))
                                  : std::min(std::abs(px - o.min[0]), std::abs(px - o.max[0]));
         if (ex < m) return std::nullopt;
-        return shaded(o.rgb, x_face, !x_face);
+        return "object" + std::to_string(i) + "_";
       }
+      if (near && o.parts.size() > 1) return std::nullopt;
     }
     for (auto& w : h.walls) {
+      if (w.floor != floor) continue;
       const bool along_x = w.from[1] == w.to[1];
       const double across = along_x ? py - w.from[1] : px - w.from[0];
       const double along = along_x ? px - w.from[0] : py - w.from[1];
       const double len = along_x ? w.to[0] - w.from[0] : w.to[1] - w.from[1];
-      if (std::abs(across) > h.wall_thickness / 2 || along < -h.wall_thickness / 2 || along > len + h.wall_thickness / 2) continue;
+      if (std::abs(across) > h.wall_thickness / 2 + 0.03 || along < -h.wall_thickness / 2 || along > len + h.wall_thickness / 2) continue;
       bool open = false;
-      for (auto& o : w.openings) {
-        if (along > o[0] - m && along < o[1] + m && !(along > o[0] + m && along < o[1] - m)) return std::nullopt;
-        open = open || (along > o[0] && along < o[1] && z < h.door_height);
+      std::vector<std::array<double, 4>> holes;
+      for (auto& o : w.openings) holes.push_back({o[0], o[1], 0, h.door_height});
+      for (auto& o : w.windows) holes.push_back({o[0], o[1], o[2], o[3]});
+      const double zf = z - h.floor_z(floor);
+      for (auto& o : holes) {
+        if (along > o[0] - m - 0.07 && along < o[1] + m + 0.07 && !(along > o[0] + m && along < o[1] - m)) return std::nullopt;
+        open = open || (along > o[0] && along < o[1] && zf > o[2] && zf < o[3]);
+        if (along > o[0] && along < o[1] && (std::abs(zf - o[2]) < 0.15 || std::abs(zf - o[3]) < 0.15)) return std::nullopt;
       }
-      if (open) return std::nullopt;  // through a doorway: only the room's own walls are checked
+      if (open) return std::nullopt;  // through a doorway or window: only the room's own walls are checked
+      if (std::abs(across) > h.wall_thickness / 2) continue;
       if (along < m || along > len - m) return std::nullopt;  // a corner
       for (auto& r : h.rooms)  // where another wall meets this one
-        for (double e : along_x ? std::array<double, 2>{r.box[0], r.box[1]} : std::array<double, 2>{r.box[2], r.box[3]})
-          if (std::abs((along_x ? px : py) - e) < m) return std::nullopt;
+        if (r.floor == floor)
+          for (double e : along_x ? std::array<double, 2>{r.box[0], r.box[1]} : std::array<double, 2>{r.box[2], r.box[3]})
+            if (std::abs((along_x ? px : py) - e) < m) return std::nullopt;
       if (last_room < 0) return std::nullopt;
-      return shaded(h.rooms[size_t(last_room)].wall_rgb, along_x ? 0 : 1, along_x ? 1 : 0);
+      return "room" + std::to_string(last_room) + "_";
     }
-    if (const int r = h.room_at(px, py); r >= 0) last_room = r;
+    if (const int r = h.room_at(px, py, z - 1.5); r >= 0) {
+      if (h.rooms[size_t(r)].type == "staircase") return std::nullopt;
+      last_room = r;
+    }
   }
   return std::nullopt;
 }
 }  // namespace
 
-TEST(MeshRender, ViewsShowTheExpectedWallColoursInTheExpectedDirections) {
+TEST(MeshRender, RaysAtCameraHeightMeetTheSurfacesTheHouseFileDescribes) {
+  // The mesh against the house file: what each horizontal ray from a viewpoint hits first (its
+  // triangle's material names the room whose wall, or the object, it belongs to) is what the
+  // file's walls, openings, windows and objects say it must be.
   size_t checked = 0;
   for (auto& b : built_houses()) {
     const RayScene scene(b.mesh);
-    const ViewRenderer views(ViewGeometry{160, 120, 60});
     for (size_t k = 0; k < b.graph.viewpoints.size(); k += 3) {
       const Viewpoint& v = b.graph.viewpoints[k];
-      const std::vector<cv::Mat> imgs = views.render_views(render_skybox(scene, v.pose, 128), v.pose);
-      for (int ix = 12; ix < 24; ++ix) {  // the horizon level: heading (ix % 12) · 30°, elevation 0
-        const auto want = expected_colour(b.house, v.pose[3], v.pose[7], (ix % 12) * M_PI / 6, v.pose[11]);
+      if (!on_a_floor(b.house, v)) continue;
+      for (int ix = 0; ix < 12; ++ix) {
+        const double heading = ix * M_PI / 6;
+        const auto want = expected_surface(b.house, v.pose[3], v.pose[7], heading, v.pose[11]);
         if (!want) continue;
-        const cv::Vec3b got = imgs[size_t(ix)].at<cv::Vec3b>(60, 80);
+        const RayHit hit = scene.intersect(Vec3f(float(v.pose[3]), float(v.pose[7]), float(v.pose[11])),
+                                           Vec3f(float(std::sin(heading)), float(std::cos(heading)), 0));
+        ASSERT_TRUE(hit.hit()) << b.house.scan << " viewpoint " << k << " heading " << ix;
+        const std::string& got = b.mesh.materials[size_t(b.mesh.material_of[size_t(hit.triangle)])].name;
         ++checked;
-        for (int c = 0; c < 3; ++c)
-          ASSERT_NEAR(int(got[c]), int((*want)[c]), 6)
-              << b.house.scan << " viewpoint " << k << " view " << ix << " channel " << c << " (room "
-              << b.house.room_at(v.pose[3], v.pose[7]) << ") got " << got << " want " << *want;
+        EXPECT_EQ(got.rfind(*want, 0), 0u) << b.house.scan << " viewpoint " << k << " heading " << ix * 30 << ": hit " << got
+                                           << ", the house file says " << *want;
       }
     }
   }
@@ -500,7 +679,7 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
     for (auto& id : p.path)
       for (auto& v : c.viewpoints)
         if (v.image_id == id) {
-          const int room = h.room_at(v.pose[3], v.pose[7]);
+          const int room = h.room_at(v.pose[3], v.pose[7], v.pose[11] - v.height);
           if (room >= 0 && (names.empty() || names.back() != h.rooms[size_t(room)].name())) names.push_back(h.rooms[size_t(room)].name());
         }
     ASSERT_FALSE(names.empty());

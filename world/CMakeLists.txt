@@ -1,5 +1,8 @@
 add_library(navforge_world
-  src/house.cpp          # synthetic houses: rooms, doorways, furniture, meshes
+  src/house_layout.cpp   # synthetic houses: floors, rooms, walls, doorways, stairs, lighting
+  src/furniture.cpp      # their furniture catalogue and placement rules
+  src/house_mesh.cpp     # their meshes and procedural textures
+  src/house_json.cpp     # the house file
   src/instructions.cpp   # their template instructions
   src/grid.cpp           # grid worlds: the tests' fixture with closed-form geodesics
 )

@@ -49,6 +49,11 @@ void TriangleMesh::add_quad(const std::array<std::array<float, 3>, 4>& corners, 
 
 void TriangleMesh::add_box(double x0, double x1, double y0, double y1, double z0, double z1,
                            const std::array<int, 6>& materials) {
+  add_box(x0, x1, y0, y1, z0, z1, materials, BoxUv{});
+}
+
+void TriangleMesh::add_box(double x0, double x1, double y0, double y1, double z0, double z1,
+                           const std::array<int, 6>& materials, const BoxUv& uv) {
   using P = std::array<float, 3>;
   const float a = float(x0), b = float(x1), c = float(y0), d = float(y1), e = float(z0), f = float(z1);
   const std::array<std::array<P, 4>, 6> faces = {{{{{b, c, e}, {b, d, e}, {b, d, f}, {b, c, f}}},
@@ -57,8 +62,23 @@ void TriangleMesh::add_box(double x0, double x1, double y0, double y1, double z0
                                                    {{{a, c, e}, {b, c, e}, {b, c, f}, {a, c, f}}},
                                                    {{{a, c, f}, {b, c, f}, {b, d, f}, {a, d, f}}},
                                                    {{{a, c, e}, {a, d, e}, {b, d, e}, {b, c, e}}}}};
-  for (size_t i = 0; i < 6; ++i)
-    if (materials[i] >= 0) add_quad(faces[i], materials[i]);
+  // The two in-plane axes of each face (x faces: y and z; y faces: x and z; z faces: x and y).
+  const int plane[6][2] = {{1, 2}, {1, 2}, {0, 2}, {0, 2}, {0, 1}, {0, 1}};
+  const std::array<float, 3> lo = {a, c, e}, hi = {b, d, f};
+  for (size_t i = 0; i < 6; ++i) {
+    if (materials[i] < 0) continue;
+    std::array<std::array<float, 2>, 4> st{};
+    if (uv.mode != BoxUv::Mode::kNone)
+      for (size_t k = 0; k < 4; ++k)
+        for (size_t j = 0; j < 2; ++j) {
+          const int axis = plane[i][j];
+          const float v = faces[i][k][size_t(axis)];
+          st[k][j] = uv.mode == BoxUv::Mode::kWorld
+                         ? float(v / uv.metres)
+                         : (hi[size_t(axis)] > lo[size_t(axis)] ? (v - lo[size_t(axis)]) / (hi[size_t(axis)] - lo[size_t(axis)]) : 0);
+        }
+    add_quad(faces[i], materials[i], st);
+  }
 }
 
 bool up_axis_from_name(const std::string& name, UpAxis* out) {

@@ -74,15 +74,27 @@ class Builder {
     }
   }
 
+  // Room for a body standing at p: head-room straight up; nothing within `clearance` around it
+  // (64 horizontal rays at knee, waist and camera height, fine enough for a 3 cm post); and
+  // nothing over the disc it covers between the knee and the head (vertical rays on the circle,
+  // for the seats, table tops and shelves that horizontal rays pass under or over).
   bool is_free(const Vec3f& p) const {
     if (scene_.occluded(lifted(p, 0.05), {0, 0, 1}, 0, float(o_.headroom - 0.05))) return false;
     const double heights[3] = {o_.knee_height, 1.0, o_.camera_height};
     for (double h : heights)
-      for (int k = 0; k < 32; ++k) {
-        const double a = 2 * kPi * k / 32;
+      for (int k = 0; k < 64; ++k) {
+        const double a = 2 * kPi * k / 64;
         if (scene_.occluded(lifted(p, h), {float(std::cos(a)), float(std::sin(a)), 0}, 0, float(o_.clearance)))
           return false;
       }
+    const float up = float(o_.headroom - o_.knee_height);
+    for (int k = 0; k < 16; ++k) {
+      const double a = 2 * kPi * k / 16;
+      for (double r : {o_.clearance, o_.clearance / 2}) {
+        const Vec3f at = {p[0] + float(r * std::cos(a)), p[1] + float(r * std::sin(a)), float(p[2] + o_.knee_height)};
+        if (scene_.occluded(at, {0, 0, 1}, 0, up)) return false;
+      }
+    }
     return true;
   }
 
@@ -91,6 +103,7 @@ class Builder {
     if (dist3(lifted(a, o_.camera_height), lifted(b, o_.camera_height)) > o_.max_edge) return false;
     if (!scene_.line_of_sight(lifted(a, o_.camera_height), lifted(b, o_.camera_height))) return false;
     if (!scene_.line_of_sight(lifted(a, o_.knee_height), lifted(b, o_.knee_height))) return false;
+    if (!scene_.line_of_sight(lifted(a, 1.0), lifted(b, 1.0))) return false;  // waist: handles, counters' edges
     // The floor under the segment, every 25 cm: found within max_climb of the straight line,
     // up-facing, and never a step higher than max_step from the last sample (no climbing onto
     // furniture, no jumping down a ledge; stairs are fine).
@@ -105,6 +118,8 @@ class Builder {
       if (!h.hit() || scene_.mesh().normal(size_t(h.triangle))[2] < o_.min_floor_normal) return false;
       const float z = from - h.t;
       if (std::abs(z - last) > o_.max_step) return false;
+      // Head-room over the way too: nobody walks under a table.
+      if (scene_.occluded({q[0], q[1], z + 0.05f}, {0, 0, 1}, 0, float(o_.headroom - 0.05))) return false;
       last = z;
     }
     if (std::abs(b[2] - last) > o_.max_step) return false;

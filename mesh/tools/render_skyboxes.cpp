@@ -1,6 +1,8 @@
 // render-skyboxes: each viewpoint's six skybox faces ray cast from its house mesh, in
 // Matterport's layout and conventions, so `featurize --images` reads a rendered house exactly
-// like a Matterport scan. Shading rule: navforge/mesh/render.h, docs/mesh.md.
+// like a Matterport scan. Shading rule: navforge/mesh/render.h, docs/mesh.md: a scan with a
+// <scan>_lighting.json beside its mesh (make-houses writes one) is lit by it, others by the fixed
+// sky light.
 #include <cstdio>
 #include <filesystem>
 
@@ -19,7 +21,7 @@ using namespace navforge;
 
 int main(int argc, char** argv) {
   CLI::App app{"Render Matterport-layout skyboxes of every viewpoint from house meshes.", "render-skyboxes"};
-  std::string connectivity, meshes, mesh_file, scans, scans_file, up_name = "z", layout = "strip", out;
+  std::string connectivity, meshes, mesh_file, scans, scans_file, up_name = "z", layout = "strip", lighting = "auto", out;
   int face_size = 256, quality = 95, threads = 1;
   app.add_option("--connectivity", connectivity, "folder of <scan>_connectivity.json (mesh-graph's output)")->required();
   app.add_option("--meshes", meshes, "folder of meshes, <dir>/<scan>/<scan>.glb|obj|ply");
@@ -31,6 +33,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--layout", layout, "strip (<pano>_skybox_small.jpg) or faces (<pano>_skybox<i>_sami.jpg)")
       ->capture_default_str();
+  app.add_option("--lighting", lighting,
+                 "auto (the scan's <scan>_lighting.json under --meshes when there is one, else the fixed sky light) "
+                 "or fixed")
+      ->capture_default_str();
   app.add_option("--quality", quality, "JPEG quality")->capture_default_str();
   app.add_option("--threads", threads, "threads")->capture_default_str();
   app.add_option("-o,--output", out, "images folder: <output>/<scan>/matterport_skybox_images/")->required();
@@ -41,6 +47,7 @@ int main(int argc, char** argv) {
     if ((layout != "strip" && layout != "faces") || !skybox_layout_from_name(layout, &kind))
       throw InputError("", "--layout", "'" + layout + "' is unknown");
     if (face_size < 2) throw InputError("", "--face-size", "a face is at least 2 texels");
+    if (lighting != "auto" && lighting != "fixed") throw InputError("", "--lighting", "'" + lighting + "' is not auto or fixed");
     if (meshes.empty() == mesh_file.empty()) throw InputError("", "options", "give exactly one of --meshes and --mesh");
     const std::vector<std::string> list = select_scans(connectivity, scans, scans_file);
     if (!mesh_file.empty() && list.size() != 1) throw InputError("", "--mesh", "needs exactly one scan in --scans");
@@ -51,10 +58,16 @@ int main(int argc, char** argv) {
       const std::string file = mesh_file.empty() ? find_scan_mesh(meshes, s) : mesh_file;
       const TriangleMesh mesh = load_mesh(file, up);
       const RayScene scene(mesh);
+      ShadeOptions shading;
+      Lighting lit;
+      if (lighting == "auto" && !meshes.empty() && std::filesystem::exists(lighting_file(meshes, s))) {
+        lit = read_lighting(lighting_file(meshes, s));
+        shading.lighting = &lit;
+      }
       const std::string dir = skybox_dir(out, s);
       std::filesystem::create_directories(dir);
       parallel_for(c.viewpoints.size(), threads, [&](size_t i) {
-        write_skybox(dir, c.viewpoints[i].image_id, render_skybox(scene, c.viewpoints[i].pose, face_size), kind, quality);
+        write_skybox(dir, c.viewpoints[i].image_id, render_skybox(scene, c.viewpoints[i].pose, face_size, shading), kind, quality);
       });
       panoramas += c.viewpoints.size();
     }

@@ -48,8 +48,9 @@ printf '[{"image_id": "a", "pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "includ
 cp "$here/world/split.json" "$corpus/r2r/"
 printf '[{"distance": 5.0, "scan": "s", "path_id": 7, "heading": 0.5, "path": ["a", "b"], "instructions": ["go", "turn left"], "extra": {"k": [1, 2]}}]' \
   > "$corpus/r2r/extra.json"
-"$bin/make-houses" --houses 1 --seed 3 --threads 1 -o "$work/houses" > /dev/null 2>&1
-cp "$work"/houses/*/*_house.json "$corpus/house/"
+# a small house (2 floors, 2 rooms each, few objects): the fuzzer mutates a short file faster
+"$bin/make-houses" --houses 1 --seed 3 --floors 2 --rooms 2 --object-density 0.3 --threads 1 -o "$work/houses" > /dev/null 2>&1
+cp "$work"/houses/*/*_house.json "$work"/houses/*/*_lighting.json "$corpus/house/"
 printf '\x02scan_a\x02\x03\x04\x24\x00' > "$corpus/hdf5/one_dataset"
 printf '\x03\x06line_a\x03\x01\x24\x02\x01\x07\x04line\x01a\x01\x02\x00\x00' > "$corpus/hdf5/attributes"
 printf 'walk past the table and stop at the door.' > "$corpus/tokenizers/plain"

@@ -252,6 +252,62 @@ class SyntheticHouse(unittest.TestCase):
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+    def test_three_floor_house_against_the_reference(self):
+        """A three-floor house: every floor reached through the stairs, the climbing edges on the
+        flights, and at every viewpoint and every one of the 36 views the candidates (ids, relative
+        headings and elevations) of the independent MatterSim statement."""
+        tmp = tempfile.mkdtemp(prefix="navforge-sim-floors-")
+        try:
+            houses, graphs = (os.path.join(tmp, d) for d in ("houses", "graphs"))
+            run("make-houses", "--houses", 1, "--floors", 3, "--rooms", "3-4", "--seed", 5, "-o", houses)
+            run("mesh-graph", "--meshes", houses, "--seed", 1, "-o", graphs)
+            scan = scans_of(graphs)[0]
+            house = load_json(os.path.join(houses, scan, f"{scan}_house.json"))
+            self.assertEqual(house["floors"], 3)
+            storey = house["ceiling"] + house["slab"]
+            data = load_json(os.path.join(graphs, f"{scan}_connectivity.json"))
+            floor = [v["pose"][11] - v["height"] for v in data]
+            levels = {round(z / storey) for z in floor if abs(z / storey - round(z / storey)) < 0.05}
+            self.assertEqual(levels, {0, 1, 2})
+            on_flights = sum(abs(z / storey - round(z / storey)) > 0.05 for z in floor)
+            self.assertGreater(on_flights, 1)
+            # one component, and the climbing edges
+            seen, todo = {0}, [0]
+            while todo:
+                i = todo.pop()
+                for j, u in enumerate(data[i]["unobstructed"]):
+                    if u and j not in seen:
+                        seen.add(j)
+                        todo.append(j)
+            self.assertEqual(len(seen), len(data))
+            climbing = [(i, j) for i in range(len(data)) for j in range(i + 1, len(data))
+                        if data[i]["unobstructed"][j] and abs(floor[i] - floor[j]) > 0.3]
+            self.assertGreater(len(climbing), 2)
+            vps = [k.split("_", 1)[1] for k in included_keys(graphs, [scan])]
+            reference = ref.Simulator(graphs)
+            sim = discretized_sim(graphs, batch=len(vps))
+            steep = 0
+            for ix in range(36):
+                if ix == 0:
+                    sim.newEpisode([scan] * len(vps), vps, [0.0] * len(vps), [math.radians(-30)] * len(vps))
+                else:
+                    sim.makeAction([0] * len(vps), [1.0] * len(vps), [1.0 if ix % 12 == 0 else 0.0] * len(vps))
+                for b, state in enumerate(sim.getState()):
+                    self.assertEqual(state.viewIndex, ix)
+                    reference.newEpisode(scan, vps[b], state.heading, state.elevation)
+                    rlocs = reference.getState().navigableLocations
+                    locs = state.navigableLocations
+                    self.assertEqual([l.viewpointId for l in locs], [l.viewpointId for l in rlocs], (vps[b], ix))
+                    for a, r in zip(locs[1:], rlocs[1:]):
+                        self.assertAlmostEqual(a.rel_heading, r.rel_heading, delta=TOL)
+                        self.assertAlmostEqual(a.rel_elevation, r.rel_elevation, delta=TOL)
+                        steep += ix // 12 == 1 and abs(a.rel_elevation) > math.radians(10)
+            sim.close()
+            self.assertGreater(steep, 0)  # neighbours up or down a flight, seen from the horizon views
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 class BadCalls(unittest.TestCase):
     """MatterSim's exception types and messages; nothing takes the interpreter down."""
 

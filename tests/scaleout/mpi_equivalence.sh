@@ -23,7 +23,7 @@ fails_naming() {  # fails_naming <text> <command...>: the command must fail and 
 }
 
 # A small world: 4 houses, graphs, skyboxes, a random ResNet-18, template instructions.
-"$bin/make-houses" --houses 4 --seed 3 -o houses 2> /dev/null
+"$bin/make-houses" --houses 4 --floors 1-2 --rooms 3-4 --seed 3 -o houses 2> /dev/null
 "$bin/mesh-graph" --meshes houses --seed 1 -o graphs 2> /dev/null
 "$bin/render-skyboxes" --connectivity graphs --meshes houses --face-size 48 --threads 2 -o images 2> /dev/null
 /usr/bin/python3 "$src/tests/reference/export_resnet.py" --arch resnet18 --seed 0 --onnx resnet18.onnx > /dev/null

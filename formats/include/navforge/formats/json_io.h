@@ -1,5 +1,6 @@
 #pragma once
 // JSON reading with errors that name the file and the record.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -53,6 +54,23 @@ class RecordReader {
   std::string record_;
   const nlohmann::json& j_;
 };
+
+// N numbers in [lo, hi]: the value `v` found at `name` in record r, an array of N (an RGB triple,
+// a point); the failure names r's file and record and `name`.
+template <size_t N>
+std::array<double, N> numbers_in(const RecordReader& r, const nlohmann::json& v, const std::string& name, double lo,
+                                 double hi) {
+  if (!v.is_array() || v.size() != N)
+    r.fail("field '" + name + "' must be an array of " + std::to_string(N) + " numbers, found " + json_excerpt(v));
+  std::array<double, N> out;
+  for (size_t k = 0; k < N; ++k) {
+    if (!v[k].is_number() || !(v[k].template get<double>() >= lo && v[k].template get<double>() <= hi))
+      r.fail("field '" + name + "'[" + std::to_string(k) + "] = " + json_excerpt(v[k]) + " is not a number in [" +
+             json_excerpt(lo) + ", " + json_excerpt(hi) + "]");
+    out[k] = v[k].template get<double>();
+  }
+  return out;
+}
 
 // Fast JSON writing for the big community files (R2R paths, connectivity): a JSON string with
 // the escapes JSON requires, and a double in its shortest round-trip form (always with a '.'

@@ -27,6 +27,14 @@ struct Material {
   int texture = -1;                   // index into TriangleMesh::textures, -1 for none
 };
 
+// How add_box maps textures onto a box's faces: not at all (uv 0), by world position (each face's
+// two in-plane coordinates over `metres` per repeat: walls, floors and tiles line up across boxes),
+// or fitted (each face spans the texture once: a rug, a painting).
+struct BoxUv {
+  enum class Mode { kNone, kWorld, kFit } mode = Mode::kNone;
+  double metres = 1;
+};
+
 struct TriangleMesh {
   std::vector<std::array<float, 3>> vertices;
   std::vector<std::array<float, 2>> uvs;  // one per vertex; (0, 0) where the source had none
@@ -45,7 +53,9 @@ struct TriangleMesh {
   void add_quad(const std::array<std::array<float, 3>, 4>& corners, int material,
                 const std::array<std::array<float, 2>, 4>& uv = {});
   // Appends an axis-aligned box's faces, wound to face outwards, in the order +x, −x, +y, −y,
-  // +z, −z, each with its material (−1: that face left out).
+  // +z, −z, each with its material (−1: that face left out), with texture coordinates by `uv`.
+  void add_box(double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& materials,
+               const struct BoxUv& uv);
   void add_box(double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& materials);
 };
 
