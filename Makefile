@@ -35,8 +35,10 @@ fuzz-build: setup
 test: build fuzz-build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
-# The demo's world: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7" for make-houses' full-size houses.
-HOUSE_ARGS ?= --floors 1-2 --rooms 3-4
+# The demo's world: one or two floors, plain walls and white light (a random ResNet-18 cannot see
+# through make-houses' patterns and lighting; docs/mesh.md). make-houses' full world:
+#   make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7"
+HOUSE_ARGS ?= --floors 1-2 --rooms 3-4 --material-variation 0 --lighting-variation 0
 demo: tools
 	HOUSE_ARGS="$(HOUSE_ARGS)" bash examples/demo.sh $(BUILD)/bin demo-out
 

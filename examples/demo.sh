@@ -32,8 +32,12 @@ section() {  # section TITLE: ends the previous section's timing, starts this on
 }
 
 section "1. synthetic world: 15 houses of 1-2 floors (OBJ meshes + labels JSON + lighting) -> graphs from the meshes -> skyboxes"
-# A world one make variable away is larger: HOUSE_ARGS="--floors 1-3 --rooms 4-7" (make-houses' defaults).
-"$bin/make-houses" --houses 15 ${HOUSE_ARGS:---floors 1-2 --rooms 3-4} --seed 1 --threads "$threads" -o "$out/world/houses"
+# Plain walls and white light by default: the demo's CNN is a random ResNet-18, and make-houses'
+# wall patterns and light colours hide the room colours the instructions name from it (the
+# follower then barely beats a random walk; docs/mesh.md). The full world is one make variable
+# away: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7" (make-houses' defaults).
+"$bin/make-houses" --houses 15 ${HOUSE_ARGS:---floors 1-2 --rooms 3-4 --material-variation 0 --lighting-variation 0} \
+  --seed 1 --threads "$threads" -o "$out/world/houses"
 "$bin/mesh-graph" --meshes "$out/world/houses" --seed 1 --threads "$threads" -o "$out/world/graphs" \
   2> "$out/world/graphs_report.txt"
 cat "$out/world/graphs_report.txt"

@@ -675,19 +675,29 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
     const House& h = hs[p.scan];
     const Connectivity c = read_connectivity(connectivity_file(graphs, p.scan), p.scan);
     // The rooms along the path, independently: each viewpoint's room from its position.
-    std::vector<std::string> names;
+    std::vector<int> rooms;
     for (auto& id : p.path)
       for (auto& v : c.viewpoints)
         if (v.image_id == id) {
           const int room = h.room_at(v.pose[3], v.pose[7], v.pose[11] - v.height);
-          if (room >= 0 && (names.empty() || names.back() != h.rooms[size_t(room)].name())) names.push_back(h.rooms[size_t(room)].name());
+          if (room >= 0 && (rooms.empty() || h.rooms[size_t(rooms.back())].name() != h.rooms[size_t(room)].name()))
+            rooms.push_back(room);
         }
-    ASSERT_FALSE(names.empty());
+    ASSERT_FALSE(rooms.empty());
+    for (int r : rooms) {  // every way of naming a room names it alone
+      for (auto& name : room_descriptions(h, r))
+        for (size_t other = 0; other < h.rooms.size(); ++other)
+          if (int(other) != r && h.rooms[other].type != "staircase") {
+            const auto others = room_descriptions(h, int(other));
+            EXPECT_EQ(std::count(others.begin(), others.end(), name), 0) << name << " names two rooms of " << p.scan;
+          }
+    }
     for (auto& text : p.instructions) {
       size_t at = 0;
-      for (auto& n : names) {
-        const size_t found = text.find(n, at);
-        EXPECT_NE(found, std::string::npos) << "'" << n << "' not in order in: " << text;
+      for (int r : rooms) {  // one of the room's names, after the last room's
+        size_t found = std::string::npos;
+        for (auto& name : room_descriptions(h, r)) found = std::min(found, text.find(name, at));
+        EXPECT_NE(found, std::string::npos) << "room " << h.rooms[size_t(r)].name() << " not named in order in: " << text;
         if (found != std::string::npos) at = found;
       }
       EXPECT_EQ(text.back(), '.');

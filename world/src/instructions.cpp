@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "navforge/formats/error.h"
 
@@ -25,7 +26,49 @@ double distance_to_segment(const HouseObject& o, const Vec3& a, const Vec3& b) {
   return best;
 }
 std::string the(const std::string& what) { return "the " + what; }
-std::string object_name(const HouseObject& o) { return o.colour + " " + o.category; }
+
+// Other names a category goes by ("couch" for "sofa"), or null: an instruction draws one.
+const std::vector<std::string>* category_names(const std::string& category) {
+  static const std::map<std::string, std::vector<std::string>> names = {
+      {"sofa", {"sofa", "couch", "settee"}}, {"armchair", {"armchair", "easy chair"}},
+      {"tv", {"tv", "television", "tv screen"}}, {"plant", {"plant", "potted plant", "houseplant"}},
+      {"floor lamp", {"floor lamp", "standing lamp", "lamp"}}, {"bookshelf", {"bookshelf", "bookcase", "shelf of books"}},
+      {"counter", {"counter", "kitchen counter", "worktop"}}, {"fridge", {"fridge", "refrigerator"}},
+      {"stove", {"stove", "cooker", "oven"}}, {"dining table", {"dining table", "table"}},
+      {"reading table", {"reading table", "table", "study table"}}, {"coffee table", {"coffee table", "low table"}},
+      {"bathtub", {"bathtub", "tub", "bath"}}, {"sink", {"sink", "basin", "washbasin"}},
+      {"wardrobe", {"wardrobe", "armoire"}}, {"dresser", {"dresser", "chest of drawers"}},
+      {"nightstand", {"nightstand", "bedside table"}}, {"desk", {"desk", "writing desk"}},
+      {"office chair", {"office chair", "desk chair", "swivel chair"}}, {"washing machine", {"washing machine", "washer"}},
+      {"dryer", {"dryer", "tumble dryer"}}, {"piano", {"piano", "upright piano"}}, {"drum kit", {"drum kit", "drums"}},
+      {"painting", {"painting", "picture", "artwork"}}, {"rug", {"rug", "carpet", "mat"}},
+      {"exercise bike", {"exercise bike", "stationary bike"}}, {"treadmill", {"treadmill", "running machine"}},
+      {"crib", {"crib", "cot"}}, {"speaker", {"speaker", "loudspeaker"}}, {"console table", {"console table", "side board"}}};
+  auto it = names.find(category);
+  return it == names.end() ? nullptr : &it->second;
+}
+std::string object_name(const HouseObject& o, Rng& rng) {
+  const std::vector<std::string>* names = category_names(o.category);
+  return o.colour + " " + (names ? (*names)[rng.below(names->size())] : o.category);
+}
+
+// How walls of a pattern and floors of a material are spoken of.
+std::string wall_words(const std::string& pattern) {
+  static const std::map<std::string, std::string> w = {{"plaster", "plain walls"},     {"stripes", "striped walls"},
+                                                       {"dots", "dotted walls"},       {"checks", "checked walls"},
+                                                       {"diamonds", "diamond wallpaper"}, {"brick", "brick walls"},
+                                                       {"panels", "panelled walls"}};
+  auto it = w.find(pattern);
+  return it == w.end() ? pattern + " walls" : it->second;
+}
+std::string floor_words(const std::string& material) {
+  static const std::map<std::string, std::string> w = {{"wood", "wooden floor"}, {"parquet", "parquet floor"},
+                                                       {"tiles", "tiled floor"}, {"large tiles", "large tiles"},
+                                                       {"carpet", "carpeted floor"}, {"stone", "stone floor"},
+                                                       {"concrete", "concrete floor"}};
+  auto it = w.find(material);
+  return it == w.end() ? material + " floor" : it->second;
+}
 std::string capitalise(std::string s) {
   if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
   return s;
@@ -45,23 +88,48 @@ Turn turn_of(double rel_heading) {
 }
 }  // namespace
 
+std::vector<std::string> room_descriptions(const House& house, int r) {
+  const HouseRoom& room = house.rooms[size_t(r)];
+  if (room.type == "staircase") return {"the staircase"};
+  std::vector<std::string> out = {"the " + room.name()};  // colour and type: unique in the house
+  // By its walls or floor, when no other room of its type shares them.
+  bool walls = true, floors = true;
+  for (size_t i = 0; i < house.rooms.size(); ++i)
+    if (int(i) != r && house.rooms[i].type == room.type) {
+      walls = walls && house.rooms[i].wall_pattern != room.wall_pattern;
+      floors = floors && house.rooms[i].floor_material != room.floor_material;
+    }
+  if (walls) out.push_back("the " + room.type + " with the " + wall_words(room.wall_pattern));
+  if (floors) out.push_back("the " + room.type + " with the " + floor_words(room.floor_material));
+  // By a piece of furniture no other room of the house holds (not a door, rug or painting).
+  for (auto& o : house.objects) {
+    if (o.room != r || o.category == "door" || o.category == "rug" || o.category == "painting" || o.category == "mirror" ||
+        o.category == "railing")
+      continue;
+    bool unique = true;
+    for (auto& other : house.objects) unique = unique && (other.category != o.category || other.room == r);
+    if (unique) {
+      out.push_back("the " + room.type + " with the " + o.category);
+      break;
+    }
+  }
+  return out;
+}
+
 int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint) {
   const Vec3& p = g.position(viewpoint);
   return house.room_at(p[0], p[1], p[2] - kCameraHeight);
 }
 
-std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
-                              const std::vector<StepAction>& steps, Rng& rng) {
-  auto pick = [&](std::initializer_list<const char*> options) {
-    return std::string(*(options.begin() + rng.below(options.size())));
-  };
-  // Runs of consecutive steps in one room: (room, first step, last step); a flight of stairs
-  // (a stairwell's run followed by the stairwell on the next floor) is one run that changes floor.
-  struct Run {
-    int room;
-    size_t first, last;
-    int to_floor = -1;  // the floor a flight arrives at, else -1
-  };
+namespace {
+// Runs of consecutive steps in one room: (room, first step, last step); a flight of stairs
+// (a stairwell's run followed by the stairwell on the next floor) is one run that changes floor.
+struct Run {
+  int room;
+  size_t first, last;
+  int to_floor = -1;  // the floor a flight arrives at, else -1
+};
+std::vector<Run> room_runs(const House& house, const HouseGraph& g, const std::vector<int>& walk) {
   std::vector<Run> runs;
   auto staircase = [&](int r) { return house.rooms[size_t(r)].type == "staircase"; };
   for (size_t i = 0; i < walk.size(); ++i) {
@@ -78,8 +146,57 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
       runs.push_back({r, i, i});
     }
   }
+  return runs;
+}
+char turn_letter(Turn t) { return t == Turn::kLeft ? 'L' : t == Turn::kRight ? 'R' : t == Turn::kAround ? 'A' : 'S'; }
+}  // namespace
+
+std::string turn_skeleton(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                          const std::vector<StepAction>& steps) {
+  const std::vector<Run> runs = room_runs(house, g, walk);
+  std::string out;
+  auto add = [&](Turn t) {
+    if (t != Turn::kStraight) out += turn_letter(t);
+  };
+  auto flight = [&](const Run& r) {
+    if (r.to_floor >= 0) out += r.to_floor > house.rooms[size_t(viewpoint_room(house, g, walk[r.first]))].floor ? 'U' : 'D';
+  };
+  if (!steps.empty()) add(turn_of(steps.front().rel_heading));
+  if (!runs.empty()) flight(runs[0]);
+  for (size_t k = 1; k < runs.size(); ++k) {
+    add(turn_of(steps[runs[k - 1].last].rel_heading));
+    flight(runs[k]);
+  }
+  return out;
+}
+
+bool turns_identify_goal(const House& house, const HouseGraph& g, const AllPairs& paths, const std::vector<int>& walk,
+                         double heading) {
+  const std::string own = turn_skeleton(house, g, walk, trajectory_actions(g, walk, heading, AgentModel::kContinuous));
+  const Vec3& goal = g.position(walk.back());
+  std::vector<int> other;
+  for (int v = 0; v < g.size(); ++v) {
+    const int hops = paths.hops(walk.front(), v);
+    if (hops < 2 || hops > 8) continue;
+    const Vec3& p = g.position(v);
+    if (std::hypot(p[0] - goal[0], p[1] - goal[1]) <= 3 && std::abs(p[2] - goal[2]) < 1) continue;  // a success anyway
+    paths.path(walk.front(), v, &other);
+    if (turn_skeleton(house, g, other, trajectory_actions(g, other, heading, AgentModel::kContinuous)) == own) return false;
+  }
+  return true;
+}
+
+std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                              const std::vector<StepAction>& steps, Rng& rng, bool name_turns) {
+  auto pick = [&](std::initializer_list<const char*> options) {
+    return std::string(*(options.begin() + rng.below(options.size())));
+  };
+  const std::vector<Run> runs = room_runs(house, g, walk);
   std::vector<std::string> clauses;
-  auto room_name = [&](int r) { return the(house.rooms[size_t(r)].name()); };
+  auto room_name = [&](int r) {
+    const std::vector<std::string> names = room_descriptions(house, r);
+    return names[rng.below(names.size())];
+  };
   auto passed_object = [&](const Run& run) -> const HouseObject* {
     const HouseObject* best = nullptr;
     double best_d = 1.0;
@@ -92,7 +209,22 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     }
     return best;
   };
+  // Without turn words (name_turns false) every turn is "straight": the clause names where to go.
+  // " on your left" / " on your right" for an object passed on a run (by the side of the step
+  // nearest to it), or nothing half the time.
+  auto side_of = [&](const Run& run, const HouseObject& o) -> std::string {
+    if (rng.uniform() < 0.5) return "";
+    const double cx = (o.min[0] + o.max[0]) / 2, cy = (o.min[1] + o.max[1]) / 2;
+    double best = 1e9, cross = 0;
+    for (size_t i = run.first; i < run.last && i + 1 < walk.size(); ++i) {
+      const Vec3 &a = g.position(walk[i]), &b = g.position(walk[i + 1]);
+      const double d = std::hypot((a[0] + b[0]) / 2 - cx, (a[1] + b[1]) / 2 - cy);
+      if (d < best) best = d, cross = (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]);
+    }
+    return cross > 0 ? pick({" on your left", " to your left"}) : pick({" on your right", " to your right"});
+  };
   auto turn_words = [&](Turn t) -> std::string {
+    if (!name_turns) t = Turn::kStraight;
     switch (t) {
       case Turn::kLeft: return pick({"turn left", "make a left", "go left", "take a left", "bear left"});
       case Turn::kRight: return pick({"turn right", "make a right", "go right", "take a right", "bear right"});
@@ -104,12 +236,13 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
   auto flight = [&](const Run& run) {
     const int from = house.rooms[size_t(viewpoint_room(house, g, walk[run.first]))].floor;
     const bool up = run.to_floor > from;
+    if (!name_turns) return pick({"take the staircase", "follow the staircase", "use the staircase"}) + std::string(" to the ") + floor_name(run.to_floor);
     return (up ? pick({"go up the staircase", "climb the staircase", "walk up the staircase", "take the staircase up"})
                : pick({"go down the staircase", "walk down the staircase", "take the staircase down", "descend the staircase"})) +
            " to the " + floor_name(run.to_floor);
   };
 
-  const Turn first_turn = turn_of(steps.front().rel_heading);
+  const Turn first_turn = name_turns ? turn_of(steps.front().rel_heading) : Turn::kStraight;
   if (runs.size() <= 1) {
     const std::string where = runs.empty() ? "the house" : room_name(runs[0].room);
     std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn) + " and ";
@@ -124,7 +257,7 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     for (size_t k = 1; k < runs.size(); ++k) {
       const Run& run = runs[k];
       // The turn taken on entering: at the step that leaves the previous room.
-      const Turn t = turn_of(steps[runs[k - 1].last].rel_heading);
+      const Turn t = name_turns ? turn_of(steps[runs[k - 1].last].rel_heading) : Turn::kStraight;
       const bool hall = house.rooms[size_t(run.room)].type == "hallway";
       std::string c;
       if (run.to_floor >= 0) c = (t == Turn::kStraight ? "" : turn_words(t) + " and ") + flight(run);
@@ -134,7 +267,8 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
       clauses.push_back(c);
       if (k + 1 < runs.size()) {
         if (const HouseObject* o = passed_object(run); o && rng.uniform() < 0.6)
-          clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past "}) + the(object_name(*o)));
+          clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past ", "walk by ", "keep going past "}) +
+                            the(object_name(*o, rng)) + side_of(run, *o));
       }
     }
   }
@@ -152,7 +286,8 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
   const int last_room = runs.empty() ? -1 : runs.back().room;
   std::string stop;
   if (near && (last_room < 0 || rng.uniform() < 0.6))
-    stop = pick({"stop next to ", "wait by ", "stop in front of ", "stop beside ", "wait next to "}) + the(object_name(*near));
+    stop = pick({"stop next to ", "wait by ", "stop in front of ", "stop beside ", "wait next to ", "stop when you reach ",
+                 "stop near ", "halt beside ", "your goal is next to "}) + the(object_name(*near, rng));
   else if (last_room >= 0 && runs.size() > 1)
     stop = pick({"stop there", "stop just inside", "wait there", "stop once inside"});
   else if (last_room >= 0)

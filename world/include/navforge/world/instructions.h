@@ -17,13 +17,32 @@
 
 namespace navforge {
 
+// The ways an instruction names room r, each naming no other room of the house: "the blue
+// bedroom" (colour and type), "the bedroom with the striped walls", "the kitchen with the tiled
+// floor" (when no other room of its type has them), "the office with the piano" (a piece of
+// furniture no other room holds); a stairwell is "the staircase".
+std::vector<std::string> room_descriptions(const House& house, int r);
+
 // The room a viewpoint stands in (by its floor position), -1 outside every room.
 int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint);
 
 // One instruction for the walk (graph indices) whose steps are trajectory_actions(g, walk, heading).
-// rng picks among phrasings: the same rng state gives the same text.
+// rng picks among phrasings: the same rng state gives the same text. name_turns false: no turn
+// words at all; the rooms, objects and floors along the way say where to go.
 std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
-                              const std::vector<StepAction>& steps, Rng& rng);
+                              const std::vector<StepAction>& steps, Rng& rng, bool name_turns = true);
+
+// What house_instruction's turn words say of a walk, as letters: the first turn, the turn on
+// entering each next room, each flight's direction (L, R, A(round), U(p), D(own); straight unsaid).
+std::string turn_skeleton(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                          const std::vector<StepAction>& steps);
+
+// The rule that keeps template instructions from being followed by turn counting alone: does the
+// walk's turn skeleton tell its goal apart from every other goal 2 to 8 hops from its start
+// (more than 3 m from it, the success radius), when each is reached by its shortest path? When it
+// does, make-house-instructions describes the walk without turn words (docs/mesh.md).
+bool turns_identify_goal(const House& house, const HouseGraph& g, const AllPairs& paths, const std::vector<int>& walk,
+                         double heading);
 
 // The loop every template writer shares (house and grid instructions): each path of the R2R file
 // `paths_file` gets `per_path` instructions describe(path, graph, walk, steps, rng), with steps
