@@ -27,6 +27,7 @@
 #include "navforge/views/skybox.h"
 #include "navforge/world/house.h"
 #include "navforge/world/instructions.h"
+#include "navforge/world/view_labels.h"
 
 #include "test_util.h"
 
@@ -835,4 +836,39 @@ TEST(MeshGraph, TwoFloorsJoinedByAStaircaseOnly) {
       }
     }
   EXPECT_GT(climbing, 0u);
+}
+
+TEST(ViewLabels, TheCentreOfAHorizonViewLandsWhereTheHouseFileSays) {
+  // The labeller names a view by the material its centre ray meets; the 2D march over the house
+  // file (expected_surface) says independently which room's wall or which object that is.
+  size_t checked = 0;
+  for (auto& b : built_houses()) {
+    const ViewLabeller labeller(b.house, b.mesh);
+    for (size_t k = 0; k < b.graph.viewpoints.size(); k += 4) {
+      const Viewpoint& v = b.graph.viewpoints[k];
+      if (!on_a_floor(b.house, v)) continue;
+      const std::vector<ViewLabels> labels = labeller.label(v.pose);
+      ASSERT_EQ(labels.size(), 36u);
+      for (int ix = 12; ix < 24; ++ix) {
+        const auto want = expected_surface(b.house, v.pose[3], v.pose[7], (ix % 12) * M_PI / 6, v.pose[11]);
+        if (!want) continue;
+        const bool object = want->rfind("object", 0) == 0;
+        const int n = std::stoi(want->substr(object ? 6 : 4));
+        const int room = object ? b.house.objects[size_t(n)].room : n;
+        ASSERT_GE(labels[size_t(ix)].room_type, 0);
+        EXPECT_EQ(view_room_types()[size_t(labels[size_t(ix)].room_type)], b.house.rooms[size_t(room)].type)
+            << b.house.scan << " viewpoint " << k << " view " << ix;
+        if (!object) {
+          ASSERT_GE(labels[size_t(ix)].wall_pattern, 0);
+          EXPECT_EQ(view_wall_patterns()[size_t(labels[size_t(ix)].wall_pattern)], b.house.rooms[size_t(room)].wall_pattern);
+        } else {
+          const auto cat = std::find(view_categories().begin(), view_categories().end(), b.house.objects[size_t(n)].category);
+          ASSERT_NE(cat, view_categories().end());
+          EXPECT_EQ(labels[size_t(ix)].categories[size_t(cat - view_categories().begin())], 1) << "the object at the centre is in the view";
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 200u);
 }

@@ -3,6 +3,7 @@ add_library(navforge_world
   src/furniture.cpp      # their furniture catalogue and placement rules
   src/house_mesh.cpp     # their meshes and procedural textures
   src/house_json.cpp     # the house file
+  src/view_labels.cpp    # what each view of a viewpoint shows (train-backbone's labels)
   src/instructions.cpp   # their template instructions
   src/grid.cpp           # grid worlds: the tests' fixture with closed-form geodesics
 )

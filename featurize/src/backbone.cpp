@@ -228,30 +228,37 @@ void Backbone::run(const cv::Mat& blob, std::vector<cv::Mat>* outs) { net_->run(
 
 Backbone::~Backbone() = default;
 
-void Backbone::preprocess(const cv::Mat& bgr, float* out) const {
+cv::Mat resize_and_crop_view(const BackboneOptions& o, const cv::Mat& bgr) {
   cv::Mat img = bgr;
-  const int rw = o_.input_w > 0 ? o_.input_w : bgr.cols, rh = o_.input_h > 0 ? o_.input_h : bgr.rows;
+  const int rw = o.input_w > 0 ? o.input_w : bgr.cols, rh = o.input_h > 0 ? o.input_h : bgr.rows;
   if (rw != img.cols || rh != img.rows) {
     cv::Mat resized;
-    cv::resize(img, resized, {rw, rh}, 0, 0, o_.resize_area ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(img, resized, {rw, rh}, 0, 0, o.resize_area ? cv::INTER_AREA : cv::INTER_LINEAR);
     img = resized;
   }
-  if (in_w_ != img.cols || in_h_ != img.rows) {
+  if (o.crop_w > 0 && o.crop_h > 0 && (o.crop_w != img.cols || o.crop_h != img.rows)) {
     // torchvision's CenterCrop: offsets rounded half to even of (size − crop) / 2
-    const int x0 = int(std::nearbyint((img.cols - in_w_) / 2.0)), y0 = int(std::nearbyint((img.rows - in_h_) / 2.0));
-    img = img(cv::Rect(x0, y0, in_w_, in_h_));
+    const int x0 = int(std::nearbyint((img.cols - o.crop_w) / 2.0)), y0 = int(std::nearbyint((img.rows - o.crop_h) / 2.0));
+    img = img(cv::Rect(x0, y0, o.crop_w, o.crop_h));
   }
-  const size_t plane = size_t(in_w_) * in_h_;
+  return img;
+}
+
+void normalize_view(const BackboneOptions& o, const cv::Mat& img, float* out) {
+  const int w = img.cols, h = img.rows;
+  const size_t plane = size_t(w) * size_t(h);
   for (int c = 0; c < 3; ++c) {
-    const int src = o_.rgb ? 2 - c : c;  // BGR pixels; channel c of the network input
-    const float scale = float(o_.scale / o_.std[c]), shift = float(-o_.mean[c] / o_.std[c]);
+    const int src = o.rgb ? 2 - c : c;  // BGR pixels; channel c of the network input
+    const float scale = float(o.scale / o.std[c]), shift = float(-o.mean[c] / o.std[c]);
     float* dst = out + c * plane;
-    for (int y = 0; y < in_h_; ++y) {
+    for (int y = 0; y < h; ++y) {
       const uint8_t* p = img.ptr<uint8_t>(y);
-      for (int x = 0; x < in_w_; ++x) *dst++ = float(p[3 * x + src]) * scale + shift;
+      for (int x = 0; x < w; ++x) *dst++ = float(p[3 * x + src]) * scale + shift;
     }
   }
 }
+
+void Backbone::preprocess(const cv::Mat& bgr, float* out) const { normalize_view(o_, resize_and_crop_view(o_, bgr), out); }
 
 namespace {
 // [n, C, ...] averaged over what follows C into n × C floats.

@@ -46,6 +46,12 @@ bool apply_backbone_preset(const std::string& name, BackboneOptions* o, bool log
 // The options that determine the features, as text, for provenance and resume checks.
 std::string describe_backbone(const BackboneOptions& o);
 
+// Backbone::preprocess in its two parts, for trainers that keep views at the network's input size:
+// the view resized to the input size and centre-cropped (BGR uint8), then normalised into NCHW
+// floats (channels × rows × columns of that image).
+cv::Mat resize_and_crop_view(const BackboneOptions& o, const cv::Mat& bgr);
+void normalize_view(const BackboneOptions& o, const cv::Mat& input_bgr, float* out);
+
 class Backbone {
  public:
   // Reads the network; InputError naming the file if it cannot. Runs one probe pass to learn

@@ -1,0 +1,58 @@
+#pragma once
+// train-backbone: a ResNet trained on the synthetic world's own views, with the labels the
+// generator knows (view_labels.h): the room type the view looks into, the object categories it
+// shows, the wall pattern it faces. No pre-trained weights can be downloaded on these machines;
+// a backbone trained on the world is navforge's stand-in for ImageNet pre-training (docs/featurize.md).
+//
+// The views are rendered exactly as featurize renders them (MatterSim's 36 views of the skyboxes
+// at --width × --height, resized and cropped by the same preprocessing), so the saved trunk
+// (torchvision's state-dict names: featurize --model reads it) sees at featurize time what it saw
+// in training. With --freeze-trunk the trunk (--init, or a random torchvision initialisation) is
+// kept as it is and only the three linear heads are trained on its pooled features: a linear
+// probe of that trunk.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "navforge/featurize/backbone.h"
+
+namespace navforge {
+
+struct BackboneTrainOptions {
+  std::string connectivity, images, houses;  // mesh-graph's, render-skyboxes' and make-houses' folders
+  std::vector<std::string> train_scans, val_scans;
+  int view_w = 128, view_h = 96;
+  double vfov_deg = 60;
+  BackboneOptions preprocessing;  // the input size, crop and normalisation (its model is unused)
+  int depth = 18;                 // resnet18 or resnet34
+  std::string init;               // a torchvision ResNet state dict to start from; "" = random
+  bool freeze_trunk = false;      // train the heads only (a linear probe)
+  int views_per_viewpoint = 36;   // the first n of a seeded shuffle of each viewpoint's 36
+  int epochs = 3, batch = 32;
+  double lr = 1e-3;
+  uint64_t seed = 0;
+  int threads = 1;
+  std::string device = "cpu";
+  std::string output;  // the trunk and heads, .safetensors
+};
+
+struct LabelScores {
+  size_t views = 0;
+  double room_accuracy = 0, room_majority = 0;  // top-1; the most frequent training class's rate
+  double wall_accuracy = 0, wall_majority = 0;  // on the views whose centre is a wall
+  double category_f1 = 0;                       // micro F1 of the categories at p > 0.5
+  double category_majority_f1 = 0;              // of predicting every category the training views show half the time or more
+  double category_map = 0, category_chance_map = 0;  // mean average precision over the categories present; a random ranking's (the positive rate)
+};
+
+struct BackboneTrainReport {
+  size_t train_views = 0, val_views = 0;
+  std::vector<double> epoch_loss;
+  LabelScores train, val;
+  double seconds = 0;
+};
+
+// Trains and writes options.output (atomically). InputError naming the file or the option for bad input.
+BackboneTrainReport train_backbone(const BackboneTrainOptions& options);
+
+}  // namespace navforge

@@ -1,0 +1,284 @@
+#include "navforge/featurize/train_backbone.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/error.h"
+#include "navforge/formats/parallel.h"
+#include "navforge/formats/random.h"
+#include "navforge/formats/shard.h"
+#include "navforge/mesh/mesh.h"
+#include "navforge/nn/resnet.h"
+#include "navforge/nn/torch_io.h"
+#include "navforge/views/skybox.h"
+#include "navforge/world/view_labels.h"
+
+namespace navforge {
+
+namespace {
+// Views at the network's input size (BGR uint8) with their labels.
+struct ViewSet {
+  std::vector<cv::Mat> images;
+  std::vector<int64_t> room, wall;  // -100: none (libtorch's ignore index)
+  std::vector<float> categories;    // views × categories, 0/1
+};
+
+ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>& scans) {
+  ViewSet out;
+  const size_t n_cat = view_categories().size();
+  const ViewRenderer renderer(ViewGeometry{o.view_w, o.view_h, o.vfov_deg});
+  for (const std::string& scan : scans) {
+    const House house = read_house(house_file(o.houses, scan));
+    const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
+    const ViewLabeller labeller(house, mesh);
+    const Connectivity c = read_connectivity(connectivity_file(o.connectivity, scan), scan);
+    std::vector<size_t> vps;
+    for (size_t i = 0; i < c.viewpoints.size(); ++i)
+      if (c.viewpoints[i].included) vps.push_back(i);
+    // Per viewpoint in parallel (each its own seeded choice of views), joined in order.
+    std::vector<ViewSet> per(vps.size());
+    parallel_for(vps.size(), o.threads, [&](size_t k) {
+      const Viewpoint& v = c.viewpoints[vps[k]];
+      const Skybox sky = load_skybox(skybox_dir(o.images, scan), v.image_id, SkyboxLayout::kAuto);
+      const std::vector<cv::Mat> views = renderer.render_views(sky, v.pose);
+      const std::vector<ViewLabels> labels = labeller.label(v.pose, o.vfov_deg, double(o.view_w) / o.view_h);
+      std::vector<int> order(36);
+      std::iota(order.begin(), order.end(), 0);
+      Rng rng(hash_combine(hash_string(scan, o.seed), uint64_t(vps[k])));
+      for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+      ViewSet& s = per[k];
+      for (int j = 0; j < std::min(36, o.views_per_viewpoint); ++j) {
+        const int ix = order[size_t(j)];
+        const ViewLabels& l = labels[size_t(ix)];
+        s.images.push_back(resize_and_crop_view(o.preprocessing, views[size_t(ix)]).clone());
+        s.room.push_back(l.room_type >= 0 ? l.room_type : -100);
+        s.wall.push_back(l.wall_pattern >= 0 ? l.wall_pattern : -100);
+        for (uint8_t x : l.categories) s.categories.push_back(float(x));
+      }
+    });
+    for (auto& s : per) {
+      out.images.insert(out.images.end(), s.images.begin(), s.images.end());
+      out.room.insert(out.room.end(), s.room.begin(), s.room.end());
+      out.wall.insert(out.wall.end(), s.wall.begin(), s.wall.end());
+      out.categories.insert(out.categories.end(), s.categories.begin(), s.categories.end());
+    }
+  }
+  if (out.categories.size() != out.images.size() * n_cat) throw std::logic_error("train-backbone: labels out of step");
+  return out;
+}
+
+// Views [first, first + n) as a normalised NCHW batch on the device.
+torch::Tensor batch_of(const BackboneOptions& pre, const ViewSet& s, const std::vector<size_t>& order, size_t first, size_t n,
+                       torch::Device device) {
+  const int h = s.images[0].rows, w = s.images[0].cols;
+  torch::Tensor x = torch::empty({int64_t(n), 3, h, w});
+  for (size_t i = 0; i < n; ++i) normalize_view(pre, s.images[order[first + i]], x[int64_t(i)].data_ptr<float>());
+  return x.to(device);
+}
+
+torch::Tensor pick_rows(const std::vector<int64_t>& v, const std::vector<size_t>& order, size_t first, size_t n) {
+  torch::Tensor t = torch::empty({int64_t(n)}, torch::kInt64);
+  for (size_t i = 0; i < n; ++i) t[int64_t(i)] = v[order[first + i]];
+  return t;
+}
+torch::Tensor pick_categories(const ViewSet& s, const std::vector<size_t>& order, size_t first, size_t n) {
+  const int64_t c = int64_t(view_categories().size());
+  torch::Tensor t = torch::empty({int64_t(n), c});
+  for (size_t i = 0; i < n; ++i) std::copy_n(&s.categories[order[first + i] * size_t(c)], size_t(c), t[int64_t(i)].data_ptr<float>());
+  return t;
+}
+
+struct Heads : torch::nn::Module {
+  Heads() {
+    room = register_module("room", torch::nn::Linear(512, int64_t(view_room_types().size())));
+    categories = register_module("categories", torch::nn::Linear(512, int64_t(view_categories().size())));
+    wall = register_module("wall", torch::nn::Linear(512, int64_t(view_wall_patterns().size())));
+  }
+  torch::nn::Linear room{nullptr}, categories{nullptr}, wall{nullptr};
+};
+
+torch::Tensor loss_of(Heads& heads, const torch::Tensor& f, const torch::Tensor& room, const torch::Tensor& wall,
+                      const torch::Tensor& categories) {
+  namespace F = torch::nn::functional;
+  torch::Tensor loss = F::binary_cross_entropy_with_logits(heads.categories(f), categories);
+  if ((room >= 0).any().item<bool>()) loss = loss + F::cross_entropy(heads.room(f), room, F::CrossEntropyFuncOptions().ignore_index(-100));
+  if ((wall >= 0).any().item<bool>()) loss = loss + F::cross_entropy(heads.wall(f), wall, F::CrossEntropyFuncOptions().ignore_index(-100));
+  return loss;
+}
+
+// The trunk's pooled features of every view of s, in order, in eval mode.
+torch::Tensor features_of(ResNetTrunk& trunk, const BackboneOptions& pre, const ViewSet& s, int batch, torch::Device device) {
+  torch::NoGradGuard no_grad;
+  trunk->eval();
+  std::vector<size_t> order(s.images.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::vector<torch::Tensor> out;
+  for (size_t i = 0; i < order.size(); i += size_t(batch)) {
+    const size_t n = std::min(size_t(batch), order.size() - i);
+    out.push_back(trunk->forward(batch_of(pre, s, order, i, n, device)).cpu());
+  }
+  return torch::cat(out);
+}
+
+int majority(const std::vector<int64_t>& labels, int classes) {
+  std::vector<size_t> count(size_t(classes), 0);
+  for (int64_t l : labels)
+    if (l >= 0) ++count[size_t(l)];
+  return int(std::max_element(count.begin(), count.end()) - count.begin());
+}
+
+LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s, const ViewSet& train) {
+  torch::NoGradGuard no_grad;
+  LabelScores out;
+  out.views = s.images.size();
+  const torch::Tensor room = heads.room(features).argmax(1), wall = heads.wall(features).argmax(1);
+  const torch::Tensor cats = heads.categories(features) > 0;
+  const int room_major = majority(train.room, int(view_room_types().size())), wall_major = majority(train.wall, int(view_wall_patterns().size()));
+  const size_t c = view_categories().size();
+  std::vector<double> freq(c, 0);
+  for (size_t i = 0; i < train.images.size(); ++i)
+    for (size_t k = 0; k < c; ++k) freq[k] += train.categories[i * c + k];
+  size_t rooms = 0, walls = 0;
+  double tp = 0, fp = 0, fn = 0, mtp = 0, mfp = 0, mfn = 0;
+  for (size_t i = 0; i < out.views; ++i) {
+    if (s.room[i] >= 0) {
+      ++rooms;
+      out.room_accuracy += room[int64_t(i)].item<int64_t>() == s.room[i];
+      out.room_majority += s.room[i] == room_major;
+    }
+    if (s.wall[i] >= 0) {
+      ++walls;
+      out.wall_accuracy += wall[int64_t(i)].item<int64_t>() == s.wall[i];
+      out.wall_majority += s.wall[i] == wall_major;
+    }
+    for (size_t k = 0; k < c; ++k) {
+      const bool truth = s.categories[i * c + k] > 0, said = cats[int64_t(i)][int64_t(k)].item<bool>();
+      const bool often = freq[k] >= 0.5 * double(train.images.size());
+      tp += truth && said, fp += !truth && said, fn += truth && !said;
+      mtp += truth && often, mfp += !truth && often, mfn += truth && !often;
+    }
+  }
+  out.room_accuracy /= double(std::max<size_t>(1, rooms));
+  out.room_majority /= double(std::max<size_t>(1, rooms));
+  out.wall_accuracy /= double(std::max<size_t>(1, walls));
+  out.wall_majority /= double(std::max<size_t>(1, walls));
+  out.category_f1 = tp > 0 ? 2 * tp / (2 * tp + fp + fn) : 0;
+  // Average precision per category (views ranked by its score), over the categories present.
+  const torch::Tensor scores = heads.categories(features).contiguous();
+  size_t present = 0;
+  for (size_t k = 0; k < c; ++k) {
+    std::vector<std::pair<float, bool>> ranked;
+    size_t positives = 0;
+    for (size_t i = 0; i < out.views; ++i) {
+      const bool truth = s.categories[i * c + k] > 0;
+      positives += truth;
+      ranked.push_back({scores[int64_t(i)][int64_t(k)].item<float>(), truth});
+    }
+    if (positives == 0) continue;
+    std::stable_sort(ranked.begin(), ranked.end(), [](auto& a, auto& b) { return a.first > b.first; });
+    double hits = 0, ap = 0;
+    for (size_t r = 0; r < ranked.size(); ++r)
+      if (ranked[r].second) ap += ++hits / double(r + 1);
+    out.category_map += ap / double(positives);
+    out.category_chance_map += double(positives) / double(out.views);
+    ++present;
+  }
+  out.category_map /= double(std::max<size_t>(1, present));
+  out.category_chance_map /= double(std::max<size_t>(1, present));
+  out.category_majority_f1 = mtp > 0 ? 2 * mtp / (2 * mtp + mfp + mfn) : 0;
+  return out;
+}
+}  // namespace
+
+BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
+  const double t0 = now_seconds();
+  if (o.train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
+  if (o.epochs < 1 || o.batch < 1 || !(o.lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+  set_torch_threads(o.threads);
+  const torch::Device device = parse_device(o.device);
+  torch::manual_seed(o.seed);
+  BackboneTrainReport report;
+  const ViewSet train = load_views(o, o.train_scans), val = load_views(o, o.val_scans);
+  report.train_views = train.images.size();
+  report.val_views = val.images.size();
+  if (train.images.empty()) throw InputError(o.connectivity, "--scans-file", "the training scans have no included viewpoints");
+
+  ResNetTrunk trunk(o.depth);
+  if (!o.init.empty()) load_resnet(o.init, trunk);
+  Heads heads;
+  trunk->to(device);
+  heads.to(device);
+  std::vector<torch::Tensor> params;
+  for (auto& p : heads.parameters()) params.push_back(p);
+  if (!o.freeze_trunk)
+    for (auto& p : trunk->parameters()) params.push_back(p);
+  torch::optim::Adam adam(params, torch::optim::AdamOptions(o.lr));
+  // A frozen trunk's features are computed once (eval mode); a trained one sees every batch.
+  const torch::Tensor frozen = o.freeze_trunk ? features_of(trunk, o.preprocessing, train, o.batch, device) : torch::Tensor();
+  Rng rng(hash_string("train-backbone", o.seed));
+  std::vector<size_t> order(train.images.size());
+  for (int epoch = 0; epoch < o.epochs; ++epoch) {
+    std::iota(order.begin(), order.end(), size_t(0));
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    if (!o.freeze_trunk) trunk->train();
+    double total = 0;
+    size_t batches = 0;
+    for (size_t first = 0; first < order.size(); first += size_t(o.batch)) {
+      const size_t n = std::min(size_t(o.batch), order.size() - first);
+      if (n < 2 && !o.freeze_trunk) break;  // batch norm needs two views
+      torch::Tensor f;
+      if (o.freeze_trunk) {
+        torch::Tensor idx = torch::empty({int64_t(n)}, torch::kInt64);
+        for (size_t k = 0; k < n; ++k) idx[int64_t(k)] = int64_t(order[first + k]);
+        f = frozen.index_select(0, idx).to(device);
+      } else {
+        f = trunk->forward(batch_of(o.preprocessing, train, order, first, n, device));
+      }
+      const torch::Tensor loss = loss_of(heads, f, pick_rows(train.room, order, first, n).to(device),
+                                         pick_rows(train.wall, order, first, n).to(device),
+                                         pick_categories(train, order, first, n).to(device));
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+      total += loss.item<double>();
+      ++batches;
+    }
+    report.epoch_loss.push_back(total / double(std::max<size_t>(1, batches)));
+    std::fprintf(stderr, "train-backbone: epoch %d/%d loss %.4f [%.0f s]\n", epoch + 1, o.epochs, report.epoch_loss.back(),
+                 now_seconds() - t0);
+  }
+  heads.to(torch::kCPU);
+  const torch::Tensor train_f = o.freeze_trunk ? frozen : features_of(trunk, o.preprocessing, train, o.batch, device);
+  report.train = score(heads, train_f, train, train);
+  if (!val.images.empty()) report.val = score(heads, features_of(trunk, o.preprocessing, val, o.batch, device), val, train);
+
+  trunk->to(torch::kCPU);
+  nlohmann::ordered_json meta = {{"depth", o.depth},
+                                 {"room_types", view_room_types()},
+                                 {"wall_patterns", view_wall_patterns()},
+                                 {"categories", view_categories()},
+                                 {"train_scans", o.train_scans},
+                                 {"frozen_trunk", o.freeze_trunk},
+                                 {"init", o.init},
+                                 {"epochs", o.epochs},
+                                 {"batch", o.batch},
+                                 {"lr", o.lr},
+                                 {"seed", o.seed},
+                                 {"views_per_viewpoint", o.views_per_viewpoint},
+                                 {"view", {o.view_w, o.view_h, o.vfov_deg}},
+                                 {"preprocessing", describe_backbone(o.preprocessing)}};
+  save_resnet(o.output, trunk,
+              {{"head.room.weight", heads.room->weight}, {"head.room.bias", heads.room->bias},
+               {"head.categories.weight", heads.categories->weight}, {"head.categories.bias", heads.categories->bias},
+               {"head.wall.weight", heads.wall->weight}, {"head.wall.bias", heads.wall->bias}},
+              {{"navforge.backbone", meta.dump()}});
+  report.seconds = now_seconds() - t0;
+  return report;
+}
+
+}  // namespace navforge

@@ -1,0 +1,124 @@
+// train-backbone on a small generated world: it learns (the loss falls), the same seed gives the
+// same bytes, the file it writes is one featurize's libtorch ResNet reads with the trainer's own
+// features (an independent forward pass: the trainable module in eval mode, against featurize's
+// batch-norm-folded one), and bad input is named.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+
+#include <torch/torch.h>
+
+#include "navforge/featurize/backbone.h"
+#include "navforge/formats/atomic_file.h"
+#include "navforge/formats/connectivity.h"
+#include "navforge/formats/shard.h"
+#include "navforge/nn/resnet.h"
+#include "navforge/nn/torch_io.h"
+#include "navforge/views/skybox.h"
+#include "test_util.h"
+
+using namespace navforge;
+using navforge::test::run;
+using navforge::test::TempDir;
+
+namespace {
+struct World {
+  TempDir dir;
+  std::string houses, graphs, images, train, val;
+  World() {
+    houses = dir.file("houses"), graphs = dir.file("graphs"), images = dir.file("images");
+    auto ok = [](const std::string& cmd) {
+      const auto r = run(cmd);
+      EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+    };
+    ok(test::tool("make-houses") + " --houses 2 --floors 1 --rooms 3 --seed 2 -o " + houses);
+    ok(test::tool("mesh-graph") + " --meshes " + houses + " --seed 1 --threads 2 -o " + graphs);
+    ok(test::tool("render-skyboxes") + " --connectivity " + graphs + " --meshes " + houses + " --face-size 32 --threads 2 -o " + images);
+    train = dir.file("train.txt"), val = dir.file("val.txt");
+    write_file_atomic(train, "house000\n");
+    write_file_atomic(val, "house001\n");
+  }
+  std::string command(const std::string& out, const std::string& extra = "") const {
+    return test::tool("train-backbone") + " --connectivity " + graphs + " --images " + images + " --houses " + houses +
+           " --scans-file " + train + " --val-scans-file " + val +
+           " --width 64 --height 48 --input-size 32x24 --views 12 --epochs 2 --batch 16 --seed 1 --threads 2 " + extra +
+           " -o " + out;
+  }
+};
+const World& world() {
+  static const World w;
+  return w;
+}
+double epoch_loss(const std::string& log, int epoch) {
+  const std::regex re("epoch " + std::to_string(epoch) + "/\\d+ loss ([0-9.]+)");
+  std::smatch m;
+  return std::regex_search(log, m, re) ? std::stod(m[1]) : -1;
+}
+}  // namespace
+
+TEST(TrainBackbone, LearnsAndIsReproducible) {
+  const World& w = world();
+  const std::string a = w.dir.file("a.safetensors"), b = w.dir.file("b.safetensors");
+  auto r = run(w.command(a));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const double first = epoch_loss(r.output, 1), second = epoch_loss(r.output, 2);
+  ASSERT_GT(first, 0) << r.output;
+  EXPECT_LT(second, first) << r.output;
+  EXPECT_NE(r.output.find("held-out"), std::string::npos) << r.output;
+  r = run(w.command(b));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(a), read_file(b)) << "the same seed and threads give the same bytes";
+  // A linear probe of the trained trunk: its heads alone retrained on frozen features.
+  r = run(w.command(w.dir.file("probe.safetensors"), "--freeze-trunk --init " + a));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST(TrainBackbone, FeaturizeRunsTheTrainedTrunkAsTheTrainerDoes) {
+  const World& w = world();
+  const std::string model = w.dir.file("model.safetensors");
+  auto r = run(w.command(model));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Views of one viewpoint, rendered as featurize renders them.
+  const Connectivity c = read_connectivity(connectivity_file(w.graphs, "house001"), "house001");
+  const Skybox sky = load_skybox(skybox_dir(w.images, "house001"), c.viewpoints[0].image_id, SkyboxLayout::kAuto);
+  const std::vector<cv::Mat> views = ViewRenderer(ViewGeometry{64, 48, 60}).render_views(sky, c.viewpoints[0].pose);
+  BackboneOptions o;
+  ASSERT_TRUE(apply_backbone_preset("torchvision", &o));
+  o.model = model;
+  o.input_w = 32, o.input_h = 24, o.crop_w = o.crop_h = 0;
+  Backbone net(o, 64, 48);
+  ASSERT_EQ(net.dim(), 512);
+  std::vector<float> got(views.size() * 512);
+  net.extract(views, got.data());
+  // The trainer's module, loaded from the same file, in eval mode.
+  ResNetTrunk trunk(18);
+  const ShardReader file(model);
+  for (auto& p : trunk->named_parameters()) copy_into(file, p.key(), p.value());
+  for (auto& b : trunk->named_buffers())
+    if (b.key().find("num_batches_tracked") == std::string::npos) copy_into(file, b.key(), b.value());
+  trunk->eval();
+  torch::Tensor x = torch::empty({int64_t(views.size()), 3, 24, 32});
+  for (size_t i = 0; i < views.size(); ++i) normalize_view(o, resize_and_crop_view(o, views[i]), x[int64_t(i)].data_ptr<float>());
+  torch::NoGradGuard no_grad;
+  const torch::Tensor want = trunk->forward(x).contiguous();
+  double worst = 0, largest = 0;  // the largest difference against the largest feature
+  for (int64_t i = 0; i < want.numel(); ++i) {
+    worst = std::max(worst, std::abs(double(got[size_t(i)]) - want.data_ptr<float>()[i]));
+    largest = std::max(largest, std::abs(double(want.data_ptr<float>()[i])));
+  }
+  EXPECT_GT(largest, 0);
+  EXPECT_LT(worst / largest, 1e-4) << "featurize's folded batch norms against the module's";
+}
+
+TEST(TrainBackbone, BadInputIsNamed) {
+  const World& w = world();
+  auto r = run(test::tool("train-backbone") + " --connectivity " + w.graphs + " --images " + w.images + " --houses " + w.houses +
+               " --scans-file " + w.dir.file("missing.txt") + " -o " + w.dir.file("x.safetensors"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("missing.txt"), std::string::npos) << r.output;
+  r = run(w.command(w.dir.file("y.safetensors"), "--arch resnet50"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--arch"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(w.dir.file("y.safetensors")));
+}
