@@ -93,10 +93,7 @@ TEST(TrainBackbone, FeaturizeRunsTheTrainedTrunkAsTheTrainerDoes) {
   net.extract(views, got.data());
   // The trainer's module, loaded from the same file, in eval mode.
   ResNetTrunk trunk(18);
-  const ShardReader file(model);
-  for (auto& p : trunk->named_parameters()) copy_into(file, p.key(), p.value());
-  for (auto& b : trunk->named_buffers())
-    if (b.key().find("num_batches_tracked") == std::string::npos) copy_into(file, b.key(), b.value());
+  load_resnet(model, trunk);
   trunk->eval();
   torch::Tensor x = torch::empty({int64_t(views.size()), 3, 24, 32});
   for (size_t i = 0; i < views.size(); ++i) normalize_view(o, resize_and_crop_view(o, views[i]), x[int64_t(i)].data_ptr<float>());

@@ -137,7 +137,8 @@ LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s,
   LabelScores out;
   out.views = s.images.size();
   const torch::Tensor room = heads.room(features).argmax(1), wall = heads.wall(features).argmax(1);
-  const torch::Tensor cats = heads.categories(features) > 0;
+  const torch::Tensor scores = heads.categories(features).contiguous();
+  const torch::Tensor cats = scores > 0;
   const int room_major = majority(train.room, int(view_room_types().size())), wall_major = majority(train.wall, int(view_wall_patterns().size()));
   const size_t c = view_categories().size();
   std::vector<double> freq(c, 0);
@@ -169,7 +170,6 @@ LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s,
   out.wall_majority /= double(std::max<size_t>(1, walls));
   out.category_f1 = tp > 0 ? 2 * tp / (2 * tp + fp + fn) : 0;
   // Average precision per category (views ranked by its score), over the categories present.
-  const torch::Tensor scores = heads.categories(features).contiguous();
   size_t present = 0;
   for (size_t k = 0; k < c; ++k) {
     std::vector<std::pair<float, bool>> ranked;

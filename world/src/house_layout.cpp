@@ -23,6 +23,8 @@ namespace {
 // Stairwells: a straight flight of `steps` risers (about 18 cm each) and 27 cm treads along one
 // side of a well 2.6 m wide, a 1.5 m passage beside it to the flight's foot, a 1 m landing at its head.
 constexpr double kTread = 0.27, kWellWidth = 2.6, kFlightWidth = 1.1, kHeadLanding = 1.0, kFootLanding = 1.3;
+// Risers of at most 19 cm from floor to floor.
+int flight_steps(const House& h) { return int(std::ceil(h.storey() / 0.19)); }
 
 // Cut [a, b] into n pieces of roughly equal length (±0.4 m).
 std::vector<double> cuts(double a, double b, int n, Rng& rng) {
@@ -62,8 +64,7 @@ struct Footprint {
   double y_hall1() const { return bottom + hall; }
   double y_top() const { return bottom + hall + top; }
   double well_length(const House& h) const {
-    const int steps = int(std::ceil(h.storey() / 0.19));
-    return kHeadLanding + (steps - 1) * kTread + kFootLanding;
+    return kHeadLanding + (flight_steps(h) - 1) * kTread + kFootLanding;
   }
 };
 
@@ -278,7 +279,7 @@ void add_floor(House& h, const Footprint& fp, int floor, int n, const HouseOptio
 
 // Flight t joins the stairwell at its end of floor t to the one above it.
 void add_stairs(House& h, const Footprint& fp) {
-  const int steps = int(std::ceil(h.storey() / 0.19));
+  const int steps = flight_steps(h);
   const double run = (steps - 1) * kTread;
   for (int t = 0; t + 1 < h.floors; ++t) {
     const bool east = t % 2 == 0;

@@ -55,7 +55,7 @@ struct TriangleMesh {
   // Appends an axis-aligned box's faces, wound to face outwards, in the order +x, −x, +y, −y,
   // +z, −z, each with its material (−1: that face left out), with texture coordinates by `uv`.
   void add_box(double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& materials,
-               const struct BoxUv& uv);
+               const BoxUv& uv);
   void add_box(double x0, double x1, double y0, double y1, double z0, double z1, const std::array<int, 6>& materials);
 };
 
