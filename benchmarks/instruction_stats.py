@@ -22,8 +22,8 @@ import os
 import re
 from collections import Counter
 
-TURN_WORDS = {"left": "L", "right": "R", "around": "A", "climb": "U", "descend": "D"}
-STAIRS = {"stairs", "staircase", "steps"}
+TURN_WORDS = {"left": "L", "right": "R", "around": "A", "climb": "U", "descend": "D", "upstairs": "U", "downstairs": "D"}
+STAIRS = {"stairs", "staircase", "steps", "stairwell"}
 
 
 def words(text):
@@ -32,10 +32,13 @@ def words(text):
 
 def instruction_skeleton(text):
     """Turn words in order; "up" and "down" count next to the stairs ("up the staircase", "take
-    the staircase down"), not in "down the hallway"."""
+    the staircase down"), not in "down the hallway"; "left" and "right" after "on your", "to the"
+    and the like say which side a landmark is on, and do not count."""
     w = words(text)
     out = []
     for i, x in enumerate(w):
+        if x in ("left", "right") and i >= 2 and w[i - 1] in ("your", "the") and w[i - 2] in ("on", "to"):
+            continue  # which side a landmark is passed on ("on your left", "to the right"), not a turn
         if x in TURN_WORDS:
             out.append(TURN_WORDS[x])
         elif x == "back" and i > 0 and w[i - 1] in ("turn", "head"):

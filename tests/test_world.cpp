@@ -695,9 +695,11 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
     }
     for (auto& text : p.instructions) {
       size_t at = 0;
-      for (int r : rooms) {  // one of the room's names, after the last room's
+      for (int r : rooms) {  // one of the room's names, after the last room's (a flight: any word for stairs)
         size_t found = std::string::npos;
-        for (auto& name : room_descriptions(h, r)) found = std::min(found, text.find(name, at));
+        std::vector<std::string> names = room_descriptions(h, r);
+        if (h.rooms[size_t(r)].type == "staircase") names = {"staircase", "stairwell", "stairs", "steps", "flight"};
+        for (auto& name : names) found = std::min(found, text.find(name, at));
         EXPECT_NE(found, std::string::npos) << "room " << h.rooms[size_t(r)].name() << " not named in order in: " << text;
         if (found != std::string::npos) at = found;
       }

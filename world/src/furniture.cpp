@@ -728,6 +728,16 @@ std::vector<std::string> house_detail::furniture_categories() {
   return out;
 }
 
+double house_detail::furniture_size_fraction(const HouseObject& o) {
+  for (auto& c : catalogue())
+    if (o.category == c.name) {
+      const double lo = std::max(c.width[0], c.depth[0]), hi = std::max(c.width[1], c.depth[1]);
+      const double size = std::max(o.max[0] - o.min[0], o.max[1] - o.min[1]);
+      return hi > lo ? std::clamp((size - lo) / (hi - lo), 0.0, 1.0) : -1;
+    }
+  return -1;
+}
+
 void house_detail::furnish_room(House& h, int r, const std::vector<Rect>& keep_clear, const HouseOptions& o, Rng& rng) {
   const HouseRoom& room = h.rooms[size_t(r)];
   const double half_wall = h.wall_thickness / 2 + 0.02;  // pieces stand 2 cm off the wall

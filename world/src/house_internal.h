@@ -53,6 +53,11 @@ void furnish_room(House& h, int r, const std::vector<Rect>& keep_clear, const Ho
 // An object's box: the bounds of its parts.
 void set_bounds(HouseObject& o);
 
+// Where an object's size (its footprint's longer side) lies in its category's range, 0 (the
+// smallest the catalogue makes) to 1 (the largest); -1 for decor, which has no range. The
+// instructions call the quarter at either end "small" and "large".
+double furniture_size_fraction(const HouseObject& o);
+
 // Every object category the furnishing rules can place (for docs and tests).
 std::vector<std::string> furniture_categories();
 

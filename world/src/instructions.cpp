@@ -5,6 +5,7 @@
 #include <map>
 
 #include "navforge/formats/error.h"
+#include "house_internal.h"
 
 namespace navforge {
 
@@ -31,43 +32,115 @@ std::string the(const std::string& what) { return "the " + what; }
 const std::vector<std::string>* category_names(const std::string& category) {
   static const std::map<std::string, std::vector<std::string>> names = {
       {"sofa", {"sofa", "couch", "settee"}}, {"armchair", {"armchair", "easy chair"}},
-      {"tv", {"tv", "television", "tv screen"}}, {"plant", {"plant", "potted plant", "houseplant"}},
-      {"floor lamp", {"floor lamp", "standing lamp", "lamp"}}, {"bookshelf", {"bookshelf", "bookcase", "shelf of books"}},
-      {"counter", {"counter", "kitchen counter", "worktop"}}, {"fridge", {"fridge", "refrigerator"}},
-      {"stove", {"stove", "cooker", "oven"}}, {"dining table", {"dining table", "table"}},
-      {"reading table", {"reading table", "table", "study table"}}, {"coffee table", {"coffee table", "low table"}},
-      {"bathtub", {"bathtub", "tub", "bath"}}, {"sink", {"sink", "basin", "washbasin"}},
-      {"wardrobe", {"wardrobe", "armoire"}}, {"dresser", {"dresser", "chest of drawers"}},
-      {"nightstand", {"nightstand", "bedside table"}}, {"desk", {"desk", "writing desk"}},
-      {"office chair", {"office chair", "desk chair", "swivel chair"}}, {"washing machine", {"washing machine", "washer"}},
-      {"dryer", {"dryer", "tumble dryer"}}, {"piano", {"piano", "upright piano"}}, {"drum kit", {"drum kit", "drums"}},
-      {"painting", {"painting", "picture", "artwork"}}, {"rug", {"rug", "carpet", "mat"}},
+      {"tv", {"tv", "television", "tv screen", "flat screen"}}, {"plant", {"plant", "potted plant", "houseplant"}},
+      {"floor lamp", {"floor lamp", "standing lamp", "lamp", "standard lamp"}}, {"bookshelf", {"bookshelf", "bookcase", "shelf of books"}},
+      {"counter", {"counter", "kitchen counter", "worktop", "countertop"}}, {"fridge", {"fridge", "refrigerator"}},
+      {"stove", {"stove", "cooker", "oven", "range"}}, {"dining table", {"dining table", "table"}},
+      {"reading table", {"reading table", "table", "study table"}}, {"coffee table", {"coffee table", "low table", "tea table"}},
+      {"bathtub", {"bathtub", "tub", "bath"}}, {"sink", {"sink", "basin", "washbasin", "vanity"}},
+      {"wardrobe", {"wardrobe", "armoire"}}, {"dresser", {"dresser", "chest of drawers", "bureau"}},
+      {"nightstand", {"nightstand", "bedside table", "night table"}}, {"desk", {"desk", "writing desk", "computer desk"}},
+      {"office chair", {"office chair", "desk chair", "swivel chair"}}, {"washing machine", {"washing machine", "washer", "laundry machine"}},
+      {"dryer", {"dryer", "tumble dryer"}}, {"piano", {"piano", "upright piano"}}, {"drum kit", {"drum kit", "drums", "drum set"}},
+      {"painting", {"painting", "picture", "artwork", "framed picture", "canvas", "poster"}}, {"rug", {"rug", "carpet", "mat"}},
       {"exercise bike", {"exercise bike", "stationary bike"}}, {"treadmill", {"treadmill", "running machine"}},
-      {"crib", {"crib", "cot"}}, {"speaker", {"speaker", "loudspeaker"}}, {"console table", {"console table", "side board"}}};
+      {"crib", {"crib", "cot", "baby bed"}}, {"speaker", {"speaker", "loudspeaker", "stereo speaker"}}, {"console table", {"console table", "side board"}},
+      {"side table", {"side table", "end table", "small table"}}, {"chair", {"chair", "seat"}},
+      {"bed", {"bed", "double bed"}}, {"shower", {"shower", "shower stall", "shower cubicle"}},
+      {"toilet", {"toilet", "loo", "lavatory"}}, {"towel rack", {"towel rack", "towel rail", "towel holder"}},
+      {"filing cabinet", {"filing cabinet", "file cabinet"}}, {"laundry basket", {"laundry basket", "clothes hamper", "hamper"}},
+      {"storage shelf", {"storage shelf", "storage rack", "shelving unit"}}, {"shoe rack", {"shoe rack", "shoe shelf"}},
+      {"coat rack", {"coat rack", "coat stand", "hat stand"}}, {"changing table", {"changing table", "baby changer"}},
+      {"toy chest", {"toy chest", "toy box"}}, {"rocking chair", {"rocking chair", "rocker"}},
+      {"weight bench", {"weight bench", "lifting bench"}}, {"dumbbell rack", {"dumbbell rack", "rack of weights"}},
+      {"yoga mat", {"yoga mat", "exercise mat"}}, {"globe", {"globe", "world globe"}},
+      {"piano bench", {"piano bench", "piano stool"}}, {"guitar", {"guitar", "acoustic guitar"}},
+      {"music stand", {"music stand", "sheet music stand"}}, {"mirror", {"mirror", "wall mirror", "looking glass"}},
+      {"dishwasher", {"dishwasher", "dish washer"}}, {"ironing board", {"ironing board", "ironing table"}}};
   auto it = names.find(category);
   return it == names.end() ? nullptr : &it->second;
 }
+// A colour's names, all naming that one palette entry (furniture.cpp's kObjectColours and
+// house_layout.cpp's kWallColours share the names).
+std::vector<std::string> colour_names(const std::string& colour) {
+  static const std::map<std::string, std::vector<std::string>> names = {
+      {"grey", {"grey", "gray"}},        {"purple", {"purple", "violet"}}, {"teal", {"teal", "turquoise"}},
+      {"beige", {"beige", "cream"}},     {"silver", {"silver", "metallic"}}, {"red", {"red", "crimson"}},
+      {"orange", {"orange", "amber"}},   {"brown", {"brown", "chocolate"}},  {"pink", {"pink", "rose"}},
+      {"blue", {"blue", "navy", "cobalt"}}, {"yellow", {"yellow", "mustard"}}, {"black", {"black", "charcoal"}},
+      {"white", {"white", "ivory"}},     {"green", {"green", "emerald"}}};
+  auto it = names.find(colour);
+  return it == names.end() ? std::vector<std::string>{colour} : it->second;
+}
+std::string colour_word(const std::string& colour, Rng& rng) {
+  const std::vector<std::string> names = colour_names(colour);
+  return names[rng.below(names.size())];
+}
+// "the large green sofa": the size word only for a piece at either end of its category's range.
 std::string object_name(const HouseObject& o, Rng& rng) {
   const std::vector<std::string>* names = category_names(o.category);
-  return o.colour + " " + (names ? (*names)[rng.below(names->size())] : o.category);
+  const double size = house_detail::furniture_size_fraction(o);
+  std::string adjective;
+  if (size >= 0.75) adjective = std::vector<std::string>{"large ", "big ", "wide ", "sizeable "}[rng.below(4)];
+  else if (size >= 0 && size <= 0.25) adjective = std::vector<std::string>{"small ", "little ", "narrow ", "compact "}[rng.below(4)];
+  return adjective + colour_word(o.colour, rng) + " " + (names ? (*names)[rng.below(names->size())] : o.category);
 }
 
-// How walls of a pattern and floors of a material are spoken of.
-std::string wall_words(const std::string& pattern) {
-  static const std::map<std::string, std::string> w = {{"plaster", "plain walls"},     {"stripes", "striped walls"},
-                                                       {"dots", "dotted walls"},       {"checks", "checked walls"},
-                                                       {"diamonds", "diamond wallpaper"}, {"brick", "brick walls"},
-                                                       {"panels", "panelled walls"}};
+// How walls of a pattern and floors of a material are spoken of (each phrase names that one
+// pattern or material: a room described by it stays told apart from the others).
+const std::vector<std::string>& wall_words(const std::string& pattern) {
+  static const std::map<std::string, std::vector<std::string>> w = {
+      {"plaster", {"plain walls", "painted walls", "bare walls"}},
+      {"stripes", {"striped walls", "striped wallpaper", "stripy wallpaper"}},
+      {"dots", {"dotted walls", "spotted wallpaper", "polka dot wallpaper"}},
+      {"checks", {"checked walls", "chequered wallpaper", "checkered walls"}},
+      {"diamonds", {"diamond wallpaper", "diamond patterned walls", "harlequin wallpaper"}},
+      {"brick", {"brick walls", "exposed brick", "brickwork"}},
+      {"panels", {"panelled walls", "wood panelling", "paneled walls"}}};
+  static const std::vector<std::string> none;
   auto it = w.find(pattern);
-  return it == w.end() ? pattern + " walls" : it->second;
+  return it == w.end() ? none : it->second;
 }
-std::string floor_words(const std::string& material) {
-  static const std::map<std::string, std::string> w = {{"wood", "wooden floor"}, {"parquet", "parquet floor"},
-                                                       {"tiles", "tiled floor"}, {"large tiles", "large tiles"},
-                                                       {"carpet", "carpeted floor"}, {"stone", "stone floor"},
-                                                       {"concrete", "concrete floor"}};
+const std::vector<std::string>& floor_words(const std::string& material) {
+  static const std::map<std::string, std::vector<std::string>> w = {
+      {"wood", {"wooden floor", "wood floor", "floorboards", "hardwood floor"}},
+      {"parquet", {"parquet floor", "parquet", "herringbone floor"}},
+      {"tiles", {"tiled floor", "tile floor", "floor tiles"}},
+      {"large tiles", {"large tiles", "big floor tiles", "large tiled floor"}},
+      {"carpet", {"carpeted floor", "carpet", "fitted carpet"}},
+      {"stone", {"stone floor", "flagstones", "slate floor"}},
+      {"concrete", {"concrete floor", "bare concrete", "cement floor"}}};
+  static const std::vector<std::string> none;
   auto it = w.find(material);
-  return it == w.end() ? material + " floor" : it->second;
+  return it == w.end() ? none : it->second;
+}
+// Other names of a room type ("lounge" for "living room"); no name is another type's or a prefix
+// of one, so each names its type alone. A type not listed goes by its own name.
+std::vector<std::string> room_type_names(const std::string& type) {
+  static const std::map<std::string, std::vector<std::string>> names = {
+      {"living room", {"living room", "lounge", "sitting room", "family room"}},
+      {"kitchen", {"kitchen", "kitchenette"}},
+      {"bathroom", {"bathroom", "washroom", "restroom", "powder room"}},
+      {"bedroom", {"bedroom", "bedchamber", "sleeping quarters"}},
+      {"dining room", {"dining room", "dining area", "breakfast room", "eating area"}},
+      {"office", {"office", "study", "workroom"}},
+      {"hallway", {"hallway", "corridor", "passageway"}},
+      {"laundry room", {"laundry room", "utility room", "laundry area"}},
+      {"closet", {"closet", "storage room", "dressing room"}},
+      {"nursery", {"nursery", "baby room", "playroom", "kids room"}},
+      {"gym", {"gym", "exercise room", "workout room", "fitness room"}},
+      {"library", {"library", "reading room", "book room"}},
+      {"music room", {"music room", "practice room", "studio", "band room"}}};
+  auto it = names.find(type);
+  return it == names.end() ? std::vector<std::string>{type} : it->second;
+}
+// A rug's texture (furniture.cpp's kRugPatterns) as an adjective.
+std::string rug_pattern_word(const HouseObject& rug) {
+  const std::string t = rug.parts.empty() ? "" : rug.parts.front().texture;
+  if (t == "rug border") return "bordered ";
+  if (t == "rug stripes") return "striped ";
+  if (t == "rug checks") return "checked ";
+  return "";
 }
 std::string capitalise(std::string s) {
   if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
@@ -75,9 +148,15 @@ std::string capitalise(std::string s) {
 }
 // mesh-graph's cameras stand 1.5 m above their floor (GraphOptions::camera_height).
 constexpr double kCameraHeight = 1.5;
-std::string floor_name(int floor) {
-  static const char* names[] = {"ground", "second", "third", "fourth", "fifth"};
-  return std::string(names[std::min(floor, 4)]) + " floor";
+// A floor by its ordinal ("the second floor", "the second level"); the highest of a house of
+// several is also "the top floor", the lowest "the ground level".
+std::string floor_name(const House& house, int floor, Rng& rng) {
+  static const char* names[] = {"second", "third", "fourth", "fifth"};
+  std::vector<std::string> options;
+  if (floor == 0) options = {"ground floor", "ground level", "bottom floor"};
+  else for (const char* w : {" floor", " level", " storey"}) options.push_back(std::string(names[std::min(floor, 4) - 1]) + w);
+  if (floor > 0 && floor == house.floors - 1) options.insert(options.end(), {"top floor", "upper floor"});
+  return options[rng.below(options.size())];
 }
 enum class Turn { kStraight, kLeft, kRight, kAround };
 Turn turn_of(double rel_heading) {
@@ -88,10 +167,26 @@ Turn turn_of(double rel_heading) {
 }
 }  // namespace
 
-std::vector<std::string> room_descriptions(const House& house, int r) {
+namespace {
+// The ways of naming room r, in groups: by its colour, its walls, its floor, a piece of furniture
+// no other room holds, its rug; each group's phrasings (room type and landmark synonyms) name the
+// same thing. An instruction picks a group, then a phrasing, so that no way of naming a room
+// crowds out the others by having more synonyms.
+std::vector<std::vector<std::string>> room_description_groups(const House& house, int r) {
   const HouseRoom& room = house.rooms[size_t(r)];
-  if (room.type == "staircase") return {"the staircase"};
-  std::vector<std::string> out = {"the " + room.name()};  // colour and type: unique in the house
+  if (room.type == "staircase") return {{"the staircase", "the stairwell"}};
+  const std::vector<std::string> types = room_type_names(room.type);
+  std::vector<std::vector<std::string>> out;
+  auto group = [&](const std::vector<std::string>& landmarks) {  // "the <type> with the <landmark>"
+    std::vector<std::string> g;
+    for (auto& t : types)
+      for (auto& l : landmarks)
+        for (const char* with : {" with the ", " that has the ", " containing the "}) g.push_back("the " + t + with + l);
+    out.push_back(std::move(g));
+  };
+  out.emplace_back();
+  for (auto& c : colour_names(room.colour))  // colour and type: unique in the house
+    for (auto& t : types) out.back().push_back("the " + c + " " + t);
   // By its walls or floor, when no other room of its type shares them.
   bool walls = true, floors = true;
   for (size_t i = 0; i < house.rooms.size(); ++i)
@@ -99,8 +194,8 @@ std::vector<std::string> room_descriptions(const House& house, int r) {
       walls = walls && house.rooms[i].wall_pattern != room.wall_pattern;
       floors = floors && house.rooms[i].floor_material != room.floor_material;
     }
-  if (walls) out.push_back("the " + room.type + " with the " + wall_words(room.wall_pattern));
-  if (floors) out.push_back("the " + room.type + " with the " + floor_words(room.floor_material));
+  if (walls && !wall_words(room.wall_pattern).empty()) group(wall_words(room.wall_pattern));
+  if (floors && !floor_words(room.floor_material).empty()) group(floor_words(room.floor_material));
   // By a piece of furniture no other room of the house holds (not a door, rug or painting).
   for (auto& o : house.objects) {
     if (o.room != r || o.category == "door" || o.category == "rug" || o.category == "painting" || o.category == "mirror" ||
@@ -109,10 +204,28 @@ std::vector<std::string> room_descriptions(const House& house, int r) {
     bool unique = true;
     for (auto& other : house.objects) unique = unique && (other.category != o.category || other.room == r);
     if (unique) {
-      out.push_back("the " + room.type + " with the " + o.category);
+      const std::vector<std::string>* names = category_names(o.category);
+      group(names ? *names : std::vector<std::string>{o.category});
       break;
     }
   }
+  // By its rug, when no other room of its type has a rug of that colour ("the bedroom with the green rug").
+  for (auto& o : house.objects) {
+    if (o.room != r || o.category != "rug") continue;
+    bool unique = true;
+    for (auto& other : house.objects)
+      unique = unique && !(other.category == "rug" && other.room != r && other.colour == o.colour &&
+                           house.rooms[size_t(other.room)].type == room.type);
+    if (unique) group({o.colour + " rug", o.colour + " " + rug_pattern_word(o) + "rug", o.colour + " carpet"});
+    break;
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> room_descriptions(const House& house, int r) {
+  std::vector<std::string> out;
+  for (auto& g : room_description_groups(house, r)) out.insert(out.end(), g.begin(), g.end());
   return out;
 }
 
@@ -194,8 +307,9 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
   const std::vector<Run> runs = room_runs(house, g, walk);
   std::vector<std::string> clauses;
   auto room_name = [&](int r) {
-    const std::vector<std::string> names = room_descriptions(house, r);
-    return names[rng.below(names.size())];
+    const std::vector<std::vector<std::string>> groups = room_description_groups(house, r);
+    const std::vector<std::string>& g = groups[rng.below(groups.size())];
+    return g[rng.below(g.size())];
   };
   auto passed_object = [&](const Run& run) -> const HouseObject* {
     const HouseObject* best = nullptr;
@@ -221,53 +335,88 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
       const double d = std::hypot((a[0] + b[0]) / 2 - cx, (a[1] + b[1]) / 2 - cy);
       if (d < best) best = d, cross = (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]);
     }
-    return cross > 0 ? pick({" on your left", " to your left"}) : pick({" on your right", " to your right"});
+    // Always "on/to your/the left": instruction_stats.py does not read those as turns.
+    return cross > 0 ? pick({" on your left", " to your left", " on the left", " on your left hand side"})
+                     : pick({" on your right", " to your right", " on the right", " on your right hand side"});
   };
-  auto turn_words = [&](Turn t) -> std::string {
+  // `deg`: the turn's size, for "slight" (under 60 degrees) and "sharp" (over 110) phrasings.
+  auto turn_words = [&](Turn t, double deg = 90) -> std::string {
     if (!name_turns) t = Turn::kStraight;
+    deg = std::abs(deg);
+    if ((t == Turn::kLeft || t == Turn::kRight) && (deg < 60 || deg > 110) && rng.uniform() < 0.5) {
+      const std::string side = t == Turn::kLeft ? "left" : "right";
+      return deg < 60 ? pick({"turn slightly ", "make a slight ", "go slightly "}) + side
+                      : pick({"make a sharp ", "turn sharply ", "take a sharp "}) + side;
+    }
     switch (t) {
-      case Turn::kLeft: return pick({"turn left", "make a left", "go left", "take a left", "bear left"});
-      case Turn::kRight: return pick({"turn right", "make a right", "go right", "take a right", "bear right"});
-      case Turn::kAround: return pick({"turn around", "turn back", "head back"});
-      default: return pick({"go straight", "walk forward", "continue straight", "keep going straight", "head forward"});
+      case Turn::kLeft:
+        return pick({"turn left", "make a left", "go left", "take a left", "bear left", "hang a left", "veer left", "swing left",
+                     "head left", "turn left here"});
+      case Turn::kRight:
+        return pick({"turn right", "make a right", "go right", "take a right", "bear right", "hang a right", "veer right",
+                     "swing right", "head right", "turn right here"});
+      case Turn::kAround: return pick({"turn around", "turn back", "head back", "spin around", "turn yourself around"});
+      default:
+        return pick({"go straight", "walk forward", "continue straight", "keep going straight", "head forward",
+                     "carry on ahead", "proceed forward", "move ahead", "keep walking", "walk straight ahead"});
     }
   };
   // A flight: up or down the staircase to the floor it arrives at.
   auto flight = [&](const Run& run) {
     const int from = house.rooms[size_t(viewpoint_room(house, g, walk[run.first]))].floor;
     const bool up = run.to_floor > from;
-    if (!name_turns) return pick({"take the staircase", "follow the staircase", "use the staircase"}) + std::string(" to the ") + floor_name(run.to_floor);
-    return (up ? pick({"go up the staircase", "climb the staircase", "walk up the staircase", "take the staircase up"})
-               : pick({"go down the staircase", "walk down the staircase", "take the staircase down", "descend the staircase"})) +
-           " to the " + floor_name(run.to_floor);
+    const std::string to = pick({" to the ", " all the way to the "});
+    if (!name_turns)
+      return pick({"take the staircase", "follow the staircase", "use the staircase", "take the stairs", "use the stairs",
+                   "follow the steps"}) + std::string(" to the ") + floor_name(house, run.to_floor, rng);
+    return (up ? pick({"go up the staircase", "climb the staircase", "walk up the staircase", "take the staircase up",
+                       "go upstairs", "head upstairs", "climb the stairs", "walk up the steps", "climb one flight"}) + to
+               : pick({"go down the staircase", "walk down the staircase", "take the staircase down", "descend the staircase",
+                       "go downstairs", "head downstairs", "walk down the stairs", "go down the steps",
+                       "descend one flight"}) + std::string(" to the ")) +
+           floor_name(house, run.to_floor, rng);
   };
 
   const Turn first_turn = name_turns ? turn_of(steps.front().rel_heading) : Turn::kStraight;
+  const double first_deg = steps.front().rel_heading * 180 / kPi;
   if (runs.size() <= 1) {
     const std::string where = runs.empty() ? "the house" : room_name(runs[0].room);
-    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn) + " and ";
+    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
     if (!runs.empty() && runs[0].to_floor >= 0) s += flight(runs[0]);
-    else s += pick({"walk across ", "go through ", "cross ", "walk through "}) + where;
+    else s += pick({"walk across ", "go through ", "cross ", "walk through ", "make your way across ", "head across ",
+                    "move through ", "travel through ", "navigate through "}) + where;
     clauses.push_back(s);
   } else {
-    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn) + " and ";
+    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
     if (runs[0].to_floor >= 0) s += flight(runs[0]);
-    else s += pick({"leave ", "exit ", "walk out of ", "go out of "}) + room_name(runs[0].room);
+    else s += pick({"leave ", "exit ", "walk out of ", "go out of ", "step out of ", "head out of ", "make your way out of ",
+                    "get out of ", "depart from "}) +
+              room_name(runs[0].room);
     clauses.push_back(s);
     for (size_t k = 1; k < runs.size(); ++k) {
       const Run& run = runs[k];
       // The turn taken on entering: at the step that leaves the previous room.
       const Turn t = name_turns ? turn_of(steps[runs[k - 1].last].rel_heading) : Turn::kStraight;
+      const double deg = steps[runs[k - 1].last].rel_heading * 180 / kPi;
       const bool hall = house.rooms[size_t(run.room)].type == "hallway";
       std::string c;
-      if (run.to_floor >= 0) c = (t == Turn::kStraight ? "" : turn_words(t) + " and ") + flight(run);
-      else if (t == Turn::kStraight) c = pick({"go straight into ", "continue into ", "walk into ", "enter "}) + room_name(run.room);
-      else if (hall && k + 1 < runs.size()) c = turn_words(t) + pick({" into ", " down "}) + room_name(run.room);
-      else c = turn_words(t) + pick({" into ", " and enter ", " and go into "}) + room_name(run.room);
+      if (run.to_floor >= 0) c = (t == Turn::kStraight ? "" : turn_words(t, deg) + " and ") + flight(run);
+      else if (t == Turn::kStraight)
+        c = (rng.uniform() < 0.2 ? turn_words(Turn::kStraight) + " into "
+                                 : pick({"go straight into ", "continue into ", "walk into ", "enter ", "step into ",
+                                         "proceed into ", "make your way into ", "head into ", "go through the doorway into ",
+                                         "pass through the door into ", "go through the entrance into ",
+                                         "walk through the opening into "})) +
+            room_name(run.room);
+      else if (hall && k + 1 < runs.size()) c = turn_words(t, deg) + pick({" into ", " down ", " along "}) + room_name(run.room);
+      else c = turn_words(t, deg) + pick({" into ", " and enter ", " and go into ", " and step into ", " through the door into "}) +
+               room_name(run.room);
       clauses.push_back(c);
       if (k + 1 < runs.size()) {
         if (const HouseObject* o = passed_object(run); o && rng.uniform() < 0.6)
-          clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past ", "walk by ", "keep going past "}) +
+          clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past ", "walk by ", "keep going past ",
+                                  "go by ", "move past ", "head past ", "walk alongside ", "you will pass ",
+                                  "you will see ", "you should notice ", "stroll past ", "wander past "}) +
                             the(object_name(*o, rng)) + side_of(run, *o));
       }
     }
@@ -284,27 +433,87 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     if (d < near_d) near_d = d, near = &o;
   }
   const int last_room = runs.empty() ? -1 : runs.back().room;
+  // "the middle of " when the goal is in the central third of its room's box (both ways), "the
+  // corner of " when it is within 1.2 m of two of its walls, else nothing.
+  auto where_in = [&](int r) -> std::string {
+    const std::array<double, 4>& b = house.rooms[size_t(r)].box;
+    const double fx = (end[0] - b[0]) / (b[1] - b[0]), fy = (end[1] - b[2]) / (b[3] - b[2]);
+    if (std::abs(fx - 0.5) < 1.0 / 6 && std::abs(fy - 0.5) < 1.0 / 6)
+      return pick({"the middle of ", "the centre of "});
+    if (std::min(end[0] - b[0], b[1] - end[0]) < 1.2 && std::min(end[1] - b[2], b[3] - end[1]) < 1.2)
+      return pick({"the corner of ", "a corner of "});
+    return "";
+  };
+  const std::string where = last_room >= 0 ? where_in(last_room) : "";
+  // A second piece within 1.3 m on the far side of the goal (over 120 degrees from the nearest,
+  // seen from it): the goal is between them.
+  const HouseObject* other_side = nullptr;
+  if (near) {
+    auto bearing = [&](const HouseObject& o) {
+      return std::atan2((o.min[1] + o.max[1]) / 2 - end[1], (o.min[0] + o.max[0]) / 2 - end[0]);
+    };
+    for (auto& o : house.objects) {
+      if (&o == near || o.category == "rug" || o.category == "door" || o.category == "railing" || o.category == near->category ||
+          house.rooms[size_t(o.room)].floor != end_floor || distance_to_box(o, end[0], end[1]) >= 1.3)
+        continue;
+      const double apart = std::abs(std::remainder(bearing(o) - bearing(*near), 2 * kPi));
+      if (apart > 2 * kPi / 3) {
+        other_side = &o;
+        break;
+      }
+    }
+  }
+  // A window within 1.3 m of the goal, on its floor (walls' windows: offsets along the wall from `from`).
+  bool by_window = false;
+  for (auto& w : house.walls) {
+    if (w.floor != end_floor) continue;
+    const double len = std::hypot(w.to[0] - w.from[0], w.to[1] - w.from[1]);
+    for (auto& win : w.windows) {
+      const double f = (win[0] + win[1]) / 2 / std::max(len, 1e-9);
+      const double x = w.from[0] + f * (w.to[0] - w.from[0]), y = w.from[1] + f * (w.to[1] - w.from[1]);
+      by_window = by_window || std::hypot(x - end[0], y - end[1]) < 1.3;
+    }
+  }
   std::string stop;
-  if (near && (last_room < 0 || rng.uniform() < 0.6))
+  if (other_side && rng.uniform() < 0.4)
+    stop = pick({"stop between ", "wait between ", "stand between "}) + the(object_name(*near, rng)) + " and " +
+           the(object_name(*other_side, rng));
+  else if (by_window && !near && rng.uniform() < 0.6)
+    stop = pick({"stop by the window", "wait next to the window", "stop in front of the window", "stand at the window"});
+  else if (near && (last_room < 0 || rng.uniform() < 0.6))
     stop = pick({"stop next to ", "wait by ", "stop in front of ", "stop beside ", "wait next to ", "stop when you reach ",
-                 "stop near ", "halt beside ", "your goal is next to "}) + the(object_name(*near, rng));
+                 "stop near ", "halt beside ", "your goal is next to ", "come to a stop next to ", "stand next to ",
+                 "stop close to ", "pause beside ", "end up next to ", "finish beside ", "your destination is beside ",
+                 "wait in front of ", "stand still beside ", "your stopping point is beside ",
+                 "stop once you reach "}) + the(object_name(*near, rng));
   else if (last_room >= 0 && runs.size() > 1)
-    stop = pick({"stop there", "stop just inside", "wait there", "stop once inside"});
+    stop = where.empty()
+               ? pick({"stop there", "stop just inside", "wait there", "stop once inside", "stop as soon as you enter",
+                       "stop after entering", "wait just inside the door", "stop at the entrance",
+                       "remain just inside"})
+               : pick({"stop in ", "wait in "}) + where + "the room";
   else if (last_room >= 0)
-    stop = pick({"stop in ", "wait in ", "stop once you are in "}) + room_name(last_room);
+    stop = pick({"stop in ", "wait in ", "stop once you are in ", "end in ", "finish in ", "stay in "}) + where + room_name(last_room);
   else
     stop = "stop";
   clauses.push_back(stop);
 
-  // Two sentences when the path is long, one otherwise; clauses joined by commas, "and" before the stop.
+  // Two sentences when the path is long, one otherwise; clauses joined by commas or "then", "and"
+  // before the stop; a sentence may open with "first," / "next," and the like.
   std::string text;
   const size_t split = clauses.size() > 3 ? clauses.size() / 2 : clauses.size();
   for (size_t i = 0; i < clauses.size(); ++i) {
     if (i == 0 || i == split) {
       if (i) text += ". ";
-      text += capitalise(clauses[i]);
+      const std::string opener = rng.uniform() < 0.3 ? (i == 0 ? pick({"first, ", "from here, ", "starting here, ", "to begin, ",
+                                                                        "okay, ", "alright, "})
+                                                               : pick({"then ", "after that, ", "next, ", "from there, ",
+                                                                       "now ", "once there, "}))
+                                                     : "";
+      text += capitalise(opener + clauses[i]);
     } else {
-      text += (i + 1 == clauses.size() ? " and " : ", ") + clauses[i];
+      text += (i + 1 == clauses.size() ? pick({" and ", " and then ", ", and finally "})
+                                       : pick({", ", ", ", ", then ", " and "})) + clauses[i];
     }
   }
   return text + ".";

@@ -20,7 +20,9 @@ namespace navforge {
 // The ways an instruction names room r, each naming no other room of the house: "the blue
 // bedroom" (colour and type), "the bedroom with the striped walls", "the kitchen with the tiled
 // floor" (when no other room of its type has them), "the office with the piano" (a piece of
-// furniture no other room holds); a stairwell is "the staircase".
+// furniture no other room holds), "the bedroom with the green rug" (no other room of its type has
+// a rug of that colour), each with the type's and the landmark's other names ("the lounge with the
+// striped wallpaper"); a stairwell is "the staircase" or "the stairwell".
 std::vector<std::string> room_descriptions(const House& house, int r);
 
 // The room a viewpoint stands in (by its floor position), -1 outside every room.
