@@ -64,9 +64,13 @@ mkdir -p "$out/models"
 "$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.safetensors" \
   --preset torchvision --width 128 --height 96 --input-size 64x48 --per-shard 128 --threads "$threads" \
   -o "$out/features"
-first_vp=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['image_id'])" "$world/house000_connectivity.json")
-"$bin/featurize" --connectivity "$world" --images "$out/world/images" --dump-views "house000:$first_vp" \
-  --width 320 --height 240 -o "$out/views_house000.png"
+# Contact sheets for the report: the first bedroom, kitchen, living room and step of a flight, at 320x240.
+/usr/bin/python3 "$src/scripts/views_by_room.py" "$out/world/houses" "$world" "$world/scans.txt" \
+  bedroom kitchen "living room" stairs |
+  while read -r which type; do
+    "$bin/featurize" --connectivity "$world" --images "$out/world/images" --dump-views "$which" \
+      --width 320 --height 240 -o "$out/views_${which%%:*}_${type// /_}.png"
+  done
 "$bin/feature-store" info "$out/features"
 
 section "5. template instructions (rooms, turns, furniture) for 900 train and 150 held-out paths"
@@ -168,7 +172,7 @@ echo "graphs from meshes:   $(awk -F'\t' 'NR > 1 { v += $5; e += $9; t += $11 } 
 echo "train paths:          $(grep -c '"path_id"' "$out/paths_train.json")"
 echo "held-out paths:       $(cat "$out"/paths_unseen.*.json | grep -c '"path_id"')"
 echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's/^[^:]*: //')"
-echo "views of a viewpoint: $out/views_house000.png"
+echo "views of viewpoints:  $(cd "$out" && ls views_*.png | tr '\n' ' ')"
 echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
 echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
 echo "triplets:             $(/usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print(m['total_records'], 'from', m['extra']['instructions'], 'instructions')" "$out/triplets/manifest.json") (train houses)"

@@ -238,6 +238,29 @@ ReportSummary write_report(const ReportOptions& o) {
                                       {fractions(actions)}, {"triplets"}, "fraction"),
          "Teacher actions of the triplets");
   }
+  // Contact sheets of views (featurize --dump-views writes them: views_<name>.png at the top of the
+  // folder), embedded as they are, so the page shows what the backbone was shown.
+  std::vector<fs::path> sheets;
+  for (auto& e : fs::directory_iterator(o.dir)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n.rfind("views_", 0) == 0 && e.path().extension() == ".png") sheets.push_back(e.path());
+  }
+  std::sort(sheets.begin(), sheets.end());
+  if (!sheets.empty()) body += "<h2>Views</h2>\n";
+  for (auto& f : sheets) {
+    const std::string png = read_file(f.string());
+    if (cv::imdecode(std::vector<uint8_t>(png.begin(), png.end()), cv::IMREAD_UNCHANGED).empty())
+      throw InputError(f.string(), "", "is not a PNG image");
+    std::string name = f.stem().string().substr(6);
+    std::replace(name.begin(), name.end(), '_', ' ');
+    const std::string caption = "The 36 views of " + name +
+        ": 12 columns of headings (0 to 330 degrees) by 3 rows of elevations (+30 degrees on top), each labelled with its view index";
+    write_file_atomic((fs::path(o.output) / "plots" / f.filename()).string(), png);
+    body += "<figure><img class=\"plot\" style=\"max-width:100%\" alt=\"" + html_escape(caption) + "\" src=\"data:image/png;base64," +
+            base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size()) + "\"><figcaption>" +
+            html_escape(caption) + "</figcaption></figure>\n";
+    ++sum.plots;
+  }
   // Stage timings (a log the pipelines write: "stage<TAB>seconds" lines).
   const fs::path timings = fs::path(o.dir) / "timings.txt";
   if (fs::exists(timings)) {

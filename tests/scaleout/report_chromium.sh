@@ -13,6 +13,13 @@ for f in index.html plots/path_edges.png plots/path_distance.png plots/instructi
          plots/stage_seconds.png; do
   [[ -s "$report/$f" ]] || { echo "missing: $report/$f"; exit 1; }
 done
+# The demo's four contact sheets (a bedroom, a kitchen, a living room, a flight), each on the page.
+sheets=$(cd "$demo" && ls views_*.png)
+[[ $(wc -w <<< "$sheets") -eq 4 ]] || { echo "expected 4 contact sheets in $demo, found: $sheets"; exit 1; }
+for f in $sheets; do
+  cmp -s "$demo/$f" "$report/plots/$f" || { echo "contact sheet $f not in the report"; exit 1; }
+done
+grep -c 'alt="The 36 views of ' "$report/index.html" | grep -qx 4 || { echo "the page does not show the 4 contact sheets"; exit 1; }
 browser=(chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --virtual-time-budget=5000)
 dom=$("${browser[@]}" --dump-dom "file://$report/index.html" 2> "$report/chromium.log")
 status=$(grep -o '<p id="status"[^<]*' <<< "$dom" || true)
