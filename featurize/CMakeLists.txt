@@ -14,3 +14,4 @@ navforge_library(navforge_featurize)
 
 navforge_tool(featurize tools/featurize.cpp navforge_featurize navforge_dist)
 navforge_tool(train-backbone tools/train_backbone.cpp navforge_featurize navforge_common)
+navforge_tool(probe-features tools/probe_features.cpp navforge_featurize navforge_common)

@@ -119,3 +119,40 @@ TEST(TrainBackbone, BadInputIsNamed) {
   EXPECT_NE(r.output.find("--arch"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(w.dir.file("y.safetensors")));
 }
+
+// probe-features on a store featurize wrote with a random ResNet-18 and on the orientation
+// features: both run, the same seed prints the same scores, the 512-d features fit the training
+// house's room types better than the 36 orientations can (they see what each view shows; the
+// orientations are the same at every viewpoint), and a missing store is named.
+TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
+  const World& w = world();
+  const std::string model = w.dir.file("random18.safetensors"), store = w.dir.file("probe_store");
+  auto r = run(test::tool("train-backbone") + " --connectivity " + w.graphs + " --images " + w.images + " --houses " +
+               w.houses + " --scans-file " + w.train + " --width 64 --height 48 --input-size 32x24 --views 1 --epochs 1 " +
+               "--freeze-trunk --seed 3 -o " + model);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(test::tool("featurize") + " --connectivity " + w.graphs + " --images " + w.images + " --model " + model +
+          " --preset torchvision --width 64 --height 48 --input-size 32x24 --threads 2 -o " + store);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string probe = test::tool("probe-features") + " --connectivity " + w.graphs + " --houses " + w.houses +
+                            " --features " + store + " --scans-file " + w.train + " --val-scans-file " + w.val +
+                            " --epochs 40 --batch 64 --seed 1 --threads 2";
+  auto room_rate = [](const std::string& out, const std::string& split) {
+    const std::regex re(split + " [0-9]+ views: room type ([0-9.]+)");
+    std::smatch m;
+    return std::regex_search(out, m, re) ? std::stod(m[1]) : -1;
+  };
+  const auto seeing = run(probe), again = run(probe), blind = run(probe + " --orientation-only");
+  ASSERT_EQ(seeing.exit_code, 0) << seeing.output;
+  ASSERT_EQ(blind.exit_code, 0) << blind.output;
+  EXPECT_EQ(seeing.output, again.output);
+  const double seen = room_rate(seeing.output, "train"), oriented = room_rate(blind.output, "train");
+  ASSERT_GE(seen, 0) << seeing.output;
+  ASSERT_GE(room_rate(seeing.output, "held-out"), 0) << seeing.output;
+  EXPECT_GT(seen, oriented + 0.1) << seeing.output << blind.output;
+  EXPECT_NE(blind.output.find("(128-d)"), std::string::npos) << blind.output;
+  r = run(test::tool("probe-features") + " --connectivity " + w.graphs + " --houses " + w.houses + " --features " +
+          w.dir.file("no_store") + " --scans-file " + w.train);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no_store"), std::string::npos) << r.output;
+}

@@ -12,6 +12,8 @@
 #include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
 #include "navforge/formats/shard.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/features/orientation.h"
 #include "navforge/mesh/mesh.h"
 #include "navforge/nn/resnet.h"
 #include "navforge/nn/torch_io.h"
@@ -21,7 +23,8 @@
 namespace navforge {
 
 namespace {
-// Views at the network's input size (BGR uint8) with their labels.
+// Views at the network's input size (BGR uint8) with their labels (a feature probe keeps the
+// labels only: no images).
 struct ViewSet {
   std::vector<cv::Mat> images;
   std::vector<int64_t> room, wall;  // -100: none (libtorch's ignore index)
@@ -94,10 +97,10 @@ torch::Tensor pick_categories(const ViewSet& s, const std::vector<size_t>& order
 }
 
 struct Heads : torch::nn::Module {
-  Heads() {
-    room = register_module("room", torch::nn::Linear(512, int64_t(view_room_types().size())));
-    categories = register_module("categories", torch::nn::Linear(512, int64_t(view_categories().size())));
-    wall = register_module("wall", torch::nn::Linear(512, int64_t(view_wall_patterns().size())));
+  explicit Heads(int64_t in = 512) {  // in: the pooled feature's width (a ResNet-18/34 trunk's 512)
+    room = register_module("room", torch::nn::Linear(in, int64_t(view_room_types().size())));
+    categories = register_module("categories", torch::nn::Linear(in, int64_t(view_categories().size())));
+    wall = register_module("wall", torch::nn::Linear(in, int64_t(view_wall_patterns().size())));
   }
   torch::nn::Linear room{nullptr}, categories{nullptr}, wall{nullptr};
 };
@@ -135,14 +138,14 @@ int majority(const std::vector<int64_t>& labels, int classes) {
 LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s, const ViewSet& train) {
   torch::NoGradGuard no_grad;
   LabelScores out;
-  out.views = s.images.size();
+  out.views = s.room.size();
   const torch::Tensor room = heads.room(features).argmax(1), wall = heads.wall(features).argmax(1);
   const torch::Tensor scores = heads.categories(features).contiguous();
   const torch::Tensor cats = scores > 0;
   const int room_major = majority(train.room, int(view_room_types().size())), wall_major = majority(train.wall, int(view_wall_patterns().size()));
   const size_t c = view_categories().size();
   std::vector<double> freq(c, 0);
-  for (size_t i = 0; i < train.images.size(); ++i)
+  for (size_t i = 0; i < train.room.size(); ++i)
     for (size_t k = 0; k < c; ++k) freq[k] += train.categories[i * c + k];
   size_t rooms = 0, walls = 0;
   double tp = 0, fp = 0, fn = 0, mtp = 0, mfp = 0, mfn = 0;
@@ -159,7 +162,7 @@ LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s,
     }
     for (size_t k = 0; k < c; ++k) {
       const bool truth = s.categories[i * c + k] > 0, said = cats[int64_t(i)][int64_t(k)].item<bool>();
-      const bool often = freq[k] >= 0.5 * double(train.images.size());
+      const bool often = freq[k] >= 0.5 * double(train.room.size());
       tp += truth && said, fp += !truth && said, fn += truth && !said;
       mtp += truth && often, mfp += !truth && often, mfn += truth && !often;
     }
@@ -194,6 +197,16 @@ LabelScores score(Heads& heads, const torch::Tensor& features, const ViewSet& s,
   return out;
 }
 }  // namespace
+
+std::string describe_scores(const LabelScores& s) {
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "room type %.3f (majority %.3f), wall pattern %.3f (majority %.3f), categories F1 %.3f (majority %.3f), "
+                "mAP %.3f (chance %.3f)",
+                s.room_accuracy, s.room_majority, s.wall_accuracy, s.wall_majority, s.category_f1, s.category_majority_f1,
+                s.category_map, s.category_chance_map);
+  return line;
+}
 
 BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   const double t0 = now_seconds();
@@ -278,6 +291,84 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
                {"head.wall.weight", heads.wall->weight}, {"head.wall.bias", heads.wall->bias}},
               {{"navforge.backbone", meta.dump()}});
   report.seconds = now_seconds() - t0;
+  return report;
+}
+
+FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
+  if (o.train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
+  if (o.epochs < 1 || o.batch < 1 || !(o.lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+  set_torch_threads(o.threads);
+  torch::manual_seed(o.seed);
+  const FeatureStore store(o.features);
+  const FeatureStoreInfo& info = store.info();
+  if (info.views != 36) throw InputError(o.features, "manifest.json", "has " + std::to_string(info.views) + " views a viewpoint, not 36");
+  const int dim = o.orientation_only ? kOrientationDim : info.dim;
+  const std::vector<float> orientation = view_orientation_features(0, AngleLayout::kInterleaved);
+  // The stored viewpoints of the scans, labelled, with their features as rows of one tensor.
+  auto load = [&](const std::vector<std::string>& scans, torch::Tensor* features) {
+    ViewSet s;
+    std::vector<float> rows;
+    for (const std::string& scan : scans) {
+      const House house = read_house(house_file(o.houses, scan));
+      const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
+      const ViewLabeller labeller(house, mesh);
+      const Connectivity c = read_connectivity(connectivity_file(o.connectivity, scan), scan);
+      std::vector<const Viewpoint*> vps;
+      for (auto& v : c.viewpoints)
+        if (v.included && store.contains(feature_key(scan, v.image_id))) vps.push_back(&v);
+      std::vector<std::vector<ViewLabels>> labels(vps.size());
+      parallel_for(vps.size(), o.threads, [&](size_t k) {
+        labels[k] = labeller.label(vps[k]->pose, info.vfov, double(info.image_w) / info.image_h);
+      });
+      std::vector<float> panorama(size_t(36 * info.dim));
+      for (size_t k = 0; k < vps.size(); ++k) {
+        if (o.orientation_only) {
+          rows.insert(rows.end(), orientation.begin(), orientation.end());
+        } else {
+          store.get(feature_key(scan, vps[k]->image_id), panorama.data());
+          rows.insert(rows.end(), panorama.begin(), panorama.end());
+        }
+        for (const ViewLabels& l : labels[k]) {
+          s.room.push_back(l.room_type >= 0 ? l.room_type : -100);
+          s.wall.push_back(l.wall_pattern >= 0 ? l.wall_pattern : -100);
+          for (uint8_t x : l.categories) s.categories.push_back(float(x));
+        }
+      }
+    }
+    *features = torch::from_blob(rows.data(), {int64_t(s.room.size()), dim}, torch::kFloat32).clone();
+    return s;
+  };
+  FeatureProbeReport report;
+  report.dim = dim;
+  torch::Tensor train_f, val_f;
+  const ViewSet train = load(o.train_scans, &train_f), val = load(o.val_scans, &val_f);
+  report.train_views = train.room.size();
+  report.val_views = val.room.size();
+  if (train.room.empty()) throw InputError(o.features, "--scans-file", "holds no viewpoint of the training scans");
+  // Standardised by the training views' mean and deviation, so one learning rate suits every store.
+  const torch::Tensor mean = train_f.mean(0), sd = train_f.std(0).clamp_min(1e-6);
+  train_f = (train_f - mean) / sd;
+  if (val_f.size(0)) val_f = (val_f - mean) / sd;
+  Heads heads(dim);
+  torch::optim::Adam adam(heads.parameters(), torch::optim::AdamOptions(o.lr));
+  Rng rng(hash_string("probe-features", o.seed));
+  std::vector<size_t> order(train.room.size());
+  for (int epoch = 0; epoch < o.epochs; ++epoch) {
+    std::iota(order.begin(), order.end(), size_t(0));
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    for (size_t first = 0; first < order.size(); first += size_t(o.batch)) {
+      const size_t n = std::min(size_t(o.batch), order.size() - first);
+      torch::Tensor idx = torch::empty({int64_t(n)}, torch::kInt64);
+      for (size_t k = 0; k < n; ++k) idx[int64_t(k)] = int64_t(order[first + k]);
+      const torch::Tensor loss = loss_of(heads, train_f.index_select(0, idx), pick_rows(train.room, order, first, n),
+                                         pick_rows(train.wall, order, first, n), pick_categories(train, order, first, n));
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+    }
+  }
+  report.train = score(heads, train_f, train, train);
+  if (!val.room.empty()) report.val = score(heads, val_f, val, train);
   return report;
 }
 

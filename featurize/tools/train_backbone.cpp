@@ -51,11 +51,7 @@ int main(int argc, char** argv) {
     if (!val_scans_file.empty()) o.val_scans = read_scan_list(val_scans_file);
     const BackboneTrainReport r = train_backbone(o);
     auto line = [](const char* split, const LabelScores& s) {
-      std::fprintf(stderr,
-                   "train-backbone: %s %zu views: room type %.3f (majority %.3f), wall pattern %.3f (majority %.3f), "
-                   "categories F1 %.3f (majority %.3f), mAP %.3f (chance %.3f)\n",
-                   split, s.views, s.room_accuracy, s.room_majority, s.wall_accuracy, s.wall_majority, s.category_f1,
-                   s.category_majority_f1, s.category_map, s.category_chance_map);
+      std::fprintf(stderr, "train-backbone: %s %zu views: %s\n", split, s.views, describe_scores(s).c_str());
     };
     line("train", r.train);
     if (r.val_views) line("held-out", r.val);

@@ -45,6 +45,9 @@ struct LabelScores {
   double category_map = 0, category_chance_map = 0;  // mean average precision over the categories present; a random ranking's (the positive rate)
 };
 
+// "room type 0.341 (majority 0.187), wall pattern ..., categories F1 ... mAP ... (chance ...)": one line's worth.
+std::string describe_scores(const LabelScores& s);
+
 struct BackboneTrainReport {
   size_t train_views = 0, val_views = 0;
   std::vector<double> epoch_loss;
@@ -54,5 +57,28 @@ struct BackboneTrainReport {
 
 // Trains and writes options.output (atomically). InputError naming the file or the option for bad input.
 BackboneTrainReport train_backbone(const BackboneTrainOptions& options);
+
+// A linear probe of a feature store (probe-features): how well its features tell the labels above
+// on held-out houses. Every stored viewpoint of the scans, all 36 views, each labelled by
+// ViewLabeller at the store's own view geometry (its image size and vfov); the three linear heads
+// are trained (Adam, full passes of `batch` views) on the training scans' views and scored on the
+// val scans'. With orientation_only the store's features are replaced by each view's 128-d
+// orientation (EnvDrop's interleaved layout, headings from the viewpoint's heading 0): the rate a
+// model gets from where a view points, without seeing.
+struct FeatureProbeOptions {
+  std::string connectivity, houses, features;  // mesh-graph's and make-houses' folders, a feature store
+  std::vector<std::string> train_scans, val_scans;
+  bool orientation_only = false;
+  int epochs = 30, batch = 256;
+  double lr = 3e-3;
+  uint64_t seed = 0;
+  int threads = 1;
+};
+struct FeatureProbeReport {
+  size_t train_views = 0, val_views = 0;
+  int dim = 0;  // the probed features' width
+  LabelScores train, val;
+};
+FeatureProbeReport probe_features(const FeatureProbeOptions& options);
 
 }  // namespace navforge
