@@ -35,12 +35,14 @@ fuzz-build: setup
 test: build fuzz-build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
-# The demo's world: one or two floors, plain walls and white light (a random ResNet-18 cannot see
-# through make-houses' patterns and lighting; docs/mesh.md). make-houses' full world:
-#   make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7"
+# The demo's world: one or two floors, plain walls and white light (a backbone trained on 12
+# houses does not see through make-houses' patterns and lighting; docs/featurize.md).
+# make-houses' full world: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7". The demo's CNN: a
+# ResNet-18 train-backbone trains on the train houses' views; BACKBONE=random keeps it random.
 HOUSE_ARGS ?= --floors 1-2 --rooms 3-4 --material-variation 0 --lighting-variation 0
+BACKBONE ?= trained
 demo: tools
-	HOUSE_ARGS="$(HOUSE_ARGS)" bash examples/demo.sh $(BUILD)/bin demo-out
+	HOUSE_ARGS="$(HOUSE_ARGS)" BACKBONE="$(BACKBONE)" bash examples/demo.sh $(BUILD)/bin demo-out
 
 # Everything a user runs or builds against, under PREFIX (docs/install.md): bin/, lib/ (libraries,
 # CMake package, Python module and reader package), include/, share/.

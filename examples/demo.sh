@@ -3,8 +3,9 @@
 #   examples/demo.sh BIN_DIR OUT_DIR
 # 15 synthetic houses (one or two floors, typed rooms, furniture, lights; OBJ meshes) -> navigation graphs built
 # from the meshes (Matterport connectivity format) -> skyboxes ray cast from the meshes ->
-# sample-paths (R2R format) -> featurize (36 views per viewpoint through a randomly initialised
-# torchvision ResNet-18 on libtorch) -> a feature store -> template instructions (rooms, turns,
+# sample-paths (R2R format) -> train-backbone (a torchvision ResNet-18 trained on the train houses'
+# views and labels) -> featurize (36 views per viewpoint through it, on libtorch) -> a feature store
+# -> template instructions (rooms, turns,
 # furniture) -> train-speaker -> synth-instructions on held-out houses -> BLEU -> make-triplets ->
 # pretrain-shards -> exports -> pre-training the tiny PREVALENT encoder -> encode -> the EnvDrop follower
 # (from scratch, and PREVALENT fine-tuned) -> eval-nav -> the report.
@@ -32,10 +33,10 @@ section() {  # section TITLE: ends the previous section's timing, starts this on
 }
 
 section "1. synthetic world: 15 houses of 1-2 floors (OBJ meshes + labels JSON + lighting) -> graphs from the meshes -> skyboxes"
-# Plain walls and white light by default: the demo's CNN is a random ResNet-18, and make-houses'
-# wall patterns and light colours hide the room colours the instructions name from it (the
-# follower then barely beats a random walk; docs/mesh.md). The full world is one make variable
-# away: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7" (make-houses' defaults).
+# Plain walls and white light by default: make-houses' wall patterns and light colours hide the
+# room colours the instructions name from a CNN trained on only 12 houses (on the full world the
+# follower is then under twice a random walk's SR; docs/featurize.md). The full world is one make
+# variable away: make demo HOUSE_ARGS="--floors 1-3 --rooms 4-7" (make-houses' defaults).
 "$bin/make-houses" --houses 15 ${HOUSE_ARGS:---floors 1-2 --rooms 3-4 --material-variation 0 --lighting-variation 0} \
   --seed 1 --threads "$threads" -o "$out/world/houses"
 "$bin/mesh-graph" --meshes "$out/world/houses" --seed 1 --threads "$threads" -o "$out/world/graphs" \
@@ -57,11 +58,22 @@ for s in 0 1; do
     --path-id-base 2000000 --shard $s --num-shards 2 -o "$out/paths_unseen.$s.json"
 done
 
-section "4. featurize: every included viewpoint -> 36 views of 128x96 -> random ResNet-18 (libtorch) -> feature store"
+section "4. train-backbone on the train houses' views, then featurize: every included viewpoint -> 36 views of 128x96 -> that ResNet-18 (libtorch) -> feature store"
 mkdir -p "$out/models"
-# No weights can be downloaded here: a random torchvision ResNet-18 (random batch norms too).
+# No weights can be downloaded here: a random torchvision ResNet-18 (random batch norms too),
+# trained by train-backbone on 4 views of each train-house viewpoint (room type, wall pattern,
+# object categories; the held-out houses only scored), the stand-in for ImageNet pre-training.
+# BACKBONE=random keeps the random network (docs/featurize.md has both demos' numbers).
 /usr/bin/python3 "$src/scripts/resnet_to_safetensors.py" --arch resnet18 --random-seed 0 -o "$out/models/resnet18.safetensors"
-"$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$out/models/resnet18.safetensors" \
+model="$out/models/resnet18.safetensors"
+if [[ ${BACKBONE:-trained} == trained ]]; then
+  "$bin/train-backbone" --connectivity "$world" --images "$out/world/images" --houses "$out/world/houses" \
+    --scans-file "$out/train_scans.txt" --val-scans-file "$out/unseen_scans.txt" --width 128 --height 96 \
+    --input-size 64x48 --views 4 --epochs 4 --batch 32 --lr 1e-3 --seed 1 --threads "$threads" \
+    -o "$out/models/backbone.safetensors" 2>&1 | tee "$out/models/backbone.txt"
+  model="$out/models/backbone.safetensors"
+fi
+"$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$model" \
   --preset torchvision --width 128 --height 96 --input-size 64x48 --per-shard 128 --threads "$threads" \
   -o "$out/features"
 # Contact sheets for the report: the first bedroom, kitchen, living room and step of a flight, at 320x240.
@@ -172,6 +184,8 @@ echo "graphs from meshes:   $(awk -F'\t' 'NR > 1 { v += $5; e += $9; t += $11 } 
 echo "train paths:          $(grep -c '"path_id"' "$out/paths_train.json")"
 echo "held-out paths:       $(cat "$out"/paths_unseen.*.json | grep -c '"path_id"')"
 echo "feature store:        $("$bin/feature-store" info "$out/features" | sed 's/^[^:]*: //')"
+[[ ! -f "$out/models/backbone.txt" ]] ||
+  echo "backbone on held-out: $(sed -n 's/^train-backbone: held-out //p' "$out/models/backbone.txt")"
 echo "views of viewpoints:  $(cd "$out" && ls views_*.png | tr '\n' ' ')"
 echo "speaker BLEU-4 on held-out houses (closest ref): argmax $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_argmax.txt"), beam 3 $(sed -n 's/^BLEU (closest.*BLEU-4 \([0-9.]*\).*/\1/p' "$out/speaker_eval_beam.txt")"
 echo "an instruction:       $(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[0]['instructions'][0])" "$out/synth_unseen_beam.json")"
