@@ -50,6 +50,10 @@ ARGS_finetune_mlm = --aug $(AUG) --language prevalent --prevalent $(DEMO)/preval
 # scratch) with the store's features read as zeros, in training and navigation.
 BLIND_OF ?= scratch
 ARGS_blind = $(ARGS_$(BLIND_OF)) --blind
+# ... trained as that configuration is: its feedback, iterations and learning rate.
+FEEDBACK_blind = $(FEEDBACK_$(BLIND_OF))
+ITERATIONS_blind = $(ITERATIONS_$(BLIND_OF))
+LR_blind = $(LR_$(BLIND_OF))
 RUN_features = --word-features $(OUT)/words/unseen.safetensors
 RUN_blind = $(RUN_$(BLIND_OF)) --blind
 TRAINED = scratch sample aug features finetune finetune_mlm blind
