@@ -308,8 +308,8 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
   std::vector<std::string> clauses;
   auto room_name = [&](int r) {
     const std::vector<std::vector<std::string>> groups = room_description_groups(house, r);
-    const std::vector<std::string>& g = groups[rng.below(groups.size())];
-    return g[rng.below(g.size())];
+    const std::vector<std::string>& group = groups[rng.below(groups.size())];
+    return group[rng.below(group.size())];
   };
   auto passed_object = [&](const Run& run) -> const HouseObject* {
     const HouseObject* best = nullptr;
