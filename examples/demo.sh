@@ -60,18 +60,20 @@ done
 
 section "4. train-backbone on the train houses' views, then featurize: every included viewpoint -> 36 views of 128x96 -> that ResNet-18 (libtorch) -> feature store"
 mkdir -p "$out/models"
-# No weights can be downloaded here: a random torchvision ResNet-18 (random batch norms too),
-# trained by train-backbone on 2 views of each train-house viewpoint (room type, wall pattern,
-# object categories; the held-out houses only scored), the stand-in for ImageNet pre-training.
-# BACKBONE=random keeps the random network (docs/featurize.md has both demos' numbers).
-/usr/bin/python3 "$src/scripts/resnet_to_safetensors.py" --arch resnet18 --random-seed 0 -o "$out/models/resnet18.safetensors"
-model="$out/models/resnet18.safetensors"
+# No weights can be downloaded here: train-backbone trains a torchvision ResNet-18 (from its own
+# seeded torchvision initialisation) on 2 views of each train-house viewpoint (room type, wall
+# pattern, object categories; the held-out houses only scored), the stand-in for ImageNet
+# pre-training. BACKBONE=random: a random ResNet-18 instead (random batch norms too;
+# docs/featurize.md has both demos' numbers).
 if [[ ${BACKBONE:-trained} == trained ]]; then
+  model="$out/models/backbone.safetensors"
   "$bin/train-backbone" --connectivity "$world" --images "$out/world/images" --houses "$out/world/houses" \
     --scans-file "$out/train_scans.txt" --val-scans-file "$out/unseen_scans.txt" --width 128 --height 96 \
     --input-size 64x48 --views 2 --epochs 4 --batch 32 --lr 1e-3 --seed 1 --threads "$threads" \
-    -o "$out/models/backbone.safetensors" 2>&1 | tee "$out/models/backbone.txt"
-  model="$out/models/backbone.safetensors"
+    -o "$model" 2>&1 | tee "$out/models/backbone.txt"
+else
+  model="$out/models/resnet18.safetensors"
+  /usr/bin/python3 "$src/scripts/resnet_to_safetensors.py" --arch resnet18 --random-seed 0 -o "$model"
 fi
 "$bin/featurize" --connectivity "$world" --images "$out/world/images" --model "$model" \
   --preset torchvision --width 128 --height 96 --input-size 64x48 --per-shard 128 --threads "$threads" \

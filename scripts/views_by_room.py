@@ -10,6 +10,7 @@ stair's box, its floor point between two storeys). A viewpoint's room: the room 
 viewpoint that matches is taken, in the scans file's order and then the connectivity file's; a
 type that no house has is an error.
 """
+import functools
 import json
 import os
 import sys
@@ -35,11 +36,18 @@ def main(argv):
         print(found, wanted)
 
 
+@functools.lru_cache(maxsize=None)
+def load(houses, connectivity, scan):
+    """A scan's house file and connectivity, read once for every type asked."""
+    return (json.load(open(os.path.join(houses, scan, scan + "_house.json"))),
+            json.load(open(os.path.join(connectivity, scan + "_connectivity.json"))))
+
+
 def matches(houses, connectivity, scan, wanted):
     """The viewpoints of scan in a room of type wanted (or on a flight), in the file's order."""
-    house = json.load(open(os.path.join(houses, scan, scan + "_house.json")))
+    house, viewpoints = load(houses, connectivity, scan)
     storey = house["ceiling"] + house["slab"]
-    for v in json.load(open(os.path.join(connectivity, scan + "_connectivity.json"))):
+    for v in viewpoints:
         if not v["included"]:
             continue
         x, y, z = v["pose"][3], v["pose"][7], v["pose"][11] - v["height"]

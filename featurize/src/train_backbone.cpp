@@ -31,6 +31,19 @@ struct ViewSet {
   std::vector<float> categories;    // views × categories, 0/1
 };
 
+// Appends one view's labels to s.
+void add_labels(ViewSet& s, const ViewLabels& l) {
+  s.room.push_back(l.room_type >= 0 ? l.room_type : -100);
+  s.wall.push_back(l.wall_pattern >= 0 ? l.wall_pattern : -100);
+  for (uint8_t x : l.categories) s.categories.push_back(float(x));
+}
+
+// The checks train-backbone and probe-features share.
+void check_training_options(const std::vector<std::string>& train_scans, int epochs, int batch, double lr) {
+  if (train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
+  if (epochs < 1 || batch < 1 || !(lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+}
+
 ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>& scans) {
   ViewSet out;
   const size_t n_cat = view_categories().size();
@@ -53,15 +66,12 @@ ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>
       std::vector<int> order(36);
       std::iota(order.begin(), order.end(), 0);
       Rng rng(hash_combine(hash_string(scan, o.seed), uint64_t(vps[k])));
-      for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+      shuffle(order, rng);
       ViewSet& s = per[k];
       for (int j = 0; j < std::min(36, o.views_per_viewpoint); ++j) {
         const int ix = order[size_t(j)];
-        const ViewLabels& l = labels[size_t(ix)];
         s.images.push_back(resize_and_crop_view(o.preprocessing, views[size_t(ix)]).clone());
-        s.room.push_back(l.room_type >= 0 ? l.room_type : -100);
-        s.wall.push_back(l.wall_pattern >= 0 ? l.wall_pattern : -100);
-        for (uint8_t x : l.categories) s.categories.push_back(float(x));
+        add_labels(s, labels[size_t(ix)]);
       }
     });
     for (auto& s : per) {
@@ -84,6 +94,12 @@ torch::Tensor batch_of(const BackboneOptions& pre, const ViewSet& s, const std::
   return x.to(device);
 }
 
+// Rows order[first, first + n) as an index tensor.
+torch::Tensor pick_indices(const std::vector<size_t>& order, size_t first, size_t n) {
+  torch::Tensor idx = torch::empty({int64_t(n)}, torch::kInt64);
+  for (size_t k = 0; k < n; ++k) idx[int64_t(k)] = int64_t(order[first + k]);
+  return idx;
+}
 torch::Tensor pick_rows(const std::vector<int64_t>& v, const std::vector<size_t>& order, size_t first, size_t n) {
   torch::Tensor t = torch::empty({int64_t(n)}, torch::kInt64);
   for (size_t i = 0; i < n; ++i) t[int64_t(i)] = v[order[first + i]];
@@ -210,8 +226,7 @@ std::string describe_scores(const LabelScores& s) {
 
 BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   const double t0 = now_seconds();
-  if (o.train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
-  if (o.epochs < 1 || o.batch < 1 || !(o.lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+  check_training_options(o.train_scans, o.epochs, o.batch, o.lr);
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
   torch::manual_seed(o.seed);
@@ -237,7 +252,7 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   std::vector<size_t> order(train.images.size());
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     std::iota(order.begin(), order.end(), size_t(0));
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    shuffle(order, rng);
     if (!o.freeze_trunk) trunk->train();
     double total = 0;
     size_t batches = 0;
@@ -246,9 +261,7 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
       if (n < 2 && !o.freeze_trunk) break;  // batch norm needs two views
       torch::Tensor f;
       if (o.freeze_trunk) {
-        torch::Tensor idx = torch::empty({int64_t(n)}, torch::kInt64);
-        for (size_t k = 0; k < n; ++k) idx[int64_t(k)] = int64_t(order[first + k]);
-        f = frozen.index_select(0, idx).to(device);
+        f = frozen.index_select(0, pick_indices(order, first, n)).to(device);
       } else {
         f = trunk->forward(batch_of(o.preprocessing, train, order, first, n, device));
       }
@@ -295,8 +308,7 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
 }
 
 FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
-  if (o.train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
-  if (o.epochs < 1 || o.batch < 1 || !(o.lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+  check_training_options(o.train_scans, o.epochs, o.batch, o.lr);
   set_torch_threads(o.threads);
   torch::manual_seed(o.seed);
   const FeatureStore store(o.features);
@@ -328,11 +340,7 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
           store.get(feature_key(scan, vps[k]->image_id), panorama.data());
           rows.insert(rows.end(), panorama.begin(), panorama.end());
         }
-        for (const ViewLabels& l : labels[k]) {
-          s.room.push_back(l.room_type >= 0 ? l.room_type : -100);
-          s.wall.push_back(l.wall_pattern >= 0 ? l.wall_pattern : -100);
-          for (uint8_t x : l.categories) s.categories.push_back(float(x));
-        }
+        for (const ViewLabels& l : labels[k]) add_labels(s, l);
       }
     }
     *features = torch::from_blob(rows.data(), {int64_t(s.room.size()), dim}, torch::kFloat32).clone();
@@ -355,12 +363,10 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
   std::vector<size_t> order(train.room.size());
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     std::iota(order.begin(), order.end(), size_t(0));
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    shuffle(order, rng);
     for (size_t first = 0; first < order.size(); first += size_t(o.batch)) {
       const size_t n = std::min(size_t(o.batch), order.size() - first);
-      torch::Tensor idx = torch::empty({int64_t(n)}, torch::kInt64);
-      for (size_t k = 0; k < n; ++k) idx[int64_t(k)] = int64_t(order[first + k]);
-      const torch::Tensor loss = loss_of(heads, train_f.index_select(0, idx), pick_rows(train.room, order, first, n),
+      const torch::Tensor loss = loss_of(heads, train_f.index_select(0, pick_indices(order, first, n)), pick_rows(train.room, order, first, n),
                                          pick_rows(train.wall, order, first, n), pick_categories(train, order, first, n));
       adam.zero_grad();
       loss.backward();

@@ -582,7 +582,7 @@ double train_follower(const FollowerTrainOptions& o) {
       order.resize(train.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
       Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      for (size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[rng.below(i + 1)]);
+      shuffle(order, rng);
       order_epoch = epoch;
     }
     Batch part;

@@ -144,7 +144,7 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
     std::vector<int64_t> source(static_cast<size_t>(N));
     std::iota(source.begin(), source.end(), 0);
     Rng rng(hash_combine(o.seed, kShuffleSalt));
-    for (int64_t i = N - 1; i > 0; --i) std::swap(source[size_t(i)], source[rng.below(uint64_t(i) + 1)]);
+    shuffle(source, rng);
     for (int64_t p = 0; p < N; ++p) destination[size_t(source[size_t(p)])] = p;
   }
   const int K = triplets.max_candidates();

@@ -190,14 +190,18 @@ ReportSummary write_report(const ReportOptions& o) {
   // Plots.
   fs::create_directories(fs::path(o.output) / "plots");
   std::string body;
+  // A PNG into plots/<file> and onto the page, embedded (`style`: the img's own, or none).
+  auto figure = [&](const std::string& file, std::string_view png, const std::string& caption, const std::string& style) {
+    write_file_atomic((fs::path(o.output) / "plots" / file).string(), png);
+    body += "<figure><img class=\"plot\"" + style + " alt=\"" + html_escape(caption) + "\" src=\"data:image/png;base64," +
+            base64_encode(png.data(), png.size()) + "\"><figcaption>" +
+            html_escape(caption) + "</figcaption></figure>\n";
+    ++sum.plots;
+  };
   auto plot = [&](const std::string& name, const cv::Mat& img, const std::string& caption) {
     std::vector<uint8_t> png;
     cv::imencode(".png", img, png);
-    write_file_atomic((fs::path(o.output) / "plots" / (name + ".png")).string(),
-                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-    body += "<figure><img class=\"plot\" alt=\"" + html_escape(caption) + "\" src=\"data:image/png;base64," +
-            base64_encode(png.data(), png.size()) + "\"><figcaption>" + html_escape(caption) + "</figcaption></figure>\n";
-    ++sum.plots;
+    figure(name + ".png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), caption, "");
   };
   std::vector<std::string> names = {"this corpus (" + std::to_string(paths.n) + " paths)"};
   if (ref.n) names.push_back(fs::path(o.reference).filename().string() + " (" + std::to_string(ref.n) + ")");
@@ -255,11 +259,7 @@ ReportSummary write_report(const ReportOptions& o) {
     std::replace(name.begin(), name.end(), '_', ' ');
     const std::string caption = "The 36 views of " + name +
         ": 12 columns of headings (0 to 330 degrees) by 3 rows of elevations (+30 degrees on top), each labelled with its view index";
-    write_file_atomic((fs::path(o.output) / "plots" / f.filename()).string(), png);
-    body += "<figure><img class=\"plot\" style=\"max-width:100%\" alt=\"" + html_escape(caption) + "\" src=\"data:image/png;base64," +
-            base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size()) + "\"><figcaption>" +
-            html_escape(caption) + "</figcaption></figure>\n";
-    ++sum.plots;
+    figure(f.filename().string(), png, caption, " style=\"max-width:100%\"");
   }
   // Stage timings (a log the pipelines write: "stage<TAB>seconds" lines).
   const fs::path timings = fs::path(o.dir) / "timings.txt";

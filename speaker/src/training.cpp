@@ -158,7 +158,7 @@ double train_speaker(const SpeakerTrainOptions& o) {
     if (epoch != order_epoch) {
       order = samples;
       Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+      shuffle(order, rng);
       order_epoch = epoch;
     }
     const size_t first = size_t(it % per_epoch) * size_t(o.batch);

@@ -127,7 +127,7 @@ void write_grid_world(const std::string& out, const GridWorldOptions& o) {
       // Four different palette colours, for the walls at x0 (west), x1 (east), y0 (south), y1 (north).
       std::vector<int> pick(std::size(kPalette));
       for (size_t i = 0; i < pick.size(); ++i) pick[i] = int(i);
-      for (size_t i = pick.size(); i > 1; --i) std::swap(pick[i - 1], pick[rng.below(i)]);
+      shuffle(pick, rng);
       nlohmann::ordered_json walls = nlohmann::ordered_json::object();
       const char* sides[4] = {"west", "east", "south", "north"};
       for (int w = 0; w < 4; ++w) {

@@ -34,11 +34,6 @@ std::vector<double> cuts(double a, double b, int n, Rng& rng) {
   return c;
 }
 
-template <class T>
-void shuffle(std::vector<T>& v, Rng& rng) {
-  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng.below(i)]);
-}
-
 // The types of a floor's n rooms: the ground floor always has a living room and a kitchen, an
 // upper floor a bedroom and a bathroom; the rest from the other types, bedrooms and bathrooms
 // allowed twice.

@@ -28,9 +28,21 @@ double distance_to_segment(const HouseObject& o, const Vec3& a, const Vec3& b) {
 }
 std::string the(const std::string& what) { return "the " + what; }
 
-// Other names a category goes by ("couch" for "sofa"), or null: an instruction draws one.
-const std::vector<std::string>* category_names(const std::string& category) {
-  static const std::map<std::string, std::vector<std::string>> names = {
+// Rugs lie underfoot, doors and railings are the house's structure: none is a landmark to pass
+// or stop by.
+bool is_landmark(const HouseObject& o) { return o.category != "rug" && o.category != "door" && o.category != "railing"; }
+
+// The synonym tables below: a key's names, each naming that key alone; `absent` when the table
+// does not list it.
+using NameTable = std::map<std::string, std::vector<std::string>>;
+std::vector<std::string> names_in(const NameTable& table, const std::string& key, std::vector<std::string> absent) {
+  auto it = table.find(key);
+  return it == table.end() ? absent : it->second;
+}
+
+// Other names a category goes by ("couch" for "sofa"), its own name when none: an instruction draws one.
+std::vector<std::string> category_names(const std::string& category) {
+  static const NameTable names = {
       {"sofa", {"sofa", "couch", "settee"}}, {"armchair", {"armchair", "easy chair"}},
       {"tv", {"tv", "television", "tv screen", "flat screen"}}, {"plant", {"plant", "potted plant", "houseplant"}},
       {"floor lamp", {"floor lamp", "standing lamp", "lamp", "standard lamp"}}, {"bookshelf", {"bookshelf", "bookcase", "shelf of books"}},
@@ -57,20 +69,18 @@ const std::vector<std::string>* category_names(const std::string& category) {
       {"piano bench", {"piano bench", "piano stool"}}, {"guitar", {"guitar", "acoustic guitar"}},
       {"music stand", {"music stand", "sheet music stand"}}, {"mirror", {"mirror", "wall mirror", "looking glass"}},
       {"dishwasher", {"dishwasher", "dish washer"}}, {"ironing board", {"ironing board", "ironing table"}}};
-  auto it = names.find(category);
-  return it == names.end() ? nullptr : &it->second;
+  return names_in(names, category, {category});
 }
 // A colour's names, all naming that one palette entry (furniture.cpp's kObjectColours and
 // house_layout.cpp's kWallColours share the names).
 std::vector<std::string> colour_names(const std::string& colour) {
-  static const std::map<std::string, std::vector<std::string>> names = {
+  static const NameTable names = {
       {"grey", {"grey", "gray"}},        {"purple", {"purple", "violet"}}, {"teal", {"teal", "turquoise"}},
       {"beige", {"beige", "cream"}},     {"silver", {"silver", "metallic"}}, {"red", {"red", "crimson"}},
       {"orange", {"orange", "amber"}},   {"brown", {"brown", "chocolate"}},  {"pink", {"pink", "rose"}},
       {"blue", {"blue", "navy", "cobalt"}}, {"yellow", {"yellow", "mustard"}}, {"black", {"black", "charcoal"}},
       {"white", {"white", "ivory"}},     {"green", {"green", "emerald"}}};
-  auto it = names.find(colour);
-  return it == names.end() ? std::vector<std::string>{colour} : it->second;
+  return names_in(names, colour, {colour});
 }
 std::string colour_word(const std::string& colour, Rng& rng) {
   const std::vector<std::string> names = colour_names(colour);
@@ -78,18 +88,20 @@ std::string colour_word(const std::string& colour, Rng& rng) {
 }
 // "the large green sofa": the size word only for a piece at either end of its category's range.
 std::string object_name(const HouseObject& o, Rng& rng) {
-  const std::vector<std::string>* names = category_names(o.category);
+  const std::vector<std::string> names = category_names(o.category);
   const double size = house_detail::furniture_size_fraction(o);
   std::string adjective;
   if (size >= 0.75) adjective = std::vector<std::string>{"large ", "big ", "wide ", "sizeable "}[rng.below(4)];
   else if (size >= 0 && size <= 0.25) adjective = std::vector<std::string>{"small ", "little ", "narrow ", "compact "}[rng.below(4)];
-  return adjective + colour_word(o.colour, rng) + " " + (names ? (*names)[rng.below(names->size())] : o.category);
+  // A category without other names draws nothing for its name.
+  return adjective + colour_word(o.colour, rng) + " " + (names.size() > 1 ? names[rng.below(names.size())] : names[0]);
 }
 
 // How walls of a pattern and floors of a material are spoken of (each phrase names that one
-// pattern or material: a room described by it stays told apart from the others).
-const std::vector<std::string>& wall_words(const std::string& pattern) {
-  static const std::map<std::string, std::vector<std::string>> w = {
+// pattern or material: a room described by it stays told apart from the others); none for a
+// pattern or material the tables do not know.
+std::vector<std::string> wall_words(const std::string& pattern) {
+  static const NameTable w = {
       {"plaster", {"plain walls", "painted walls", "bare walls"}},
       {"stripes", {"striped walls", "striped wallpaper", "stripy wallpaper"}},
       {"dots", {"dotted walls", "spotted wallpaper", "polka dot wallpaper"}},
@@ -97,12 +109,10 @@ const std::vector<std::string>& wall_words(const std::string& pattern) {
       {"diamonds", {"diamond wallpaper", "diamond patterned walls", "harlequin wallpaper"}},
       {"brick", {"brick walls", "exposed brick", "brickwork"}},
       {"panels", {"panelled walls", "wood panelling", "paneled walls"}}};
-  static const std::vector<std::string> none;
-  auto it = w.find(pattern);
-  return it == w.end() ? none : it->second;
+  return names_in(w, pattern, {});
 }
-const std::vector<std::string>& floor_words(const std::string& material) {
-  static const std::map<std::string, std::vector<std::string>> w = {
+std::vector<std::string> floor_words(const std::string& material) {
+  static const NameTable w = {
       {"wood", {"wooden floor", "wood floor", "floorboards", "hardwood floor"}},
       {"parquet", {"parquet floor", "parquet", "herringbone floor"}},
       {"tiles", {"tiled floor", "tile floor", "floor tiles"}},
@@ -110,14 +120,12 @@ const std::vector<std::string>& floor_words(const std::string& material) {
       {"carpet", {"carpeted floor", "carpet", "fitted carpet"}},
       {"stone", {"stone floor", "flagstones", "slate floor"}},
       {"concrete", {"concrete floor", "bare concrete", "cement floor"}}};
-  static const std::vector<std::string> none;
-  auto it = w.find(material);
-  return it == w.end() ? none : it->second;
+  return names_in(w, material, {});
 }
 // Other names of a room type ("lounge" for "living room"); no name is another type's or a prefix
 // of one, so each names its type alone. A type not listed goes by its own name.
 std::vector<std::string> room_type_names(const std::string& type) {
-  static const std::map<std::string, std::vector<std::string>> names = {
+  static const NameTable names = {
       {"living room", {"living room", "lounge", "sitting room", "family room"}},
       {"kitchen", {"kitchen", "kitchenette"}},
       {"bathroom", {"bathroom", "washroom", "restroom", "powder room"}},
@@ -131,8 +139,7 @@ std::vector<std::string> room_type_names(const std::string& type) {
       {"gym", {"gym", "exercise room", "workout room", "fitness room"}},
       {"library", {"library", "reading room", "book room"}},
       {"music room", {"music room", "practice room", "studio", "band room"}}};
-  auto it = names.find(type);
-  return it == names.end() ? std::vector<std::string>{type} : it->second;
+  return names_in(names, type, {type});
 }
 // A rug's texture (furniture.cpp's kRugPatterns) as an adjective.
 std::string rug_pattern_word(const HouseObject& rug) {
@@ -194,18 +201,15 @@ std::vector<std::vector<std::string>> room_description_groups(const House& house
       walls = walls && house.rooms[i].wall_pattern != room.wall_pattern;
       floors = floors && house.rooms[i].floor_material != room.floor_material;
     }
-  if (walls && !wall_words(room.wall_pattern).empty()) group(wall_words(room.wall_pattern));
-  if (floors && !floor_words(room.floor_material).empty()) group(floor_words(room.floor_material));
+  if (const auto w = wall_words(room.wall_pattern); walls && !w.empty()) group(w);
+  if (const auto f = floor_words(room.floor_material); floors && !f.empty()) group(f);
   // By a piece of furniture no other room of the house holds (not a door, rug or painting).
   for (auto& o : house.objects) {
-    if (o.room != r || o.category == "door" || o.category == "rug" || o.category == "painting" || o.category == "mirror" ||
-        o.category == "railing")
-      continue;
+    if (o.room != r || !is_landmark(o) || o.category == "painting" || o.category == "mirror") continue;
     bool unique = true;
     for (auto& other : house.objects) unique = unique && (other.category != o.category || other.room == r);
     if (unique) {
-      const std::vector<std::string>* names = category_names(o.category);
-      group(names ? *names : std::vector<std::string>{o.category});
+      group(category_names(o.category));
       break;
     }
   }
@@ -315,7 +319,7 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     const HouseObject* best = nullptr;
     double best_d = 1.0;
     for (auto& o : house.objects) {
-      if (o.room != run.room || o.category == "rug" || o.category == "door" || o.category == "railing") continue;
+      if (o.room != run.room || !is_landmark(o)) continue;
       for (size_t i = run.first; i < run.last && i + 1 < walk.size(); ++i) {
         const double d = distance_to_segment(o, g.position(walk[i]), g.position(walk[i + 1]));
         if (d < best_d) best_d = d, best = &o;
@@ -427,8 +431,7 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
   double near_d = 1.3;
   const int end_floor = house.floor_at(end[2] - kCameraHeight);
   for (auto& o : house.objects) {
-    if (o.category == "rug" || o.category == "door" || o.category == "railing") continue;
-    if (house.rooms[size_t(o.room)].floor != end_floor) continue;
+    if (!is_landmark(o) || house.rooms[size_t(o.room)].floor != end_floor) continue;
     const double d = distance_to_box(o, end[0], end[1]);
     if (d < near_d) near_d = d, near = &o;
   }
@@ -453,7 +456,7 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
       return std::atan2((o.min[1] + o.max[1]) / 2 - end[1], (o.min[0] + o.max[0]) / 2 - end[0]);
     };
     for (auto& o : house.objects) {
-      if (&o == near || o.category == "rug" || o.category == "door" || o.category == "railing" || o.category == near->category ||
+      if (&o == near || !is_landmark(o) || o.category == near->category ||
           house.rooms[size_t(o.room)].floor != end_floor || distance_to_box(o, end[0], end[1]) >= 1.3)
         continue;
       const double apart = std::abs(std::remainder(bearing(o) - bearing(*near), 2 * kPi));

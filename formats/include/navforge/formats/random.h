@@ -3,6 +3,8 @@
 // count or the order work is done in: every random choice is a pure function of (seed, what
 // it is about), so sharded and threaded runs make the same choices.
 #include <cstdint>
+#include <utility>
+#include <vector>
 #include <string_view>
 
 namespace navforge {
@@ -38,5 +40,12 @@ class Rng {
  private:
   uint64_t state_;
 };
+
+// Fisher–Yates with rng: the order every seeded shuffle of navforge draws (epoch orders, the
+// pre-training shuffle, the house generator's choices), so the same seed gives the same order.
+template <class T>
+void shuffle(std::vector<T>& v, Rng& rng) {
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng.below(i)]);
+}
 
 }  // namespace navforge
