@@ -19,14 +19,29 @@ THREADS ?= 1
 PY ?= /usr/bin/python3
 BERT_VOCAB = $(SRC)/examples/data/bert-base-uncased-vocab.txt
 
-WORLD = $(DEMO)/world/graphs
-TRAIN = $(DEMO)/instructions_train.json
-AUG = $(DEMO)/synth_train_argmax.json
-UNSEEN = $(DEMO)/instructions_unseen.json
+# The inputs, the demo's unless given (examples/experiment.mk gives its own corpus's).
+WORLD ?= $(DEMO)/world/graphs
+FEATURES ?= $(DEMO)/features
+TRAIN ?= $(DEMO)/instructions_train.json
+AUG ?= $(DEMO)/synth_train_argmax.json
+UNSEEN ?= $(DEMO)/instructions_unseen.json
+PREVALENT_BOTH ?= $(DEMO)/prevalent_both/best.safetensors
+PREVALENT_MLM ?= $(DEMO)/prevalent_mlm/best.safetensors
+# Val seen (VAL: other instructions in the train houses): when given, every follower is validated on
+# it every VAL_EVERY iterations, navigates by its best checkpoint there (train-follower's
+# best.safetensors), and is scored on it too (seen.metrics.json, $(OUT)/experiment_seen.tsv). Without
+# VAL (the demo has no val-seen split) each navigates by its last checkpoint.
+VAL ?=
+VAL_EVERY ?= 100
+CHECKPOINT = $(if $(VAL),best,last)
+SPLITS = unseen $(if $(VAL),seen)
+split_file = $(if $(filter seen,$(1)),$(VAL),$(UNSEEN))
 # The demo's pipeline has run (an order-only prerequisite: the experiment remakes the report).
 DEMO_READY ?= $(DEMO)/report/index.html
-COMMON = --connectivity $(WORLD) --features $(DEMO)/features --threads $(THREADS)
-TRAIN_ARGS = --train $(TRAIN) --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
+COMMON = --connectivity $(WORLD) --features $(FEATURES) --threads $(THREADS)
+# A configuration's training file: TRAIN_<config> (a learning curve's fraction of it) or TRAIN.
+train_of = $(or $(TRAIN_$(1)),$(TRAIN))
+TRAIN_ARGS = --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
 # Teacher forcing, ITERATIONS iterations and train-follower's lr (1e-4) unless a configuration names its own
 # (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
 # set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
@@ -43,9 +58,9 @@ ARGS_scratch =
 ARGS_sample =
 ARGS_aug = --aug $(AUG)
 ARGS_features = --aug $(AUG) --language features --train-features $(OUT)/words/train.safetensors \
-                --aug-features $(OUT)/words/aug.safetensors
-ARGS_finetune = --aug $(AUG) --language prevalent --prevalent $(DEMO)/prevalent_both/best.safetensors --bert-vocab $(BERT_VOCAB)
-ARGS_finetune_mlm = --aug $(AUG) --language prevalent --prevalent $(DEMO)/prevalent_mlm/best.safetensors --bert-vocab $(BERT_VOCAB)
+                --aug-features $(OUT)/words/aug.safetensors $(if $(VAL),--val-features $(OUT)/words/seen.safetensors)
+ARGS_finetune = --aug $(AUG) --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
+ARGS_finetune_mlm = --aug $(AUG) --language prevalent --prevalent $(PREVALENT_MLM) --bert-vocab $(BERT_VOCAB)
 # "Does vision matter?": the best configuration (on the 3-seed run in docs/follower.md: from
 # scratch) with the store's features read as zeros, in training and navigation.
 BLIND_OF ?= scratch
@@ -54,9 +69,11 @@ ARGS_blind = $(ARGS_$(BLIND_OF)) --blind
 FEEDBACK_blind = $(FEEDBACK_$(BLIND_OF))
 ITERATIONS_blind = $(ITERATIONS_$(BLIND_OF))
 LR_blind = $(LR_$(BLIND_OF))
-RUN_features = --word-features $(OUT)/words/unseen.safetensors
-RUN_blind = $(RUN_$(BLIND_OF)) --blind
-TRAINED = scratch sample aug features finetune finetune_mlm blind
+# run-follower's arguments of a configuration on split $(2) (unseen or seen).
+RUN_features = --word-features $(OUT)/words/$(2).safetensors
+RUN_blind = $(call RUN_$(BLIND_OF),$(1),$(2)) --blind
+# EXTRA_TRAINED: configurations a including makefile defines (ARGS_<c>, and TRAIN_<c>, LABEL_<c>, ...).
+TRAINED = scratch sample aug features finetune finetune_mlm blind $(EXTRA_TRAINED)
 CONFIGS ?= random shortest $(TRAINED)
 LABEL_random = random walk (5 moves)
 LABEL_shortest = shortest-path oracle
@@ -68,7 +85,7 @@ LABEL_finetune = PREVALENT fine-tuned, + aug
 LABEL_finetune_mlm = PREVALENT fine-tuned (MLM-only pre-training), + aug
 LABEL_blind = $(LABEL_$(BLIND_OF)), all-zero image features
 
-metrics = $(foreach s,$(SEEDS),$(OUT)/$(1)/seed$(s)/unseen.metrics.json)
+metrics = $(foreach s,$(SEEDS),$(OUT)/$(1)/seed$(s)/$(or $(2),unseen).metrics.json)
 comma := ,
 space := $(empty) $(empty)
 
@@ -78,39 +95,58 @@ all: report
 report: $(OUT)/experiment.tsv
 	$(BIN)/navforge report $(DEMO) -o $(DEMO)/report
 
-$(OUT)/experiment.tsv: $(foreach c,$(CONFIGS),$(call metrics,$(c)))
-	$(PY) $(SRC)/examples/finetune_table.py -o $@ \
-	  --title "Navigation on the held-out houses ($(words $(SEEDS)) seeds, $(ITERATIONS) iterations, last checkpoint)" \
-	  $(foreach c,$(CONFIGS),"$(LABEL_$(c))=$(subst $(space),$(comma),$(strip $(call metrics,$(c))))") > $(OUT)/experiment.md
+CHOSEN = $(if $(VAL),best checkpoint on val seen,last checkpoint)
+table_title = $(1) ($(words $(SEEDS)) seeds, $(ITERATIONS) iterations, $(CHOSEN))
+table_runs = $(foreach c,$(CONFIGS),"$(LABEL_$(c))=$(subst $(space),$(comma),$(strip $(call metrics,$(c),$(1))))")
 
+$(OUT)/experiment.tsv: $(foreach c,$(CONFIGS),$(call metrics,$(c))) $(if $(VAL),$(OUT)/experiment_seen.tsv)
+	$(PY) $(SRC)/examples/finetune_table.py -o $@ --title "$(call table_title,Navigation on the held-out houses)" \
+	  $(call table_runs,unseen) > $(OUT)/experiment.md
+$(OUT)/experiment_seen.tsv: $(foreach c,$(CONFIGS),$(call metrics,$(c),seen))
+	$(PY) $(SRC)/examples/finetune_table.py -o $@ --title "$(call table_title,Navigation on val seen: other paths of the train houses)" \
+	  $(call table_runs,seen) > $(OUT)/experiment_seen.md
+
+ifeq ($(DEMO_READY),$(DEMO)/report/index.html)
 $(DEMO_READY):
 	bash $(SRC)/examples/demo.sh $(BIN) $(DEMO)
+endif
 
 # PREVALENT's word features of each file, from the pre-trained (both losses) encoder.
+words_input = $(if $(filter train,$(1)),$(TRAIN),$(if $(filter aug,$(1)),$(AUG),$(call split_file,$(1))))
 $(OUT)/words/%.safetensors: | $(DEMO_READY)
 	@mkdir -p $(@D)
-	$(BIN)/encode --checkpoint $(DEMO)/prevalent_both/best.safetensors --bert-vocab $(BERT_VOCAB) --threads $(THREADS) \
-	  --instructions $(if $(filter train,$*),$(TRAIN),$(if $(filter aug,$*),$(AUG),$(UNSEEN))) -o $@
+	$(BIN)/encode --checkpoint $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB) --threads $(THREADS) \
+	  --instructions $(call words_input,$*) -o $@
 
-DEPS_features = $(OUT)/words/train.safetensors $(OUT)/words/aug.safetensors $(OUT)/words/unseen.safetensors
+DEPS_features = $(foreach f,train aug $(SPLITS),$(OUT)/words/$(f).safetensors)
 
 define trained_rule
 $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEPS_$(BLIND_OF))) | $(DEMO_READY)
 	@mkdir -p $$(@D)
-	$(BIN)/train-follower $(COMMON) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
-	  --iterations $(call iterations_of,$(1)) --val-every $(call iterations_of,$(1)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
+	$(BIN)/train-follower $(COMMON) --train $(call train_of,$(1)) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
+	  --iterations $(call iterations_of,$(1)) --val-every $(if $(VAL),$(VAL_EVERY),$(call iterations_of,$(1))) \
+	  $(if $(VAL),--val $(VAL)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
 	  $(ARGS_$(1)) --seed $$* -o $$(@D) 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
-$(OUT)/$(1)/seed%/unseen.json: $(OUT)/$(1)/seed%/last.safetensors
-	$(BIN)/run-follower $(COMMON) $(RUN_$(1)) --follower $$< --split $(UNSEEN) -o $$@
+$(foreach split,$(SPLITS),$(call navigated_rule,$(1),$(split)))
+endef
+# navigated_rule CONFIG, SPLIT: the split decoded by the configuration's chosen checkpoint.
+define navigated_rule
+$(OUT)/$(1)/seed%/$(2).json: $(OUT)/$(1)/seed%/last.safetensors
+	$(BIN)/run-follower $(COMMON) $(call RUN_$(1),$(1),$(2)) --follower $$(<D)/$(CHECKPOINT).safetensors \
+	  --split $(call split_file,$(2)) -o $$@
+
 endef
 $(foreach c,$(TRAINED),$(eval $(call trained_rule,$(c))))
 
-$(OUT)/random/seed%/unseen.json: | $(DEMO_READY)
-	@mkdir -p $(@D)
-	$(BIN)/run-follower $(COMMON) --split $(UNSEEN) --policy random --seed $* -o $@
-$(OUT)/shortest/seed%/unseen.json: | $(DEMO_READY)
-	@mkdir -p $(@D)
-	$(BIN)/run-follower $(COMMON) --split $(UNSEEN) --policy shortest -o $@
+define baseline_rules
+$(OUT)/random/seed%/$(1).json: | $(DEMO_READY)
+	@mkdir -p $$(@D)
+	$(BIN)/run-follower $(COMMON) --split $(call split_file,$(1)) --policy random --seed $$* -o $$@
+$(OUT)/shortest/seed%/$(1).json: | $(DEMO_READY)
+	@mkdir -p $$(@D)
+	$(BIN)/run-follower $(COMMON) --split $(call split_file,$(1)) --policy shortest -o $$@
+$(OUT)/%/$(1).metrics.json: $(OUT)/%/$(1).json
+	$(BIN)/eval-nav --connectivity $(WORLD) --split $(1)=$(call split_file,$(1)) --trajectories $$< -o $$@ > $$(@D)/$(1).txt
 
-$(OUT)/%/unseen.metrics.json: $(OUT)/%/unseen.json
-	$(BIN)/eval-nav --connectivity $(WORLD) --split unseen=$(UNSEEN) --trajectories $< -o $@ > $(@D)/unseen.txt
+endef
+$(foreach split,$(SPLITS),$(eval $(call baseline_rules,$(split))))
