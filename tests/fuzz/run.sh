@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every fuzz target of BUILD for SECONDS each on its checked-in seeds (tests/fuzz/corpus/T)
+# Runs every fuzz target of BUILD for SECONDS each on its checked-in seeds (tests/fuzz/corpus/T, and
+# tests/fuzz/found/T: the inputs earlier long runs found, merge_seeds.sh)
 # and a working corpus that grows across runs (WORK/corpus/T; WORK is $FUZZ_WORK, else BUILD),
 # and prints a line per target:
 # wall and CPU seconds (the fuzzer's own user + system time, less than the wall time when other
@@ -35,8 +36,12 @@ for t in "${targets[@]}"; do
   log="$work/findings/$t.log"
   start=$(date +%s)
   children_cpu; cpu_before=$cpu_now
+  # The working corpus first (libFuzzer adds to the first folder), then the seeds and what earlier
+  # long runs found (merge_seeds.sh).
+  seeds=("$here/corpus/$t")
+  [[ ! -d "$here/found/$t" ]] || seeds+=("$here/found/$t")
   "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$work/findings/$t/" "$work/corpus/$t" "$here/corpus/$t" > "$log" 2>&1
+    -artifact_prefix="$work/findings/$t/" "$work/corpus/$t" "${seeds[@]}" > "$log" 2>&1
   rc=$?
   took=$(($(date +%s) - start))
   children_cpu; cpu=$((cpu_now - cpu_before))
