@@ -289,7 +289,7 @@ ReportSummary write_report(const ReportOptions& o) {
   }
   // Navigation experiments (examples/finetune_table.py's TSV: a '# title' line, a header, rows of
   // configuration, seeds, episodes, then mean and sd of SR, SPL, nDTW).
-  for (const char* rel : {"navigation/experiment.tsv", "finetune/experiment.tsv"}) {
+  for (const char* rel : {"navigation/experiment.tsv", "finetune/experiment.tsv", "finetune/experiment_seen.tsv"}) {
     const fs::path table = fs::path(o.dir) / rel;
     if (!fs::exists(table)) continue;
     const std::vector<std::string> lines = read_lines(table.string());
@@ -310,7 +310,7 @@ ReportSummary write_report(const ReportOptions& o) {
       rows += "</tr>\n";
     }
     body += "<h2>" + html_escape(lines[0].substr(2)) + "</h2>\n";
-    plot(fs::path(rel).parent_path().string() + "_experiment",
+    plot(fs::path(rel).parent_path().string() + "_" + fs::path(rel).stem().string(),
          bar_chart("SR and SPL by configuration (numbered as in the table)", labels, means, {"SR", "SPL"}, "mean"),
          "Navigation: mean SR and SPL over the seeds");
     body += "<table><tr><th>#</th><th>configuration</th><th>seeds</th><th>episodes</th><th>SR</th><th>SPL</th>"

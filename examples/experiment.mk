@@ -1,0 +1,171 @@
+# PREVALENT's experiment in its own regime, in miniature (docs/follower.md, "PREVALENT's experiment"):
+#   make -f examples/experiment.mk -j2 EXP=experiment          # -> EXP/finetune/experiment{,_seen}.md
+#   make -f examples/experiment.mk -j2 EXP=... corpus          # up to the pre-trained encoders
+# The regime, scaled down from R2R + PREVALENT:
+#   - a backbone trained on BACKBONE_HOUSES other houses (the stand-in for ImageNet: none of them is
+#     in the experiment), at 4 views a viewpoint (docs/featurize.md: room type 0.341 on new houses);
+#   - TRAIN_HOUSES train houses (R2R: 61 scenes) and UNSEEN_HOUSES held-out ones (R2R val unseen: 11);
+#   - "human" data is scarce: template instructions (3 a path) on HUMAN_PATHS paths of the train
+#     houses (R2R: 14,039 on 4,675 paths); val seen: 3 instructions on each of VAL_SEEN_PATHS other
+#     paths of the train houses; val unseen: UNSEEN_PATHS paths of the held-out houses;
+#   - synthesized data is plentiful: the speaker, trained on the human set alone, writes for every
+#     R2R-like path of the train houses (sample-paths --all, val seen's pairs left out) its argmax
+#     instruction (the follower's augmentation, as EnvDrop's) and PER_PATH sampled ones; with the
+#     human set these are the pre-training triplets (PREVALENT: 178K paths, 1,020K instructions);
+#   - the encoder pre-trained PRETRAIN_STEPS steps with both losses and with MLM alone, its
+#     checkpoint chosen on val seen's triplets;
+#   - the follower fine-tuned in each configuration of examples/finetune.mk, 3 seeds, its checkpoint
+#     chosen on val seen, then val seen and val unseen navigated and scored; the learning-curve rows
+#     train from scratch and PREVALENT fine-tuned on 10% and 30% of the human set.
+# Nothing is chosen on the held-out houses. Resumable: every stage's target is written last.
+SRC := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
+BIN ?= $(SRC)/build/bin
+EXP ?= experiment
+PY ?= /usr/bin/python3
+# Threads of the stages that run alone (world, backbone, features); the follower and pre-training
+# runs take one each and run side by side under make -j.
+BIG_THREADS ?= $(shell nproc)
+BACKBONE_HOUSES ?= 124
+BACKBONE_HOUSE_ARGS ?= --prefix cc --seed 11 --floors 1-2 --rooms 3-4
+BACKBONE_ARGS ?= --views 4 --epochs 5 --batch 32 --lr 1e-3 --seed 1
+TRAIN_HOUSES ?= 40
+UNSEEN_HOUSES ?= 8
+HOUSE_ARGS ?= --prefix house --seed 21 --floors 1-2 --rooms 3-4
+HUMAN_PATHS ?= 1500
+VAL_SEEN_PATHS ?= 250
+UNSEEN_PATHS ?= 500
+SPEAKER_ARGS ?= --min-count 1 --iterations 600 --batch 32 --hidden 128 --word-embedding 64 --dropout 0.3 --lr 3e-3 \
+  --val-every 150 --val-paths 100 --log-every 100 --seed 1
+PER_PATH ?= 3
+PRETRAIN_ARGS ?= --config tiny --steps 6000 --batch 32 --lr 1e-3 --eval-every 500 --log-every 250 --seed 1
+BERT_VOCAB = $(SRC)/examples/data/bert-base-uncased-vocab.txt
+VIEW_ARGS = --width 128 --height 96 --input-size 64x48
+
+BB = $(EXP)/backbone_world
+WORLD_DIR = $(EXP)/world
+GRAPHS = $(WORLD_DIR)/graphs
+STORE = $(EXP)/features
+CORPUS_READY = $(EXP)/corpus.done
+
+.PHONY: experiment corpus
+.SECONDARY:
+# The tables, then the report page (finetune.mk's report: navforge report EXP).
+experiment: report
+corpus: $(CORPUS_READY)
+
+# A world: houses -> graphs from the meshes -> skyboxes (face 128) under $(1); $(2) houses, make-houses arguments $(3).
+define world_rules
+$(1)/houses/scans.txt:
+	$(BIN)/make-houses --houses $(2) $(3) --threads $(BIG_THREADS) -o $$(@D)
+$(1)/graphs/scans.txt: $(1)/houses/scans.txt
+	$(BIN)/mesh-graph --meshes $(1)/houses --seed 1 --threads $(BIG_THREADS) -o $$(@D) 2> $(1)/graphs_report.txt
+$(1)/images/.complete: $(1)/graphs/scans.txt
+	$(BIN)/render-skyboxes --connectivity $(1)/graphs --meshes $(1)/houses --face-size 128 --threads $(BIG_THREADS) \
+	  -o $$(@D) && touch $$@
+endef
+$(eval $(call world_rules,$(BB),$(BACKBONE_HOUSES),$(BACKBONE_HOUSE_ARGS)))
+$(eval $(call world_rules,$(WORLD_DIR),$(shell echo $$(( $(TRAIN_HOUSES) + $(UNSEEN_HOUSES) ))),$(HOUSE_ARGS)))
+
+# The backbone: all but the last 4 backbone houses train it, those 4 score it.
+$(EXP)/backbone.safetensors: $(BB)/images/.complete
+	head -n -4 $(BB)/graphs/scans.txt > $(BB)/train_scans.txt
+	tail -n 4 $(BB)/graphs/scans.txt > $(BB)/val_scans.txt
+	$(BIN)/train-backbone --connectivity $(BB)/graphs --images $(BB)/images --houses $(BB)/houses \
+	  --scans-file $(BB)/train_scans.txt --val-scans-file $(BB)/val_scans.txt $(VIEW_ARGS) $(BACKBONE_ARGS) \
+	  --threads $(BIG_THREADS) -o $@ 2> $(EXP)/backbone.txt || (cat $(EXP)/backbone.txt; exit 1)
+
+$(STORE)/manifest.json: $(EXP)/backbone.safetensors $(WORLD_DIR)/images/.complete
+	$(BIN)/featurize --connectivity $(GRAPHS) --images $(WORLD_DIR)/images --model $< --preset torchvision $(VIEW_ARGS) \
+	  --per-shard 128 --threads $(BIG_THREADS) -o $(STORE)
+
+$(EXP)/train_scans.txt: $(GRAPHS)/scans.txt
+	head -n $(TRAIN_HOUSES) $< > $@
+$(EXP)/unseen_scans.txt: $(GRAPHS)/scans.txt
+	tail -n $(UNSEEN_HOUSES) $< > $@
+
+# Paths: the human set's, val seen's (other pairs of the train houses), val unseen's, and every
+# R2R-like pair of the train houses but val seen's (the speaker's).
+sample = $(BIN)/sample-paths --connectivity $(GRAPHS) --threads 1
+$(EXP)/paths/human.json: $(EXP)/train_scans.txt
+	@mkdir -p $(@D)
+	$(sample) --scans-file $< -n $(HUMAN_PATHS) --seed 2 -o $@
+$(EXP)/paths/val_seen.json: $(EXP)/train_scans.txt $(EXP)/paths/human.json
+	$(sample) --scans-file $< -n $(VAL_SEEN_PATHS) --seed 3 --exclude-pairs $(EXP)/paths/human.json --exclude-reversed \
+	  --path-id-base 2000000 -o $@
+$(EXP)/paths/unseen.json: $(EXP)/unseen_scans.txt
+	@mkdir -p $(@D)
+	$(sample) --scans-file $< -n $(UNSEEN_PATHS) --seed 4 --path-id-base 3000000 -o $@
+$(EXP)/paths/all.json: $(EXP)/train_scans.txt $(EXP)/paths/val_seen.json
+	$(sample) --scans-file $< --all --exclude-pairs $(EXP)/paths/val_seen.json --exclude-reversed --seed 5 \
+	  --path-id-base 4000000 -o $@
+
+# Template ("human") instructions, 3 a path; the learning curve's 10% and 30% (the first paths:
+# the sample is in random order).
+$(EXP)/instructions/%.json: $(EXP)/paths/%.json $(WORLD_DIR)/houses/scans.txt
+	@mkdir -p $(@D)
+	$(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) --paths $< -k 3 \
+	  --seed $(if $(filter human,$*),1,$(if $(filter val_seen,$*),2,3)) -o $@
+$(EXP)/instructions/human_%pc.json: $(EXP)/instructions/human.json
+	$(PY) -c "import json, sys; d = json.load(open(sys.argv[1])); json.dump(d[:len(d) * int(sys.argv[2]) // 100], open(sys.argv[3] + '.tmp', 'w'), indent=1)" \
+	  $< $* $@ && mv $@.tmp $@
+
+$(EXP)/speaker/best.safetensors: $(EXP)/instructions/human.json $(EXP)/instructions/val_seen.json $(STORE)/manifest.json
+	rm -rf $(@D)
+	$(BIN)/train-speaker --connectivity $(GRAPHS) --features $(STORE) --train $< --val $(EXP)/instructions/val_seen.json \
+	  $(SPEAKER_ARGS) --threads $(BIG_THREADS) -o $(@D) 2> $(EXP)/speaker.txt || (cat $(EXP)/speaker.txt; exit 1)
+
+synth = $(BIN)/synth-instructions --speaker $(EXP)/speaker/best.safetensors --connectivity $(GRAPHS) --features $(STORE) \
+  --paths $(EXP)/paths/all.json --threads $(BIG_THREADS)
+$(EXP)/synth/argmax.json: $(EXP)/speaker/best.safetensors $(EXP)/paths/all.json
+	@mkdir -p $(@D)
+	$(synth) --mode argmax -o $@
+$(EXP)/synth/sample.json: $(EXP)/speaker/best.safetensors $(EXP)/paths/all.json
+	@mkdir -p $(@D)
+	$(synth) --mode sample -k $(PER_PATH) --seed 1 -o $@
+
+# Triplets and pre-training shards: the train houses' (human + synthesized, repeats dropped), val seen's.
+$(EXP)/triplets/manifest.json: $(EXP)/instructions/human.json $(EXP)/synth/argmax.json $(EXP)/synth/sample.json
+	@if [ -f $@ ]; then rm -rf $(@D); fi
+	$(BIN)/make-triplets --instructions $^ --unique --connectivity $(GRAPHS) --features $(STORE) \
+	  --threads $(BIG_THREADS) -o $(@D)
+$(EXP)/triplets_seen/manifest.json: $(EXP)/instructions/val_seen.json $(STORE)/manifest.json
+	@if [ -f $@ ]; then rm -rf $(@D); fi
+	$(BIN)/make-triplets --instructions $< --connectivity $(GRAPHS) --features $(STORE) --threads $(BIG_THREADS) -o $(@D)
+define shards_rule
+$(EXP)/pretrain$(1)/manifest.json: $(EXP)/triplets$(1)/manifest.json
+	@if [ -f $$@ ]; then rm -rf $$(@D); fi
+	$(BIN)/pretrain-shards --triplets $$(<D) --bert-vocab $(BERT_VOCAB) --per-shard 4096 --seed 1 --threads $(BIG_THREADS) -o $$(@D)
+endef
+$(eval $(call shards_rule,))
+$(eval $(call shards_rule,_seen))
+
+# The encoder, both losses and MLM alone, validated (and its checkpoint chosen) on val seen.
+$(EXP)/prevalent_%/best.safetensors: $(EXP)/pretrain/manifest.json $(EXP)/pretrain_seen/manifest.json
+	$(BIN)/pretrain $(PRETRAIN_ARGS) --loss $* --data $(EXP)/pretrain --val-data $(EXP)/pretrain_seen --features $(STORE) \
+	  --threads 1 -o $(@D) > $(EXP)/prevalent_$*.txt 2>&1 || (cat $(EXP)/prevalent_$*.txt; exit 1)
+
+$(CORPUS_READY): $(EXP)/prevalent_both/best.safetensors $(EXP)/prevalent_mlm/best.safetensors \
+                 $(EXP)/instructions/unseen.json $(EXP)/instructions/human_10pc.json $(EXP)/instructions/human_30pc.json
+	touch $@
+
+# The downstream runs: examples/finetune.mk on this corpus, with val seen, into EXP/finetune.
+OUT = $(EXP)/finetune
+DEMO = $(EXP)
+DEMO_READY = $(CORPUS_READY)
+WORLD = $(GRAPHS)
+FEATURES = $(STORE)
+TRAIN = $(EXP)/instructions/human.json
+AUG = $(EXP)/synth/argmax.json
+VAL = $(EXP)/instructions/val_seen.json
+UNSEEN = $(EXP)/instructions/unseen.json
+ITERATIONS ?= 1000
+VAL_EVERY ?= 200
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc
+$(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
+  $(eval TRAIN_finetune_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
+  $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
+  $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
+  $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug, $(p)% of the templates))
+CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune sample aug features \
+  finetune_mlm blind
+include $(SRC)/examples/finetune.mk
