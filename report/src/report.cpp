@@ -87,6 +87,40 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+// A pretrain run's validation curve (its train_log.tsv): the steps with a validation and the
+// validation MLM and action accuracies at each.
+struct ValidationCurve {
+  std::vector<std::string> steps;
+  std::vector<double> mlm, action;
+};
+
+ValidationCurve read_validation_curve(const fs::path& log) {
+  const std::vector<std::string> lines = read_lines(log.string());
+  std::vector<std::string> header;
+  if (!lines.empty()) {
+    std::stringstream ss(lines[0]);
+    for (std::string f; std::getline(ss, f, '\t');) header.push_back(f);
+  }
+  auto column = [&](const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw InputError(log.string(), "line 1", std::string("has no column '") + name + "'");
+    return size_t(it - header.begin());
+  };
+  const size_t step = column("step"), mlm = column("val_mlm_acc"), action = column("val_action_acc");
+  ValidationCurve c;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    std::vector<std::string> f;
+    std::stringstream ss(lines[i]);
+    for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+    if (f.size() != header.size()) throw InputError(log.string(), "line " + std::to_string(i + 1), "has the wrong number of fields");
+    if (f[mlm].empty()) continue;  // a training line without a validation
+    c.steps.push_back(f[step]);
+    c.mlm.push_back(std::atof(f[mlm].c_str()));
+    c.action.push_back(std::atof(f[action].c_str()));
+  }
+  return c;
+}
+
 std::vector<double> fractions(const std::vector<double>& counts) {
   double total = 0;
   for (double c : counts) total += c;
@@ -241,6 +275,21 @@ ReportSummary write_report(const ReportOptions& o) {
     plot("teacher_actions", bar_chart("Teacher action (candidate index, by |relative heading|) in " + actions_of, a,
                                       {fractions(actions)}, {"triplets"}, "fraction"),
          "Teacher actions of the triplets");
+  }
+  // Pre-training curves: every prevalent_*/train_log.tsv of pretrain runs at the top of the folder.
+  std::vector<fs::path> runs;
+  for (auto& e : fs::directory_iterator(o.dir))
+    if (e.is_directory() && e.path().filename().string().rfind("prevalent_", 0) == 0 && fs::exists(e.path() / "train_log.tsv"))
+      runs.push_back(e.path());
+  std::sort(runs.begin(), runs.end());
+  if (!runs.empty()) body += "<h2>Pre-training</h2>\n";
+  for (auto& run : runs) {
+    const ValidationCurve c = read_validation_curve(run / "train_log.tsv");
+    if (c.steps.empty()) continue;
+    const std::string name = run.filename().string();
+    plot("pretrain_" + name.substr(10),
+         bar_chart("Validation accuracy by step (" + name + ")", c.steps, {c.mlm, c.action}, {"MLM", "action"}, "accuracy"),
+         "The encoder's validation MLM and action accuracies (" + name + "/train_log.tsv)");
   }
   // Contact sheets of views (featurize --dump-views writes them: views_<name>.png at the top of the
   // folder), embedded as they are, so the page shows what the backbone was shown.

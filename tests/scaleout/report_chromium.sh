@@ -10,7 +10,7 @@ report="$demo.report"
 rm -rf "$report"
 "$bin/navforge" report "$demo" -o "$report"
 for f in index.html plots/path_edges.png plots/path_distance.png plots/instruction_words.png plots/teacher_actions.png \
-         plots/stage_seconds.png; do
+         plots/stage_seconds.png plots/pretrain_both.png plots/pretrain_mlm.png; do
   [[ -s "$report/$f" ]] || { echo "missing: $report/$f"; exit 1; }
 done
 # The demo's four contact sheets (a bedroom, a kitchen, a living room, a flight), each on the page.
