@@ -17,7 +17,8 @@
 #   - the follower fine-tuned in each configuration of examples/finetune.mk, 3 seeds, its checkpoint
 #     chosen on val seen, then val seen and val unseen navigated and scored; the learning-curve rows
 #     train from scratch and PREVALENT fine-tuned on 10% and 30% of the human set.
-# Nothing is chosen on the held-out houses. Resumable: every stage's target is written last.
+# Nothing is chosen on the held-out houses. Resumable: every stage's target is written last, and the
+# trainings (pretrain, train-follower) resume a killed run from its last checkpoint.
 SRC := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
 BIN ?= $(SRC)/build/bin
 EXP ?= experiment
@@ -140,9 +141,13 @@ $(eval $(call shards_rule,))
 $(eval $(call shards_rule,_seen))
 
 # The encoder, both losses and MLM alone, validated (and its checkpoint chosen) on val seen.
+# Trained in <run>.partial and renamed when finished; a killed run resumes from its last checkpoint.
 $(EXP)/prevalent_%/best.safetensors: $(EXP)/pretrain/manifest.json $(EXP)/pretrain_seen/manifest.json
+	@rm -rf $(@D) && mkdir -p $(@D).partial
 	$(BIN)/pretrain $(PRETRAIN_ARGS) --loss $* --data $(EXP)/pretrain --val-data $(EXP)/pretrain_seen --features $(STORE) \
-	  --threads 1 -o $(@D) > $(EXP)/prevalent_$*.txt 2>&1 || (cat $(EXP)/prevalent_$*.txt; exit 1)
+	  $(if $(wildcard $(@D).partial/last.safetensors),--resume $(@D).partial/last.safetensors) \
+	  --threads 1 -o $(@D).partial > $(EXP)/prevalent_$*.txt 2>&1 || (cat $(EXP)/prevalent_$*.txt; exit 1)
+	@mv $(@D).partial $(@D)
 
 $(CORPUS_READY): $(EXP)/prevalent_both/best.safetensors $(EXP)/prevalent_mlm/best.safetensors \
                  $(EXP)/instructions/unseen.json $(EXP)/instructions/human_10pc.json $(EXP)/instructions/human_30pc.json

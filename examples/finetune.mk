@@ -121,12 +121,16 @@ $(OUT)/words/%.safetensors: | $(DEMO_READY)
 DEPS_features = $(foreach f,train aug $(SPLITS),$(OUT)/words/$(f).safetensors)
 
 define trained_rule
+# A run trains in <seed>.partial and is renamed when it finishes, so a killed run leaves no target;
+# the rerun resumes from the partial run's last checkpoint (written every --val-every), exactly.
 $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEPS_$(BLIND_OF))) | $(DEMO_READY)
-	@mkdir -p $$(@D)
+	@rm -rf $$(@D) && mkdir -p $$(@D).partial
 	$(BIN)/train-follower $(COMMON) --train $(call train_of,$(1)) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
 	  --iterations $(call iterations_of,$(1)) --val-every $(if $(VAL),$(VAL_EVERY),$(call iterations_of,$(1))) \
 	  $(if $(VAL),--val $(VAL)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
-	  $(ARGS_$(1)) --seed $$* -o $$(@D) 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
+	  $(ARGS_$(1)) --seed $$* $$(if $$(wildcard $$(@D).partial/last.safetensors),--resume $$(@D).partial/last.safetensors) \
+	  -o $$(@D).partial 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
+	@mv $$(@D).partial $$(@D)
 $(foreach split,$(SPLITS),$(call navigated_rule,$(1),$(split)))
 endef
 # navigated_rule CONFIG, SPLIT: the split decoded by the configuration's chosen checkpoint.
