@@ -87,6 +87,14 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+// The tab-separated fields of one line of a TSV.
+std::vector<std::string> tab_fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+  return f;
+}
+
 // A pretrain run's validation curve (its train_log.tsv): the steps with a validation and the
 // validation MLM and action accuracies at each.
 struct ValidationCurve {
@@ -96,11 +104,7 @@ struct ValidationCurve {
 
 ValidationCurve read_validation_curve(const fs::path& log) {
   const std::vector<std::string> lines = read_lines(log.string());
-  std::vector<std::string> header;
-  if (!lines.empty()) {
-    std::stringstream ss(lines[0]);
-    for (std::string f; std::getline(ss, f, '\t');) header.push_back(f);
-  }
+  const std::vector<std::string> header = lines.empty() ? std::vector<std::string>{} : tab_fields(lines[0]);
   auto column = [&](const char* name) {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end()) throw InputError(log.string(), "line 1", std::string("has no column '") + name + "'");
@@ -109,9 +113,7 @@ ValidationCurve read_validation_curve(const fs::path& log) {
   const size_t step = column("step"), mlm = column("val_mlm_acc"), action = column("val_action_acc");
   ValidationCurve c;
   for (size_t i = 1; i < lines.size(); ++i) {
-    std::vector<std::string> f;
-    std::stringstream ss(lines[i]);
-    for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+    const std::vector<std::string> f = tab_fields(lines[i]);
     if (f.size() != header.size()) throw InputError(log.string(), "line " + std::to_string(i + 1), "has the wrong number of fields");
     if (f[mlm].empty()) continue;  // a training line without a validation
     c.steps.push_back(f[step]);
@@ -347,9 +349,7 @@ ReportSummary write_report(const ReportOptions& o) {
     std::vector<std::vector<double>> means(2);
     std::string rows;
     for (size_t i = 2; i < lines.size(); ++i) {
-      std::vector<std::string> c;
-      std::stringstream ss(lines[i]);
-      for (std::string f; std::getline(ss, f, '\t');) c.push_back(f);
+      const std::vector<std::string> c = tab_fields(lines[i]);
       if (c.size() != 9) throw InputError(table.string(), "line " + std::to_string(i + 1), "needs 9 tab-separated fields");
       labels.push_back(std::to_string(labels.size() + 1));
       means[0].push_back(std::atof(c[3].c_str()));
