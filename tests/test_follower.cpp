@@ -146,6 +146,36 @@ TEST_F(FollowerTraining, A2cIsDeterministicAndResumes) {
   EXPECT_TRUE(ck.has("adam.critic.0.weight.exp_avg")) << "the critic has no optimizer state: it got no gradient";
 }
 
+// --resume's one rule (common/resume_option.h): the checkpoint decides the model, so a model option
+// given with a different value is an error naming both values (it was silently ignored); the run's
+// folder stands for its last.safetensors, and a folder without one is named.
+TEST_F(FollowerTraining, ResumeTakesTheRunsFolderAndRefusesAnotherModel) {
+  NAVFORGE_NEED_SHARED();
+  const std::string a = dir_.file("a"), b = dir_.file("b");
+  auto r = test::run(train_cmd(a, 8, "--val-every 4"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(train_cmd(b, 4, "--val-every 4"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string base = test::tool("train-follower") + " --connectivity " + test::connectivity_dir() + " --train " +
+                           train_ + " --vocab " + test::shared_dir() + "/data/r2r/train_vocab.txt --batch 16 " +
+                           "--threads 1 --log-every 1000 --val-every 4 --iterations 8 ";
+  r = test::run(base + "--hidden 128 --resume " + b + "/last.safetensors -o " + b);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("hidden 64, the command line --hidden 128"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(b + "/last.safetensors"), std::string::npos) << r.output;
+  r = test::run(base + "--language prevalent --resume " + b + " -o " + b);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("language embedding, the command line --language prevalent"), std::string::npos) << r.output;
+  // The folder, without the model options (the checkpoint's are used): the straight run's bytes.
+  r = test::run(base + "--resume " + b + " -o " + b);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(a + "/last.safetensors"), read_file(b + "/last.safetensors")) << "resumed from the folder";
+  fs::create_directories(dir_.file("empty"));
+  r = test::run(base + "--resume " + dir_.file("empty") + " -o " + b);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("without last.safetensors"), std::string::npos) << r.output;
+}
+
 TEST_F(FollowerTraining, PrevalentWordFeaturesAndFineTuning) {
   NAVFORGE_NEED_SHARED();
   const std::string bert = test::shared_dir() + "/data/bert/bert-base-uncased-vocab.txt";

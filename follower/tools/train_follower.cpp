@@ -1,6 +1,7 @@
 // train-follower: R2R-format instructions + house graphs + a feature store -> the EnvDrop follower.
 #include <thread>
 
+#include "navforge/common/resume_option.h"
 #include "navforge/common/tool.h"
 #include "navforge/follower/training.h"
 #include "navforge/formats/error.h"
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--vocab", o.vocab_file, "vocabulary file (train_vocab.txt); default: built from --train");
   app.add_option("--min-count", o.min_count, "least count of a word in the built vocabulary")->capture_default_str();
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
-  app.add_option("--resume", o.resume, "continue from DIR/last.safetensors");
+  add_resume_option(app, &o.resume);
   app.add_option("--language", language,
                  "embedding (learned from scratch), features (PREVALENT word features from `encode`) or prevalent "
                  "(the PREVALENT encoder, fine-tuned)")->capture_default_str();
@@ -60,6 +61,9 @@ int main(int argc, char** argv) {
   return tool_main(app, argc, argv, [&] {
     if (!follower_language_from_name(language, &o.model.language))
       throw InputError("", "--language", "'" + language + "' is not embedding, features or prevalent");
+    check_resume_options(app, &o.resume, {{"--language", "language"}, {"--hidden", "hidden"},
+                                          {"--word-embedding", "word_embedding"}, {"--dropout", "dropout"},
+                                          {"--feature-dropout", "feature_dropout"}});
     const double best = train_follower(o);
     std::fprintf(stderr, "train-follower: done; best validation SR %.4f -> %s\n", best, o.output_dir.c_str());
   });

@@ -2,6 +2,7 @@
 #include <thread>
 
 #include "navforge/common/agent_option.h"
+#include "navforge/common/resume_option.h"
 #include "navforge/common/tool.h"
 #include "navforge/speaker/training.h"
 
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("--vocab", o.vocab_file, "vocabulary file (train_vocab.txt); default: built from --train");
   app.add_option("--min-count", o.min_count, "least count of a word in the built vocabulary")->capture_default_str();
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
-  app.add_option("--resume", o.resume, "continue from DIR/last.safetensors");
+  add_resume_option(app, &o.resume);
   app.add_option("--iterations", o.iterations, "training iterations (batches)")->capture_default_str();
   app.add_option("--batch", o.batch, "instructions per batch")->capture_default_str();
   app.add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
@@ -38,6 +39,8 @@ int main(int argc, char** argv) {
   add_agent_option(app, &o.agent);
   app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
+    check_resume_options(app, &o.resume, {{"--hidden", "hidden"}, {"--word-embedding", "word_embedding"},
+                                          {"--dropout", "dropout"}, {"--feature-dropout", "feature_dropout"}});
     const double best = train_speaker(o);
     std::fprintf(stderr, "train-speaker: done; best validation BLEU-4 %.4f -> %s\n", best, o.output_dir.c_str());
   });

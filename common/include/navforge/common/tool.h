@@ -1,7 +1,7 @@
 #pragma once
 // What every navforge executable shares (in the spirit of llama.cpp's common/ and samtools'
 // sam_opts): exit codes, --version, memory settings, and the option sets in this folder
-// (agent_option.h; the scale-out stages' --shard in navforge/dist/dist.h). No library links this.
+// (agent_option.h, resume_option.h; the scale-out stages' --shard in navforge/dist/dist.h). No library links this.
 //
 // Exit codes: 0 success, 1 bad input or usage (message names file, record, problem),
 // 2 internal error.
