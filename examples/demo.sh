@@ -152,7 +152,8 @@ trap 'kill $sample_run 2>/dev/null || true' EXIT
 pretrain_threads=$(( threads > 1 ? threads - 1 : 1 ))
 for loss in both mlm; do
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
-    --loss $loss --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 --threads "$pretrain_threads" \
+    --loss $loss --action-head candidates --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 \
+    --threads "$pretrain_threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
 "$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
@@ -200,7 +201,7 @@ import numpy as np, navforge_data as nd
 a = nd.PretrainReader(sys.argv[2]).column('teacher_action'); print('%.4f' % (np.bincount(a).max() / len(a)))" "$src/python" "$out/pretrain_unseen")
 echo "pre-training (tiny, 150 steps) on the held-out houses: $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_both.txt")"
 echo "  without the action loss:                           $(sed -n 's/^final: loss [0-9.]*, //p' "$out/prevalent_mlm.txt")"
-echo "  chance: MLM 1/30522, action 1/36 (uniform), $majority (always the most common action)"
+echo "  chance: MLM 1/30522; action $majority (always the most common action: STOP or a candidate)"
 echo "navigation on the held-out houses, one seed (the 3-seed table: make -f examples/finetune.mk):"
 sed 's/^/  /' "$out/navigation/experiment.md"
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "time:                 %.1f s\n", b - a }'

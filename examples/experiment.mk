@@ -38,7 +38,8 @@ UNSEEN_PATHS ?= 500
 SPEAKER_ARGS ?= --min-count 1 --iterations 600 --batch 32 --hidden 128 --word-embedding 64 --dropout 0.3 --lr 3e-3 \
   --val-every 150 --val-paths 100 --log-every 100 --seed 1
 PER_PATH ?= 3
-PRETRAIN_ARGS ?= --config tiny --steps 6000 --batch 32 --lr 1e-3 --eval-every 500 --log-every 250 --seed 1
+PRETRAIN_ARGS ?= --config tiny --action-head candidates --steps 6000 --batch 32 --lr 1e-3 --eval-every 500 --log-every 250 \
+  --seed 1
 BERT_VOCAB = $(SRC)/examples/data/bert-base-uncased-vocab.txt
 VIEW_ARGS = --width 128 --height 96 --input-size 64x48
 

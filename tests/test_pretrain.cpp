@@ -133,6 +133,55 @@ TEST(Prevalent, ModelGradientsMatchFiniteDifferencesWithTiedMlmHead) {
   EXPECT_EQ(embeddings, 1);
 }
 
+// The candidates head: gradients by finite differences through the gathered vision outputs, the
+// angle embedding and the pooled query; padded candidates take no probability and their views
+// and angles change nothing; STOP is logit 0 (PREVALENT's numbering).
+TEST(Prevalent, CandidatesHeadGradientsAndPadding) {
+  torch::manual_seed(6);
+  PrevalentConfig c = small_config();
+  c.action_head = "candidates";
+  Prevalent model(c);
+  model->to(torch::kDouble);
+  EXPECT_THROW(model->action_logits(torch::zeros({1, c.hidden}, torch::kDouble)), std::logic_error);
+  auto ids = torch::tensor({2, 7, 9, 3, 0, 2, 11, 3, 0, 0}, torch::kLong).view({2, 5});
+  auto mask = (ids != 0).to(torch::kLong);
+  auto visual = torch::randn({2, 4, c.visual_dim}, torch::kDouble);
+  auto views = torch::tensor({2, 0, 3, 1, -1, -1}, torch::kLong).view({2, 3});  // 3 and 1 candidates
+  auto angles = torch::randn({2, 3, 4}, torch::kDouble);
+  auto actions = torch::tensor({3, 1}, torch::kLong);  // the third candidate; the only one
+  auto loss = [&] {
+    auto out = model->forward(ids, mask, visual);
+    return torch::nn::functional::cross_entropy(model->candidate_logits(out, views, angles), actions);
+  };
+  EXPECT_LT(worst_gradient_error(loss, model->parameters(), 3), 1e-5);
+  EXPECT_EQ(c.parameters(), [&] {
+    int64_t n = 0;
+    for (auto& p : model->parameters()) n += p.numel();
+    return n;
+  }());
+  model->eval();
+  torch::NoGradGuard ng;
+  auto out = model->forward(ids, mask, visual);
+  auto logits = model->candidate_logits(out, views, angles);
+  ASSERT_EQ(logits.sizes(), (std::vector<int64_t>{2, 4}));
+  auto p = torch::softmax(logits, 1);
+  EXPECT_LT(p[1][2].item<double>() + p[1][3].item<double>(), 1e-12);
+  auto other_angles = angles.clone();
+  other_angles[1].slice(0, 1, 3).normal_();
+  auto other_views = views.clone();
+  other_views[1][2] = -1;
+  EXPECT_TRUE(torch::allclose(logits, model->candidate_logits(out, other_views, other_angles)));
+  // Candidate k's logit reads view views[k]: swapping two candidates swaps their logits.
+  auto swapped_views = torch::tensor({3, 0, 2, 1, -1, -1}, torch::kLong).view({2, 3});
+  auto swapped_angles = angles.clone();
+  swapped_angles[0][0] = angles[0][2];
+  swapped_angles[0][2] = angles[0][0];
+  auto s = model->candidate_logits(out, swapped_views, swapped_angles);
+  EXPECT_NEAR(s[0][1].item<double>(), logits[0][3].item<double>(), 1e-9);
+  EXPECT_NEAR(s[0][3].item<double>(), logits[0][1].item<double>(), 1e-9);
+  EXPECT_NEAR(s[0][0].item<double>(), logits[0][0].item<double>(), 1e-12);
+}
+
 TEST(Prevalent, PaddingDoesNotChangeRealTokens) {
   torch::manual_seed(5);
   const PrevalentConfig c = small_config();
@@ -149,6 +198,24 @@ TEST(Prevalent, PaddingDoesNotChangeRealTokens) {
   int64_t counted = 0;
   for (auto& p : model->parameters()) counted += p.numel();
   EXPECT_EQ(counted, c.parameters());
+}
+
+// A safetensors file's bytes with one edit in its JSON header (which holds a checkpoint's config
+// as a JSON string), the header length fixed and the format's space padding keeping tensors aligned.
+std::string with_header_edit(const std::string& good, const std::string& from, const std::string& to) {
+  uint64_t n;
+  std::memcpy(&n, good.data(), 8);
+  std::string header = good.substr(8, n);
+  const size_t at = header.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) header.replace(at, from.size(), to);
+  while (!header.empty() && header.back() == ' ') header.pop_back();
+  header.append((8 - header.size() % 8) % 8, ' ');
+  const uint64_t m = header.size();
+  std::string bytes(reinterpret_cast<const char*>(&m), 8);
+  bytes += header;
+  bytes += good.substr(8 + n);
+  return bytes;
 }
 
 // A small corpus: grid houses, template instructions, random features, train and held-out shards.
@@ -269,21 +336,9 @@ TEST_F(PretrainCorpus, CheckpointSizesAreCheckedNotNarrowed) {
   PretrainOptions o = options("cfg", 2);
   pretrain(o);
   const std::string good = read_file(file("cfg/last.safetensors"));
-  // The header holds the config as a JSON string inside the JSON header: edit it, fix the length.
   auto edited = [&](const std::string& name, const std::string& from, const std::string& to) {
-    uint64_t n;
-    std::memcpy(&n, good.data(), 8);
-    std::string header = good.substr(8, n);
-    const size_t at = header.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) header.replace(at, from.size(), to);
-    header.append((8 - header.size() % 8) % 8, ' ');  // the format's space padding keeps tensors aligned
-    const uint64_t m = header.size();
-    std::string bytes(reinterpret_cast<const char*>(&m), 8);
-    bytes += header;
-    bytes += good.substr(8 + n);
     const std::string f = file(name + ".safetensors");
-    write_file_atomic(f, bytes);
+    write_file_atomic(f, with_header_edit(good, from, to));
     return f;
   };
   for (const std::string& bad : {std::string("64.5"), std::string("1e300")}) {
@@ -321,4 +376,86 @@ TEST_F(PretrainCorpus, EncodeWritesTheLanguageStream) {
   auto got = torch::from_blob(const_cast<uint8_t*>(f.data), {180, 40, 64}, torch::kFloat)[0];
   EXPECT_TRUE(torch::allclose(got, want[0], 1e-5, 1e-5));
   EXPECT_EQ(shard_key(out.tensor("instr_ids"), 0), std::to_string(read_r2r(file("val_instr.json"))[0].path_id) + "_0");
+}
+
+// The batch's candidates are the triplet's (views, -1 padding; sin/cos of the relative angles), and
+// the teacher's candidate is the teacher's view: candidate_view[teacher_action - 1] == teacher_view.
+TEST_F(PretrainCorpus, BatchCandidatesAreTheTripletsAndHoldTheTeachersView) {
+  ReaderOptions ro;
+  ro.threads = 2;
+  const PretrainReader reader(file("val"), file("features"), ro);
+  const std::vector<int64_t> order = reader.epoch_order(0);
+  PretrainBatch b;
+  reader.batch(order, 0, 0, 64, &b);
+  const int64_t K = reader.max_candidates();
+  ASSERT_EQ(b.max_candidates, K);
+  ASSERT_EQ(b.candidate_view.size(), size_t(b.size * K));
+  int moves = 0;
+  for (int64_t r = 0; r < b.size; ++r) {
+    const Triplet t = reader.triplet(b.sample[size_t(r)]);
+    for (int64_t k = 0; k < K; ++k) {
+      const int64_t v = b.candidate_view[size_t(r * K + k)];
+      const float* a = &b.candidate_angles[size_t((r * K + k) * 4)];
+      if (k < t.num_candidates) {
+        EXPECT_EQ(v, t.cand_view_index[k]);
+        EXPECT_FLOAT_EQ(a[0], std::sin(t.cand_rel_heading[k]));
+        EXPECT_FLOAT_EQ(a[1], std::cos(t.cand_rel_heading[k]));
+        EXPECT_FLOAT_EQ(a[2], std::sin(t.cand_rel_elevation[k]));
+        EXPECT_FLOAT_EQ(a[3], std::cos(t.cand_rel_elevation[k]));
+      } else {
+        EXPECT_EQ(v, -1);
+        EXPECT_EQ(a[0] + a[1] + a[2] + a[3], 0.f);
+      }
+    }
+    const int64_t action = b.teacher_action[size_t(r)];
+    ASSERT_LE(action, t.num_candidates);
+    if (action > 0) {
+      ++moves;
+      EXPECT_EQ(b.candidate_view[size_t(r * K + action - 1)], b.teacher_view[size_t(r)]);
+    } else {
+      EXPECT_EQ(b.teacher_view[size_t(r)], -1);
+    }
+  }
+  EXPECT_GT(moves, 20);
+}
+
+// The candidates head's checkpoint says so (that it learns actions the release's head cannot is
+// checked on the demo's pre-training, tests/scaleout/pretrain_demo.py); a version-1 checkpoint
+// (before action_head) still loads, as the cls head.
+TEST_F(PretrainCorpus, CheckpointsNameTheirActionHeadAndVersionOneLoads) {
+  PretrainOptions cls = options("head_cls", 2), cand = options("head_cand", 2);
+  cand.model.action_head = "candidates";
+  pretrain(cls);
+  pretrain(cand);
+  PrevalentCheckpoint info;
+  load_prevalent(file("head_cand/last.safetensors"), &info);
+  EXPECT_EQ(info.config.action_head, "candidates");
+  EXPECT_EQ(info.config.to_json()["action_head"], "candidates");
+  const std::string v1 = file("v1.safetensors");
+  write_file_atomic(v1, with_header_edit(with_header_edit(read_file(file("head_cls/last.safetensors")),
+                                                          "\"schema_version\":\"2\"", "\"schema_version\":\"1\""),
+                                         ",\\\"action_head\\\":\\\"cls\\\"", ""));
+  Prevalent old = load_prevalent(v1, &info);
+  EXPECT_EQ(info.config.action_head, "cls");
+  EXPECT_EQ(old->action_logits(torch::zeros({1, info.config.hidden})).size(1), info.config.actions);
+}
+
+// pretrain's --resume follows the one rule (common/resume_option.h): a model option that differs
+// from the checkpoint's is an error naming both values; the run's folder stands for its checkpoint.
+TEST_F(PretrainCorpus, ResumeRefusesAnotherModel) {
+  const std::string cmd = test::tool("pretrain") + " --data " + file("train") + " --features " + file("features") +
+                          " --config tiny --batch 8 --steps 4 --eval-every 2 --log-every 2 --threads 1 ";
+  auto r = test::run(cmd + "--stop-after 2 -o " + file("rr"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(cmd + "--hidden 32 --resume " + file("rr") + " -o " + file("rr"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("hidden 64, the command line --hidden 32"), std::string::npos) << r.output;
+  r = test::run(cmd + "--action-head candidates --resume " + file("rr") + " -o " + file("rr"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("action_head cls, the command line --action-head candidates"), std::string::npos) << r.output;
+  r = test::run(cmd + "--hidden 64 --resume " + file("rr") + " -o " + file("rr"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  PrevalentCheckpoint info;
+  load_prevalent(file("rr/last.safetensors"), &info);
+  EXPECT_EQ(info.step, 4);
 }

@@ -393,6 +393,10 @@ void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, Pretr
   out->attention_mask.resize(n * L);
   out->teacher_action.resize(n);
   out->teacher_view.resize(n);
+  const size_t K = size_t(max_candidates_);
+  out->max_candidates = int64_t(K);
+  out->candidate_view.resize(n * K);
+  out->candidate_angles.resize(n * K * 4);
   out->visual.resize(n * size_t(kNumViews) * F);
   const uint64_t mask_seed = hash_combine(hash_combine(options_.masking.seed, kMaskSalt), uint64_t(epoch));
   parallel_for(n, options_.threads, [&](size_t b) {
@@ -418,6 +422,15 @@ void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, Pretr
     const Triplet t = triplet(i);
     out->teacher_action[b] = t.teacher_action;
     out->teacher_view[b] = t.teacher_view;
+    for (size_t k = 0; k < K; ++k) {
+      const bool real = int(k) < t.num_candidates;
+      float* angles = &out->candidate_angles[(b * K + k) * 4];
+      out->candidate_view[b * K + k] = real ? t.cand_view_index[k] : -1;
+      angles[0] = real ? std::sin(t.cand_rel_heading[k]) : 0.f;
+      angles[1] = real ? std::cos(t.cand_rel_heading[k]) : 0.f;
+      angles[2] = real ? std::sin(t.cand_rel_elevation[k]) : 0.f;
+      angles[3] = real ? std::cos(t.cand_rel_elevation[k]) : 0.f;
+    }
     if (!store_) return;
     // [36, D] from the store, then each view's orientation relative to the step's heading.
     std::vector<float> stored(size_t(kNumViews) * size_t(D));

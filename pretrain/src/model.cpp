@@ -26,7 +26,7 @@ nlohmann::ordered_json PrevalentConfig::to_json() const {
   return {{"architecture", "prevalent"}, {"vocab", vocab}, {"hidden", hidden}, {"heads", heads}, {"ffn", ffn},
           {"language_layers", language_layers}, {"cross_layers", cross_layers}, {"max_positions", max_positions},
           {"type_vocab", type_vocab}, {"visual_dim", visual_dim}, {"actions", actions}, {"dropout", dropout},
-          {"layer_norm_eps", layer_norm_eps}};
+          {"layer_norm_eps", layer_norm_eps}, {"action_head", action_head}};
 }
 
 PrevalentConfig PrevalentConfig::from_json(const nlohmann::json& j) {
@@ -45,6 +45,9 @@ PrevalentConfig PrevalentConfig::from_json(const nlohmann::json& j) {
   c.actions = int(r.integer_in("actions", 0, kMaxModelSize));
   c.dropout = r.number_in("dropout", 0, 1);
   c.layer_norm_eps = r.number_in("layer_norm_eps", 0, 1);
+  c.action_head = j.value("action_head", std::string("cls"));  // absent before checkpoint version 2
+  if (c.action_head != "cls" && c.action_head != "candidates")
+    throw std::invalid_argument("action_head '" + c.action_head + "' is not cls or candidates");
   return c;
 }
 
@@ -54,7 +57,8 @@ int64_t PrevalentConfig::parameters() const {
   const int64_t ff = H * F + F + F * H + H + 2 * H;        // intermediate, output dense + LayerNorm
   const int64_t embeddings = (int64_t(vocab) + max_positions + type_vocab) * H + 2 * H;
   const int64_t visual = int64_t(visual_dim) * H + H + 2 * H;
-  const int64_t heads_ = (H * H + H) + (H * H + H + 2 * H + vocab) + (H * actions + actions);
+  const int64_t action = action_head == "cls" ? H * actions + actions : (4 * H + H) + (H * H + H) + (H + 1);
+  const int64_t heads_ = (H * H + H) + (H * H + H + 2 * H + vocab) + action;
   return embeddings + visual + language_layers * (attn + ff) + cross_layers * (3 * attn + 2 * ff) + heads_;
 }
 
@@ -165,7 +169,15 @@ PrevalentImpl::PrevalentImpl(const PrevalentConfig& c) : c_(c) {
   mlm_transform_ = register_module("mlm_transform", torch::nn::Linear(c.hidden, c.hidden));
   mlm_norm_ = norm("mlm_norm");
   mlm_bias_ = register_parameter("mlm_bias", torch::zeros({c.vocab}));
-  action_ = register_module("action", torch::nn::Linear(c.hidden, c.actions));
+  if (c.action_head == "cls") {
+    action_ = register_module("action", torch::nn::Linear(c.hidden, c.actions));
+  } else if (c.action_head == "candidates") {
+    candidate_angle_ = register_module("candidate_angle", torch::nn::Linear(4, c.hidden));
+    action_query_ = register_module("action_query", torch::nn::Linear(c.hidden, c.hidden));
+    action_stop_ = register_module("action_stop", torch::nn::Linear(c.hidden, 1));
+  } else {
+    throw std::invalid_argument("action_head '" + c.action_head + "' is not cls or candidates");
+  }
   // BERT's initialisation: N(0, 0.02) weights, zero biases, LayerNorms at identity.
   torch::NoGradGuard ng;
   for (auto& p : named_parameters()) {
@@ -212,7 +224,22 @@ torch::Tensor PrevalentImpl::mlm_logits(const torch::Tensor& language, const tor
   return torch::matmul(t, word_->weight.t()) + mlm_bias_;  // tied to the word embeddings
 }
 
-torch::Tensor PrevalentImpl::action_logits(const torch::Tensor& pooled) { return action_(pooled); }
+torch::Tensor PrevalentImpl::action_logits(const torch::Tensor& pooled) {
+  if (!action_) throw std::logic_error("action_logits: the model has the candidates head (candidate_logits)");
+  return action_(pooled);
+}
+
+torch::Tensor PrevalentImpl::candidate_logits(const PrevalentOutput& out, const torch::Tensor& candidate_view,
+                                              const torch::Tensor& candidate_angles) {
+  if (!action_query_) throw std::logic_error("candidate_logits: the model has the cls head (action_logits)");
+  const int64_t B = candidate_view.size(0), K = candidate_view.size(1), H = c_.hidden;
+  const torch::Tensor index = candidate_view.clamp_min(0).unsqueeze(2).expand({B, K, H});
+  const torch::Tensor candidates = out.vision.gather(1, index) + candidate_angle_(candidate_angles);  // [B, K, H]
+  const torch::Tensor query = action_query_(out.pooled).unsqueeze(2);                               // [B, H, 1]
+  torch::Tensor scores = torch::bmm(candidates, query).squeeze(2) / std::sqrt(double(H));            // [B, K]
+  scores = scores.masked_fill(candidate_view < 0, -1e4);
+  return torch::cat({action_stop_(out.pooled), scores}, 1);
+}
 
 std::pair<std::vector<torch::Tensor>, std::vector<torch::Tensor>> PrevalentImpl::decay_groups() {
   std::vector<torch::Tensor> decay, no_decay;

@@ -22,7 +22,9 @@ namespace navforge {
 
 namespace {
 constexpr const char* kSchema = "navforge.prevalent";
-constexpr int kSchemaVersion = 1;
+// Version 2 added the config's action_head; version 1 checkpoints (no action_head: the cls head)
+// are read as they were.
+constexpr int kSchemaVersion = 2;
 
 torch::Tensor long_tensor(const std::vector<int64_t>& v, std::vector<int64_t> shape, torch::Device d) {
   return torch::from_blob(const_cast<int64_t*>(v.data()), shape, torch::kLong).clone().to(d);
@@ -57,7 +59,16 @@ BatchResult run_batch(Prevalent& model, const PretrainBatch& b, torch::Device de
     r.mlm_correct = (logits.argmax(1) == target).sum().item<int64_t>();
     if (loss != PretrainLoss::kAction) total = total + l;
   }
-  const torch::Tensor logits = model->action_logits(out.pooled);
+  torch::Tensor logits;
+  if (model->config().action_head == "cls") {
+    logits = model->action_logits(out.pooled);
+  } else {
+    const int64_t K = b.max_candidates;
+    const torch::Tensor view = long_tensor(b.candidate_view, {B, K}, device);
+    const torch::Tensor angles =
+        torch::from_blob(const_cast<float*>(b.candidate_angles.data()), {B, K, 4}, torch::kFloat).to(device);
+    logits = model->candidate_logits(out, view, angles);
+  }
   const torch::Tensor l = torch::nn::functional::cross_entropy(logits, action);
   r.action_loss = l.item<double>();
   r.action_correct = (logits.argmax(1) == action).sum().item<int64_t>();
@@ -119,7 +130,8 @@ void save_prevalent(const std::string& path, Prevalent& model, const PrevalentCh
 Prevalent load_prevalent(const std::string& path, PrevalentCheckpoint* info, torch::Device device) {
   ShardReader r(path);
   if (r.metadata("schema") != kSchema) throw InputError(path, "", "not a PREVALENT checkpoint (schema " + r.metadata("schema") + ")");
-  if (r.metadata("schema_version") != std::to_string(kSchemaVersion))
+  const std::string version = r.metadata("schema_version");
+  if (version != "1" && version != std::to_string(kSchemaVersion))
     throw InputError(path, "schema_version", "version " + r.metadata("schema_version") + " is not supported");
   PrevalentCheckpoint ci;
   try {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/resume_option.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/pretrain/training.h"
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Pre-train the PREVALENT encoder on navforge pre-training shards.", "pretrain"};
   PretrainOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  std::string config = "base", loss = "both", layout = "blocked";
+  std::string config = "base", loss = "both", layout = "blocked", action_head = "cls";
   int hidden = 0, heads = 0, ffn = 0, language_layers = -1, cross_layers = -1;
   double dropout = -1;
   bool no_shuffle_epochs = false;
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("--features", o.features, "the feature store the triplets were made with")->required();
   app.add_option("--val-data", o.val_data, "held-out pre-training shards (same store) for the accuracies");
   app.add_option("-o,--output", o.output_dir, "output folder: last/best.safetensors, train_log.tsv")->required();
-  app.add_option("--resume", o.resume, "continue from a last.safetensors");
+  add_resume_option(app, &o.resume);
   app.add_option("--config", config, "base (the release: BERT-base, 9 + 4 layers) or tiny")->capture_default_str();
   app.add_option("--hidden", hidden, "override the configuration's hidden size");
   app.add_option("--heads", heads, "attention heads");
@@ -29,6 +30,9 @@ int main(int argc, char** argv) {
   app.add_option("--language-layers", language_layers, "language layers (release 9)");
   app.add_option("--cross-layers", cross_layers, "cross-modal layers (release 4, paper 3)");
   app.add_option("--dropout", dropout, "dropout (0.1)");
+  app.add_option("--action-head", action_head,
+                 "cls (the release: the pooled [CLS] alone) or candidates (scores each candidate's view)")
+      ->capture_default_str();
   app.add_option("--loss", loss, "both, mlm or action (the paper's ablation)")->capture_default_str();
   app.add_option("--batch", o.batch, "samples per batch")->capture_default_str();
   app.add_option("--accumulate", o.accumulate, "batches per optimizer step")->capture_default_str();
@@ -49,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
   app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
   return tool_main(app, argc, argv, [&] {
+    check_resume_options(app, &o.resume, {{"--hidden", "hidden"}, {"--heads", "heads"}, {"--ffn", "ffn"},
+                                          {"--language-layers", "language_layers"}, {"--cross-layers", "cross_layers"},
+                                          {"--dropout", "dropout"}, {"--action-head", "action_head"}});
     if (config == "base") o.model = PrevalentConfig::base();
     else if (config == "tiny") o.model = PrevalentConfig::tiny();
     else throw InputError("", "--config", "'" + config + "' is not base or tiny");
@@ -58,6 +65,9 @@ int main(int argc, char** argv) {
     if (language_layers >= 0) o.model.language_layers = language_layers;
     if (cross_layers >= 0) o.model.cross_layers = cross_layers;
     if (dropout >= 0) o.model.dropout = dropout;
+    if (action_head != "cls" && action_head != "candidates")
+      throw InputError("", "--action-head", "'" + action_head + "' is not cls or candidates");
+    o.model.action_head = action_head;
     if (o.model.hidden % o.model.heads) throw InputError("", "--heads", "must divide --hidden");
     if (!pretrain_loss_from_name(loss, &o.loss)) throw InputError("", "--loss", "'" + loss + "' is not both, mlm or action");
     if (layout == "blocked") o.layout = AngleLayout::kBlocked;

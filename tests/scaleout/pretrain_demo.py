@@ -2,9 +2,11 @@
 """The demo's pre-training (examples/demo.sh, section 11: the tiny PREVALENT encoder trained with
 both losses and with MLM alone, 150 steps each), read from its output: on the held-out houses both
 runs predict masked words better than always answering the held-out instructions' most common
-word piece (a unigram predictor, ~0.12 here: "the"; chance is 1 in 30,522), the action head trained
-with both losses does at least as well as always answering the held-out set's most common action,
-and without the action loss the action accuracy stays well below it (the paper's ablation).
+word piece (a unigram predictor, ~0.12 here: "the"; chance is 1 in 30,522), the action head (the
+candidates head, which scores each candidate's view: docs/pretrain.md) trained with both losses does
+better than always answering the held-out set's most common action (0.494 against 0.459 at 150
+steps; the release's head, which sees no candidates, stays at the majority), and without the
+action loss the action accuracy stays well below it (the paper's ablation).
 
     pretrain_demo.py DEMO_OUT
 """
@@ -56,7 +58,8 @@ def main():
     checks = [
         (float(both["val_mlm_acc"]) > unigram, "both losses: MLM accuracy not above the unigram predictor's"),
         (float(mlm["val_mlm_acc"]) > unigram, "MLM only: MLM accuracy not above the unigram predictor's"),
-        (float(both["val_action_acc"]) >= majority - 0.02, "both losses: action accuracy below the majority action's"),
+        (float(both["val_action_acc"]) > majority + 0.02,
+         "both losses: action accuracy not 0.02 above the majority action's"),
         (float(both["val_action_acc"]) > float(mlm["val_action_acc"]) + 0.1,
          "the action loss does not lift the action accuracy by 0.1"),
     ]

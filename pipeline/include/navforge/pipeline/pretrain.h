@@ -71,6 +71,9 @@ struct PretrainBatch {
   std::vector<int64_t> input_ids, mlm_labels, attention_mask;  // [B, L]; labels -1 where not masked
   std::vector<float> visual;                                  // [B, 36, D + 128]
   std::vector<int64_t> teacher_action, teacher_view;          // [B]: candidate index (STOP 0), view (STOP -1)
+  int64_t max_candidates = 0;                                 // K, the set's
+  std::vector<int64_t> candidate_view;                        // [B, K]: cand_view_index, -1 past the last
+  std::vector<float> candidate_angles;                        // [B, K, 4]: sin, cos of cand_rel_heading, _elevation
 };
 
 struct ReaderOptions {

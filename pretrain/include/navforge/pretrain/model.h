@@ -10,6 +10,11 @@
 //           feed-forward network per modality
 //   heads:  MLM on the language outputs (dense + GELU + LayerNorm, decoder tied to the word
 //           embeddings, own bias); action on the pooled [CLS] (dense + tanh) -> Linear(hidden -> 36)
+//           (`action_head` "cls", the release), or (`action_head` "candidates") a score for each
+//           navigable candidate: its view's vision output plus an embedding of its (sin, cos)
+//           heading and elevation, dotted with a projection of the pooled [CLS]; STOP is a
+//           Linear(hidden -> 1) of the pooled [CLS]. The release's head sees no candidates, so
+//           its label (which candidate, in |rel_heading| order) is not a function of its input.
 //
 // Sizes are configurable: `base` is the release (BERT-base, 9 + 4 layers), `tiny` a CPU-sized one
 // for tests and demos. Parameter names follow the modules (e.g. language.0.attention.query.weight).
@@ -27,6 +32,7 @@ struct PrevalentConfig {
   int max_positions = 512, type_vocab = 2;
   int visual_dim = 2048 + 128, actions = 36;
   double dropout = 0.1, layer_norm_eps = 1e-12;
+  std::string action_head = "cls";  // "cls" (the release) or "candidates" (see above)
 
   static PrevalentConfig base();  // the release: 9 language, 4 cross-modal layers
   static PrevalentConfig tiny();  // hidden 64, 4 heads, ffn 256, 2 + 1 layers
@@ -131,7 +137,12 @@ class PrevalentImpl : public torch::nn::Module {
   torch::Tensor language_features(const torch::Tensor& input_ids, const torch::Tensor& attention_mask);
   // MLM logits [N, vocab] of the language outputs at N selected positions (rows of [B·L, H]).
   torch::Tensor mlm_logits(const torch::Tensor& language, const torch::Tensor& flat_positions);
-  torch::Tensor action_logits(const torch::Tensor& pooled);  // [B, actions]
+  torch::Tensor action_logits(const torch::Tensor& pooled);  // [B, actions]: the "cls" head
+  // The "candidates" head: logits [B, 1 + K] in PREVALENT's numbering (0 = STOP, k = candidate
+  // k - 1). candidate_view [B, K] int64, the candidates' view indices (-1 past the last: logit
+  // -1e4); candidate_angles [B, K, 4] float, (sin, cos) of rel_heading and of rel_elevation.
+  torch::Tensor candidate_logits(const PrevalentOutput& out, const torch::Tensor& candidate_view,
+                                 const torch::Tensor& candidate_angles);
   // Parameters that AdamW decays (not biases, LayerNorms or the MLM bias), and the rest.
   std::pair<std::vector<torch::Tensor>, std::vector<torch::Tensor>> decay_groups();
 
@@ -143,6 +154,7 @@ class PrevalentImpl : public torch::nn::Module {
   torch::nn::Dropout drop_{nullptr};
   torch::nn::ModuleList language_{nullptr}, cross_{nullptr};
   torch::nn::Linear visual_{nullptr}, pooler_{nullptr}, mlm_transform_{nullptr}, action_{nullptr};
+  torch::nn::Linear candidate_angle_{nullptr}, action_query_{nullptr}, action_stop_{nullptr};  // "candidates"
   torch::Tensor mlm_bias_;
 };
 TORCH_MODULE(Prevalent);
