@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/featurize/featurize.h"
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
   bool rgb = false, bgr = false, logits = false;
   double scale = 0;
   int sheet_cell = 160;
-  app.add_option("--connectivity", o.connectivity_dir, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &o.connectivity_dir);
   app.add_option("--images", o.images_dir, "folder holding <scan>/matterport_skybox_images/")->required();
   app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder)");
   app.add_option("--scans-file", scans_file, "file of scan ids, one per line");
@@ -86,7 +87,7 @@ int main(int argc, char** argv) {
   app.add_option("--vfov", o.view.vfov_deg, "vertical field of view, degrees")->capture_default_str();
   app.add_option("--model", o.backbone.model, "network: .safetensors (a torchvision ResNet's state dict: libtorch), "
                                               ".onnx, or .caffemodel with --model-config (OpenCV DNN)");
-  app.add_option("--device", o.backbone.device, "where a .safetensors ResNet runs: cpu or cuda[:N]")->capture_default_str();
+  add_device_option(app, &o.backbone.device);
   app.add_option("--precision", o.backbone.precision, "a .safetensors ResNet's convolutions: float32, or bf16 (a GPU, or a CPU with AVX512-BF16)")
       ->capture_default_str();
   app.add_option("--model-config", o.backbone.config, "the .prototxt of a Caffe model");
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
   app.add_option("--per-shard", o.per_shard, "viewpoints per store shard (the unit of resuming)")->capture_default_str();
   app.add_flag("--skip-missing", o.skip_missing, "leave out viewpoints whose images are missing or corrupt, listed in the manifest");
   app.add_option("-o,--output", o.output, "output store folder (with --dump-views: the PNG)")->required();
-  app.add_option("--threads", o.threads, "threads for rendering and the CNN")->capture_default_str();
+  add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the store shards c with c % N == I");
   app.add_option("--dump-views", dump, "SCAN:VIEWPOINT: write its 36 views as one contact-sheet PNG to -o instead "
                                        "(-o DIR/: as DIR/0.png .. DIR/35.png)");

@@ -5,6 +5,7 @@
 // --orientation-only: the views' orientation features instead (the rate without seeing).
 #include <cstdio>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/featurize/train_backbone.h"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
                "probe-features"};
   FeatureProbeOptions o;
   std::string scans_file, val_scans_file;
-  app.add_option("--connectivity", o.connectivity, "mesh-graph's output folder")->required();
+  add_connectivity_option(app, &o.connectivity);
   app.add_option("--houses", o.houses, "make-houses' output folder (the labels and meshes)")->required();
   app.add_option("--features", o.features, "the feature store to probe")->required();
   app.add_option("--scans-file", scans_file, "the training houses, one scan a line")->required();
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--batch", o.batch, "views a step")->capture_default_str();
   app.add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
-  app.add_option("--threads", o.threads, "threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   return tool_main(app, argc, argv, [&] {
     o.train_scans = read_scan_list(scans_file);
     if (!val_scans_file.empty()) o.val_scans = read_scan_list(val_scans_file);

@@ -5,6 +5,7 @@
 // --freeze-trunk [--init M]: a linear probe of a trunk (the heads alone trained on its features).
 #include <cstdio>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/error.h"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Train a ResNet on the synthetic world's views (room type, object categories, wall pattern).", "train-backbone"};
   BackboneTrainOptions o;
   std::string scans_file, val_scans_file, preset = "torchvision", input_size, arch = "resnet18";
-  app.add_option("--connectivity", o.connectivity, "mesh-graph's output folder")->required();
+  add_connectivity_option(app, &o.connectivity);
   app.add_option("--images", o.images, "render-skyboxes' output folder")->required();
   app.add_option("--houses", o.houses, "make-houses' output folder (the labels and meshes)")->required();
   app.add_option("--scans-file", scans_file, "the training houses, one scan a line")->required();
@@ -33,8 +34,8 @@ int main(int argc, char** argv) {
   app.add_option("--batch", o.batch, "views a step")->capture_default_str();
   app.add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
-  app.add_option("--threads", o.threads, "threads")->capture_default_str();
-  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  add_threads_option(app, &o.threads);
+  add_device_option(app, &o.device);
   app.add_option("-o,--output", o.output, "the trained trunk and heads (.safetensors)")->required();
   return tool_main(app, argc, argv, [&] {
     if (!apply_backbone_preset(preset, &o.preprocessing)) throw InputError("", "--preset", "'" + preset + "' is unknown");

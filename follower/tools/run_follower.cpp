@@ -2,6 +2,7 @@
 // submission format (score it with eval-nav).
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/follower/training.h"
 #include "navforge/formats/atomic_file.h"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   int batch = 64, max_steps = 20, random_steps = 5;
   uint64_t seed = 0;
   int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn);
   app.add_option("--split", split, "R2R-format file to navigate")->required();
   app.add_option("-o,--output", out, "submission JSON")->required();
   app.add_option("--follower", checkpoint, "a train-follower checkpoint (for --policy greedy)");
@@ -31,8 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", max_steps, "moves before an episode is cut")->capture_default_str();
   app.add_option("--batch", batch, "episodes at a time")->capture_default_str();
   app.add_option("--seed", seed, "the random walk's seed")->capture_default_str();
-  app.add_option("--threads", threads, "CPU threads")->capture_default_str();
-  app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
+  add_threads_option(app, &threads);
+  add_device_option(app, &device);
   return tool_main(app, argc, argv, [&] {
     Policy policy;
     if (!policy_from_name(policy_name, &policy)) throw InputError("", "--policy", "'" + policy_name + "' is unknown");

@@ -2,6 +2,7 @@
 #include <thread>
 
 #include "navforge/common/resume_option.h"
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/follower/training.h"
 #include "navforge/formats/error.h"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   FollowerTrainOptions o;
   std::string language = "embedding";
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &o.connectivity);
   app.add_option("--train", o.train_file, "R2R-format training instructions")->required();
   app.add_option("--aug", o.aug_files, "R2R-format augmentation instructions (e.g. synth-instructions output)");
   app.add_option("--val", o.val_file, "R2R-format validation file (SR/SPL every --val-every)");
@@ -56,8 +57,8 @@ int main(int argc, char** argv) {
   app.add_option("--val-every", o.val_every, "iterations between validations and checkpoints")->capture_default_str();
   app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
-  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
-  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  add_threads_option(app, &o.threads);
+  add_device_option(app, &o.device);
   return tool_main(app, argc, argv, [&] {
     if (!follower_language_from_name(language, &o.model.language))
       throw InputError("", "--language", "'" + language + "' is not embedding, features or prevalent");

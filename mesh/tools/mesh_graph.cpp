@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min-component", o.min_component, "drop components with fewer viewpoints")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed (viewpoint choice, ids, panorama yaw)")->capture_default_str();
-  app.add_option("--threads", o.threads, "threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   app.add_option("-o,--output", out, "output folder of <scan>_connectivity.json")->required();
   return tool_main(app, argc, argv, [&] {
     UpAxis up;

@@ -8,6 +8,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Render Matterport-layout skyboxes of every viewpoint from house meshes.", "render-skyboxes"};
   std::string connectivity, meshes, mesh_file, scans, scans_file, up_name = "z", layout = "strip", lighting = "auto", out;
   int face_size = 256, quality = 95, threads = 1;
-  app.add_option("--connectivity", connectivity, "folder of <scan>_connectivity.json (mesh-graph's output)")->required();
+  add_connectivity_option(app, &connectivity);
   app.add_option("--meshes", meshes, "folder of meshes, <dir>/<scan>/<scan>.glb|obj|ply");
   app.add_option("--mesh", mesh_file, "one mesh file (for the one scan of --scans)");
   app.add_option("--scans", scans, "comma-separated scans");
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
                  "or fixed")
       ->capture_default_str();
   app.add_option("--quality", quality, "JPEG quality")->capture_default_str();
-  app.add_option("--threads", threads, "threads")->capture_default_str();
+  add_threads_option(app, &threads);
   app.add_option("-o,--output", out, "images folder: <output>/<scan>/matterport_skybox_images/")->required();
   return tool_main(app, argc, argv, [&] {
     UpAxis up;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
@@ -33,13 +34,13 @@ int main(int argc, char** argv) {
   std::string conn, trajectories, out, per_episode;
   std::vector<std::string> split_args;
   int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn);
   app.add_option("--split", split_args, "NAME=FILE or FILE: an R2R-format split (repeatable)")->required();
   app.add_option("--trajectories", trajectories, "the submission: [{instr_id, trajectory: [[vp, heading, elevation], ...]}]")
       ->required();
   app.add_option("-o,--output", out, "metrics JSON (per split and total)");
   app.add_option("--per-episode", per_episode, "also every episode's scores, as JSON by instr_id");
-  app.add_option("--threads", threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &threads);
   return tool_main(app, argc, argv, [&] {
     std::vector<std::pair<std::string, std::string>> splits;
     for (const std::string& a : split_args) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/pipeline/exporters.h"
 
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
                                                          "(default: 1 for prevalent, else 0)");
   app.add_option("--max-length", o.max_length, "cut and pad encodings to this length, 0 none (default: 80 for "
                                                "prevalent, else 0)");
-  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   return tool_main(app, argc, argv, [&] {
     const ExportFormat f = export_format_from_name(format);
     const TripletSet set(triplets);

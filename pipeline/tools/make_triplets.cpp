@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "navforge/common/agent_option.h"
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/pipeline/triplets.h"
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--instructions", instructions, "R2R-format files; records sharing a path_id are merged")
       ->required()->expected(1, -1);
-  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn);
   app.add_option("--features", features, "feature store folder (its rows are referenced, not copied)")->required();
   app.add_option("-o,--output", out, "output folder (must not exist)")->required();
   app.add_flag("--recorded-path", o.recorded_path, "walk each record's path instead of the shortest start-goal path");
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_flag("--unique", o.unique, "drop an instruction already given for the same path_id");
   app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
   app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
-  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the shards s with s % N == I");
   TripletStats s;
   double t0 = 0;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/shard.h"
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--mask-probability", o.masking.probability, "of each non-special token")->capture_default_str();
   app.add_option("--layout", layout, "orientation feature layout: blocked or interleaved")->capture_default_str();
   app.add_flag("--shuffle-epochs", o.shuffle_epochs, "visit shards and rows in a seeded order in epochs after 0");
-  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   app.add_option("-o,--output", out, "write the batches here, stacked along the first dimension");
   return tool_main(app, argc, argv, [&] {
     if (layout == "blocked") o.layout = AngleLayout::kBlocked;

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/pipeline/pretrain.h"
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the global shuffle")->capture_default_str();
   app.add_option("--memory-mb", memory_mb, "records held in memory at once by the shuffle (MB); more passes below")
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the shards s with s % N == I");
   PretrainShardStats s;
   double t0 = 0;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/pretrain/training.h"
 
@@ -24,8 +25,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-split-sentences", no_split, "[CLS] text [SEP] instead of one [SEP] per sentence");
   app.add_flag("--f32", f32, "float32 features (default float16)");
   app.add_option("--batch", o.batch, "instructions per forward pass")->capture_default_str();
-  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
-  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  add_threads_option(app, &o.threads);
+  add_device_option(app, &o.device);
   return tool_main(app, argc, argv, [&] {
     o.f16 = !f32;
     o.split_sentences = !no_split;

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "navforge/common/resume_option.h"
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/error.h"
 #include "navforge/pretrain/training.h"
@@ -50,8 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--eval-batches", o.eval_batches, "validation batches (0: all)")->capture_default_str();
   app.add_option("--log-every", o.log_every, "steps between log lines")->capture_default_str();
   app.add_option("--seed", o.seed, "seed (initialisation, dropout, masking, epoch orders)")->capture_default_str();
-  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
-  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  add_threads_option(app, &o.threads);
+  add_device_option(app, &o.device);
   return tool_main(app, argc, argv, [&] {
     check_resume_options(app, &o.resume, {{"--hidden", "hidden"}, {"--heads", "heads"}, {"--ffn", "ffn"},
                                           {"--language-layers", "language_layers"}, {"--cross-layers", "cross_layers"},

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
@@ -17,11 +18,11 @@ int main(int argc, char** argv) {
   CLI::App app{"Write scanvp_candview_relangles.json (HAMT/DUET/ScaleVLN) for house graphs.", "export-candviews"};
   std::string conn, out, scans_csv, scans_file;
   int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn);
   app.add_option("-o,--output", out, "output JSON")->required();
   app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder)");
   app.add_option("--scans-file", scans_file, "file of scan ids, one per line");
-  app.add_option("--threads", threads, "threads for reading graphs")->capture_default_str();
+  add_threads_option(app, &threads);
   return tool_main(app, argc, argv, [&] {
     const std::vector<HouseGraph> graphs = load_graphs(conn, select_scans(conn, scans_csv, scans_file), threads);
     std::string json = "{";

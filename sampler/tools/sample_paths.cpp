@@ -4,6 +4,7 @@
 #include <sstream>
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/formats/atomic_file.h"
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   bool stats = false;
   SampleOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", conn_dir, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn_dir);
   app.add_option("-o,--output", output, "output R2R JSON")->required();
   app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder, scans.txt if present)");
   app.add_option("--scans-file", scans_file, "file of scan ids, one per line (a split)");
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   app.add_option("--heading", heading, "start heading: 'random' (uniform, 3 decimals) or radians")->capture_default_str();
   app.add_option("--path-id-base", o.path_id_base, "first path_id (R2R's are below 8,000)")->capture_default_str();
-  app.add_option("--threads", o.threads, "worker threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the I-th of N contiguous slices of the sample");
   app.add_flag("--stats", stats, "print histograms of edges and distances");
   app.add_option("--stats-reference", stats_ref, "R2R file to show beside them (implies --stats)");

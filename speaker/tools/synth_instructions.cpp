@@ -1,6 +1,7 @@
 // synth-instructions --speaker: paths (R2R format) -> the same records with instructions written by a speaker.
 #include <thread>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/formats/error.h"
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
   SpeakerDecodeOptions d;
   int threads = int(std::max(1u, std::thread::hardware_concurrency())), shard = 0, num_shards = 1;
   app.add_option("--speaker", ckpt, "speaker checkpoint (train-speaker's best.safetensors)")->required();
-  app.add_option("--connectivity", conn, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &conn);
   app.add_option("--features", store, "the feature store the speaker was trained with (if any)");
   app.add_option("--paths", in, "R2R-format paths (sample-paths output)")->required();
   app.add_option("-o,--output", out, "output R2R JSON")->required();
@@ -33,9 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-length", d.max_length, "most words of an instruction")->capture_default_str();
   app.add_option("--seed", d.seed, "sampling seed")->capture_default_str();
   app.add_option("--batch", d.batch, "paths per forward pass")->capture_default_str();
-  app.add_option("--threads", threads, "CPU threads")->capture_default_str();
+  add_threads_option(app, &threads);
   add_shard_options(app, &shard, &num_shards, "the I-th of N contiguous runs of whole batches");
-  app.add_option("--device", device, "cpu or cuda[:N]")->capture_default_str();
+  add_device_option(app, &device);
   return stage_main(app, argc, argv, [&](const Ranks& ranks) {
     apply_ranks(ranks, &shard, &num_shards);
     if (!speaker_decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");

@@ -3,6 +3,7 @@
 
 #include "navforge/common/agent_option.h"
 #include "navforge/common/resume_option.h"
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/speaker/training.h"
 
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
                "train-speaker"};
   SpeakerTrainOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files")->required();
+  add_connectivity_option(app, &o.connectivity);
   app.add_option("--train", o.train_file, "R2R-format training file")->required();
   app.add_option("--val", o.val_file, "R2R-format validation file (loss and BLEU-4 every --val-every)");
   app.add_option("--features", o.store, "feature store (default: orientation features only)");
@@ -35,9 +36,9 @@ int main(int argc, char** argv) {
   app.add_option("--val-paths", o.val_paths, "validate on the first N paths (0: all)")->capture_default_str();
   app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
-  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
+  add_threads_option(app, &o.threads);
   add_agent_option(app, &o.agent);
-  app.add_option("--device", o.device, "cpu or cuda[:N]")->capture_default_str();
+  add_device_option(app, &o.device);
   return tool_main(app, argc, argv, [&] {
     check_resume_options(app, &o.resume, {{"--hidden", "hidden"}, {"--word-embedding", "word_embedding"},
                                           {"--dropout", "dropout"}, {"--feature-dropout", "feature_dropout"}});

@@ -1,4 +1,5 @@
 // make-grid-world: grid worlds (world/grid.h), the tests' fixture with closed-form geodesics.
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/world/grid.h"
 
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--skybox-layout", o.layout, "strip (<pano>_skybox_small.jpg) or faces (<pano>_skybox<i>_sami.jpg)")
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "threads for painting")->capture_default_str();
+  add_threads_option(app, &o.threads);
   app.add_option("--houses", o.houses, "number of houses")->capture_default_str();
   app.add_option("--min-side", o.min_side, "fewest grid rows/columns")->capture_default_str();
   app.add_option("--max-side", o.max_side, "most grid rows/columns")->capture_default_str();

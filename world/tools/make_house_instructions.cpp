@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/sampler/house_graph.h"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   int per_path = 3;
   uint64_t seed = 0;
   app.add_option("--houses", houses, "make-houses' output folder (<scan>/<scan>_house.json)")->required();
-  app.add_option("--connectivity", connectivity, "mesh-graph's output folder")->required();
+  add_connectivity_option(app, &connectivity);
   app.add_option("--paths", paths_file, "R2R-format paths")->required();
   app.add_option("-o,--output", out, "output R2R JSON")->required();
   app.add_option("-k,--per-path", per_path, "instructions per path")->capture_default_str();

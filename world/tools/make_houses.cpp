@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "navforge/common/options.h"
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--houses", houses, "number of houses")->capture_default_str();
   app.add_option("--prefix", prefix, "scan ids are <prefix>000, <prefix>001, ...")->capture_default_str();
   app.add_option("--seed", seed, "random seed")->capture_default_str();
-  app.add_option("--threads", threads, "threads")->capture_default_str();
+  add_threads_option(app, &threads);
   HouseOptions options;
   std::string floors = "1-3", rooms = "4-7";
   app.add_option("--floors", floors, "floors per house: N or MIN-MAX")->capture_default_str();
