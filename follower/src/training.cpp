@@ -33,7 +33,7 @@ std::vector<FollowerEpisode> episodes_of(const std::string& file, Encode encode,
   for (const R2RPath& p : read_r2r(file))
     for (size_t j = 0; j < p.instructions.size(); ++j) {
       FollowerEpisode e;
-      e.instr_id = std::to_string(p.path_id) + "_" + std::to_string(j);
+      e.instr_id = instruction_id(p.path_id, j);
       e.nav = {p.scan, p.path.front(), p.path.back(), p.heading};
       for (int32_t id : encode(p.instructions[j]))
         if (id != pad_id) e.words.push_back(id);

@@ -9,6 +9,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
+#include "navforge/formats/r2r.h"
 
 namespace navforge {
 
@@ -130,7 +131,7 @@ NavEvaluation evaluate_navigation(const std::string& connectivity_dir,
     for (const R2RPath& p : records[s]) {
       scans.insert(p.scan);
       for (size_t j = 0; j < p.instructions.size(); ++j) {
-        const std::string id = std::to_string(p.path_id) + "_" + std::to_string(j);
+        const std::string id = instruction_id(p.path_id, j);
         if (!episodes.emplace(id, Episode{s, &p, splits[s].second}).second)
           throw InputError(splits[s].second, id, "instr_id " + id + " is in two splits");
       }

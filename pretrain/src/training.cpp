@@ -342,7 +342,7 @@ int64_t encode_instructions(const std::string& checkpoint, const std::vector<std
   for (const std::string& f : files)
     for (const R2RPath& p : read_r2r(f))
       for (size_t j = 0; j < p.instructions.size(); ++j) {
-        ids.push_back(std::to_string(p.path_id) + "_" + std::to_string(j));
+        ids.push_back(instruction_id(p.path_id, j));
         std::vector<int32_t> e = encode_instruction(vocab, p.instructions[j], o.split_sentences, L);
         lengths.push_back(int32_t(std::find(e.begin(), e.end(), vocab.pad_id()) - e.begin()));
         tokens.insert(tokens.end(), e.begin(), e.end());

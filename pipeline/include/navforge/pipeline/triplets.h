@@ -20,6 +20,7 @@
 
 #include "navforge/formats/dataset.h"
 #include "navforge/formats/manifest.h"
+#include "navforge/formats/r2r.h"
 #include "navforge/formats/shard.h"
 #include "navforge/pipeline/triplet_columns.h"
 #include "navforge/sampler/geometry.h"
@@ -69,7 +70,7 @@ class InstructionTable {
   size_t size() const { return size_t(path_id_.size()); }
   int64_t path_id(size_t i) const { return path_id_[i]; }
   int number(size_t i) const { return number_[i]; }  // j of instr_id "<path_id>_<j>"
-  std::string instr_id(size_t i) const { return std::to_string(path_id(i)) + "_" + std::to_string(number(i)); }
+  std::string instr_id(size_t i) const { return instruction_id(path_id(i), size_t(number(i))); }
   const std::string& scan(size_t i) const { return scans_[size_t(scan_index_[i])]; }
   double heading(size_t i) const { return heading_[i]; }
   double distance(size_t i) const { return distance_[i]; }
