@@ -69,7 +69,10 @@ double PrevalentConfig::forward_flops(int L, int V, int masked) const {
   ma += cross_layers * ((2 * l + 2 * v) * H * H * 2 + 4 * l * v * H     // cross-attention both ways
                         + 4 * l * H * H + 2 * l * l * H + 4 * v * H * H + 2 * v * v * H  // self-attention
                         + 2 * (l + v) * H * F);                           // feed-forward
-  ma += v * visual_dim * H + H * H + H * actions + masked * (H * H + H * vocab);
+  // The action head: cls, Linear(H -> actions); candidates, the query and K = 13 (Matterport3D's
+  // most) candidates' angle embeddings and dot products, and STOP.
+  const double action = action_head == "cls" ? H * actions : H * H + 13 * (4 * H + H) + H;
+  ma += v * visual_dim * H + H * H + action + masked * (H * H + H * vocab);
   return 2 * ma;
 }
 
