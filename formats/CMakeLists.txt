@@ -18,6 +18,7 @@ add_library(navforge_formats
   src/base64.cpp
   src/half.cpp
   src/partial_dataset.cpp
+  src/sharded_output.cpp
 )
 target_include_directories(navforge_formats PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -10,6 +10,7 @@
 #include "navforge/formats/parallel.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/sha256.h"
+#include "navforge/formats/sharded_output.h"
 #include "navforge/formats/shard.h"
 
 #include "test_util.h"
@@ -383,4 +384,53 @@ TEST(PartialDataset, KnowsItsFinishedRunAndAnEmptyRunStartsFresh) {
   EXPECT_FALSE(std::filesystem::exists(fresh.tmp() + "/features-00007.safetensors"));
   fresh.abandon();
   EXPECT_FALSE(std::filesystem::exists(fresh.tmp()));
+}
+
+// The sharded-stage driver: two processes of one run split four shards (s % 2); the second to
+// finish writes the manifest with every entry in shard order, its own as written and the other's
+// hashed again; a rerun after a torn shard makes only that one and says it was damaged.
+TEST(ShardedOutput, SplitsShardsResumesAndFinishesWithEveryEntryInOrder) {
+  navforge::test::TempDir dir;
+  const std::string out = dir.file("set");
+  auto name = [](size_t s) { return "part-" + std::to_string(s) + ".safetensors"; };
+  auto write = [](ShardedOutput& o, size_t s) {
+    o.write_shard(s, int64_t(s) + 1, [&](const std::string& path) {
+      ShardWriter w;
+      std::vector<int32_t> x(s + 1, int32_t(s));
+      w.add_borrowed("x", DType::I32, {int64_t(x.size())}, x.data(), x.size() * 4);
+      w.set_metadata("run", o.run());
+      w.write(path);
+    });
+  };
+  std::vector<ShardEntry> seen;
+  auto fill = [&](const std::string& tmp, const std::vector<ShardEntry>& entries) {
+    seen = entries;
+    write_file_atomic(tmp + "/manifest.json", "{}");
+  };
+  auto records = [](size_t s, const std::string&) { return int64_t(s) + 1; };
+  {
+    ShardedOutput first(out, "run-a", 0, 2, 4, name);
+    EXPECT_EQ(first.todo(), (std::vector<size_t>{0, 2}));
+    EXPECT_FALSE(std::filesystem::exists(out + ".partial")) << "nothing is created before the first shard";
+    parallel_for(first.todo().size(), 2, [&](size_t k) { write(first, first.todo()[k]); });
+    EXPECT_FALSE(first.finish(2, records, fill)) << "shards 1 and 3 are still to come";
+  }
+  ShardedOutput second(out, "run-a", 1, 2, 4, name);
+  EXPECT_EQ(second.todo(), (std::vector<size_t>{1, 3}));
+  EXPECT_EQ(second.reused(), 0);
+  write(second, 1);
+  std::filesystem::resize_file(out + ".partial/part-1.safetensors", 10);  // torn
+  ShardedOutput again(out, "run-a", 1, 2, 4, name);
+  EXPECT_EQ(again.todo(), (std::vector<size_t>{1, 3}));
+  EXPECT_EQ(again.damaged(), (std::vector<size_t>{1}));
+  write(again, 1);
+  write(again, 3);
+  ASSERT_TRUE(again.finish(2, records, fill));
+  ASSERT_EQ(seen.size(), 4u);
+  for (size_t s = 0; s < 4; ++s) {
+    EXPECT_EQ(seen[s].file, name(s));
+    EXPECT_EQ(seen[s].records, int64_t(s) + 1);
+    EXPECT_EQ(seen[s].sha256, sha256_file(out + "/" + name(s))) << name(s);
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
 }

@@ -9,7 +9,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
-#include "navforge/formats/partial_dataset.h"
+#include "navforge/formats/sharded_output.h"
 #include "navforge/sampler/geometry.h"
 
 namespace navforge {
@@ -64,14 +64,23 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   provenance.inputs.push_back(describe_input(o.backbone.model));
   if (!o.backbone.config.empty()) provenance.inputs.push_back(describe_input(o.backbone.config));
 
-  // The shards are built in <output>.partial and tagged with the run's digest (PartialDataset):
+  // Store shard c holds viewpoints [begin, end) of jobs.
+  const int num_shards = int((jobs.size() + size_t(o.per_shard) - 1) / size_t(o.per_shard));
+  auto slice = [&](size_t c) {
+    const size_t begin = c * size_t(o.per_shard);
+    return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
+  };
+
+  // The shards are built in <output>.partial and tagged with the run's digest (ShardedOutput):
   // a rerun keeps its own, refuses another run's, and a finished store of this run is left as it is.
-  PartialDataset out(o.output, run_digest(provenance, RunDigest::kArgumentsAndInputs), o.shard, o.num_shards);
+  ShardedOutput out(o.output, run_digest(provenance, RunDigest::kArgumentsAndInputs), o.shard, o.num_shards,
+                    size_t(num_shards), feature_shard_name);
   const std::string& run = out.run();
 
   FeaturizeReport rep;
   rep.viewpoints = int64_t(jobs.size());
-  rep.shards = int((jobs.size() + size_t(o.per_shard) - 1) / size_t(o.per_shard));
+  rep.shards = num_shards;
+  rep.shards_reused = int(out.reused());
   if (out.finished()) {
     rep.complete = true;
     rep.shards_reused = rep.shards;
@@ -94,25 +103,13 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   info.logits = net.logits_dim();
   const size_t per_vp = size_t(kNumViews) * size_t(info.dim);
 
-  // Store shard c holds viewpoints [begin, end) of jobs.
-  auto slice = [&](int c) {
-    const size_t begin = size_t(c) * size_t(o.per_shard);
-    return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
-  };
+  for (size_t c : out.damaged())
+    std::fprintf(stderr, "featurize: %s/%s is damaged or incomplete; making it again\n", out.tmp().c_str(),
+                 out.name(c).c_str());
   std::vector<float> features(per_vp), logits(size_t(kNumViews) * size_t(info.logits));
   FeatureShardBuffer data(info, size_t(o.per_shard));
-  for (int c = 0; c < rep.shards; ++c) {
-    if (!out.mine(c)) continue;
+  for (size_t c : out.todo()) {
     const auto [begin, end] = slice(c);
-    const std::string name = feature_shard_name(size_t(c)), path = (fs::path(out.tmp()) / name).string();
-    if (out.have(name)) {
-      ++rep.shards_reused;
-      continue;
-    }
-    if (fs::exists(path)) {
-      std::fprintf(stderr, "featurize: %s is damaged or incomplete; making it again\n", path.c_str());
-      fs::remove(path);
-    }
     const double t0 = now_seconds();
     std::vector<std::string> keys;
     data.clear();
@@ -139,12 +136,14 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
       keys.push_back(key);
       ++rep.computed;
     }
-    out.prepare();  // only now: bad input met before the first shard leaves nothing behind
-    write_feature_shard(path, info, keys, data, {{"run", run}, {"skipped", skipped.dump()}});
+    // Written only now: bad input met before the first shard leaves nothing behind.
+    out.write_shard(c, int64_t(keys.size()), [&](const std::string& path) {
+      write_feature_shard(path, info, keys, data, {{"run", run}, {"skipped", skipped.dump()}});
+    });
     ++rep.shards_written;
     const double dt = now_seconds() - t0;
     std::fprintf(stderr, "featurize: %s: %zu viewpoints (%zu views) in %.1f s, %.1f views/s\n",
-                 feature_shard_name(size_t(c)).c_str(), end - begin, keys.size() * kNumViews, dt,
+                 feature_shard_name(c).c_str(), end - begin, keys.size() * kNumViews, dt,
                  double(keys.size() * kNumViews) / std::max(dt, 1e-9));
   }
 
@@ -154,15 +153,12 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
     rep.seconds = now_seconds() - t_start;
     return rep;
   }
-  std::vector<std::string> names;
-  for (int c = 0; c < rep.shards; ++c) names.push_back(feature_shard_name(size_t(c)));
-  rep.complete = out.finish(names, [&](const std::string& tmp) {
-    std::vector<ShardEntry> entries;
+  auto records_of = [](size_t, const std::string& path) { return ShardReader(path).tensor("keys").rows(); };
+  rep.complete = out.finish(o.threads, records_of, [&](const std::string& tmp, const std::vector<ShardEntry>& entries) {
     nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
-    for (const std::string& name : names) {
-      const ShardReader r((fs::path(tmp) / name).string());
+    for (const ShardEntry& e : entries) {
+      const ShardReader r((fs::path(tmp) / e.file).string());
       for (auto& s : parse_ordered_json_text(r.metadata("skipped"), r.path(), "skipped")) skipped.push_back(s);
-      entries.push_back(describe_shard(tmp, name, r.tensor("keys").rows()));
     }
     // The run digest goes beside the store's description, so a rerun recognises a finished store.
     write_feature_manifest(tmp, info, entries, provenance, {{"skipped", skipped}, {"run", run}});

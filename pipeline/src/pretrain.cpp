@@ -15,7 +15,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
-#include "navforge/formats/partial_dataset.h"
+#include "navforge/formats/sharded_output.h"
 #include "navforge/formats/random.h"
 #include "navforge/formats/version.h"
 #include "navforge/sampler/geometry.h"
@@ -163,16 +163,10 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
   m.provenance.inputs.push_back(describe_input(manifest_path(triplets_dir)));
   m.provenance.inputs.push_back(describe_input(bert_vocab));
   const std::string run = run_digest(m.provenance);
-  PartialDataset out(out_dir, run, o.shard, o.num_shards);
-  std::vector<int64_t> todo;  // this process's shards still to make
-  for (int64_t s = 0; s < num_shards; ++s)
-    if (out.mine(s)) {
-      if (out.have(pretrain_shard_name(size_t(s)))) ++stats.shards_reused;
-      else todo.push_back(s);
-    }
-  if (!todo.empty()) out.prepare();
-  std::map<int64_t, ShardEntry> entries;
-  std::mutex entries_mutex;
+  auto records_in = [&](int64_t s) { return std::min(o.per_shard, N - s * o.per_shard); };
+  ShardedOutput out(out_dir, run, o.shard, o.num_shards, size_t(num_shards), pretrain_shard_name);
+  const std::vector<size_t>& todo = out.todo();
+  stats.shards_reused = out.reused();
   std::vector<int> slot_of(static_cast<size_t>(num_shards), -1);  // shard -> its buffer in this chunk
   for (size_t first = 0; first < todo.size(); first += size_t(shards_per_chunk)) {
     const size_t last = std::min(todo.size(), first + size_t(shards_per_chunk));
@@ -180,8 +174,8 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
     std::vector<TripletColumns> cols;
     std::vector<TokenColumns> tok;
     for (size_t k = first; k < last; ++k) {
-      const int64_t n = std::min(o.per_shard, N - todo[k] * o.per_shard);
-      slot_of[size_t(todo[k])] = int(k - first);
+      const int64_t n = records_in(int64_t(todo[k]));
+      slot_of[todo[k]] = int(k - first);
       cols.emplace_back(n, K);
       tok.emplace_back(n, L, wide);
     }
@@ -207,23 +201,21 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
     });
     // The chunk's shards, written in parallel.
     parallel_for(cols.size(), o.threads, [&](size_t k) {
-      const int64_t s = todo[first + k], n = cols[k].rows();
+      const int64_t n = cols[k].rows();
       const TokenColumns& t = tok[k];
-      ShardWriter w;
-      cols[k].add_to(w);
-      if (wide) w.add_borrowed("input_ids", DType::I32, {n, L}, t.ids32.data(), t.ids32.size() * 4);
-      else w.add_borrowed("input_ids", DType::U16, {n, L}, t.ids16.data(), t.ids16.size() * 2);
-      w.add_borrowed("num_tokens", DType::I16, {n}, t.num_tokens.data(), t.num_tokens.size() * 2);
-      w.set_metadata("schema", kPretrainSchema);
-      w.set_metadata("schema_version", std::to_string(kPretrainSchemaVersion));
-      w.set_metadata("run", run);
-      const std::string name = pretrain_shard_name(size_t(s));
-      w.write((fs::path(out.tmp()) / name).string());
-      const ShardEntry e = describe_shard(out.tmp(), name, n);
-      std::lock_guard<std::mutex> lock(entries_mutex);
-      entries[s] = e;
+      out.write_shard(todo[first + k], n, [&](const std::string& path) {
+        ShardWriter w;
+        cols[k].add_to(w);
+        if (wide) w.add_borrowed("input_ids", DType::I32, {n, L}, t.ids32.data(), t.ids32.size() * 4);
+        else w.add_borrowed("input_ids", DType::U16, {n, L}, t.ids16.data(), t.ids16.size() * 2);
+        w.add_borrowed("num_tokens", DType::I16, {n}, t.num_tokens.data(), t.num_tokens.size() * 2);
+        w.set_metadata("schema", kPretrainSchema);
+        w.set_metadata("schema_version", std::to_string(kPretrainSchemaVersion));
+        w.set_metadata("run", run);
+        w.write(path);
+      });
     });
-    for (size_t k = first; k < last; ++k) slot_of[size_t(todo[k])] = -1;
+    for (size_t k = first; k < last; ++k) slot_of[todo[k]] = -1;
   }
   stats.shards = num_shards;
   stats.shards_written = int64_t(todo.size());
@@ -231,17 +223,11 @@ PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const s
 
   // Whoever finds every shard present (rank 0 under MPI) writes the table and the manifest.
   if (!o.finish) return stats;
-  std::vector<std::string> names;
-  for (int64_t s = 0; s < num_shards; ++s) names.push_back(pretrain_shard_name(size_t(s)));
-  stats.complete = out.finish(names, [&](const std::string& tmp) {
+  stats.complete = out.finish(o.threads, [&](size_t s, const std::string&) { return records_in(int64_t(s)); },
+                              [&](const std::string& tmp, const std::vector<ShardEntry>& entries) {
     fs::copy_file(fs::path(triplets_dir) / "instructions.safetensors", fs::path(tmp) / "instructions.safetensors",
                   fs::copy_options::overwrite_existing);
-    m.shards.resize(size_t(num_shards));
-    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
-      const int64_t n = std::min(o.per_shard, N - int64_t(s) * o.per_shard);
-      auto it = entries.find(int64_t(s));
-      m.shards[s] = it != entries.end() ? it->second : describe_shard(tmp, names[s], n);
-    });
+    m.shards = entries;
     const ShardEntry table_entry = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_length"] = L;
     m.extra["max_candidates"] = K;

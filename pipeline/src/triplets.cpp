@@ -17,7 +17,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/parallel.h"
-#include "navforge/formats/partial_dataset.h"
+#include "navforge/formats/sharded_output.h"
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/version.h"
 #include "navforge/sampler/geometry.h"
@@ -413,16 +413,13 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
   m.provenance.inputs.push_back(describe_input(manifest_path(feature_store)));
   for (auto& s : scans) m.provenance.inputs.push_back(describe_input(connectivity_file(connectivity_dir, s)));
   const std::string run = run_digest(m.provenance);
-  PartialDataset out(out_dir, run, o.shard, o.num_shards);
   const int64_t num_shards = std::max<int64_t>(1, (stats.triplets + o.per_shard - 1) / o.per_shard);
-  std::vector<size_t> todo;  // this process's shards still to make
-  for (int64_t s = 0; s < num_shards; ++s)
-    if (out.mine(s)) {
-      if (out.have(triplet_shard_name(size_t(s)))) ++stats.shards_reused;
-      else todo.push_back(size_t(s));
-    }
+  auto records_in = [&](size_t s) { return std::min(o.per_shard, stats.triplets - int64_t(s) * o.per_shard); };
+  ShardedOutput out(out_dir, run, o.shard, o.num_shards, size_t(num_shards), triplet_shard_name);
+  const std::vector<size_t>& todo = out.todo();
+  stats.shards_reused = out.reused();
   auto instructions_of = [&](size_t s, const std::function<void(size_t ins)>& f) {
-    const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+    const int64_t begin = int64_t(s) * o.per_shard, n = records_in(s);
     size_t ins = size_t(std::upper_bound(rows.first_triplet.begin(), rows.first_triplet.end(), begin) -
                         rows.first_triplet.begin()) - 1;
     for (; n > 0 && ins < path_of.size() && rows.first_triplet[ins] < begin + n; ++ins) f(ins);
@@ -485,12 +482,9 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
   offenders.throw_if_any();
 
   // This process's shards, filled, written and hashed in parallel, one per thread at a time.
-  if (!todo.empty()) out.prepare();
-  std::map<size_t, ShardEntry> entries;
-  std::mutex entries_mutex;
   parallel_for(todo.size(), o.threads, [&](size_t k) {
     const size_t s = todo[k];
-    const int64_t begin = int64_t(s) * o.per_shard, n = std::min(o.per_shard, stats.triplets - begin);
+    const int64_t begin = int64_t(s) * o.per_shard, n = records_in(s);
     TripletColumns cols(n, K);
     instructions_of(s, [&](size_t ins) {
       const auto& st = steps[size_t(path_of[ins])];
@@ -501,32 +495,24 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
         cols.instruction[size_t(row)] = int32_t(ins);  // a path's steps are shared by its instructions
       }
     });
-    ShardWriter w;
-    cols.add_to(w);
-    w.set_metadata("schema", kTripletSchema);
-    w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
-    w.set_metadata("max_candidates", std::to_string(K));
-    w.set_metadata("run", run);
-    const std::string name = triplet_shard_name(s);
-    w.write((fs::path(out.tmp()) / name).string());
-    const ShardEntry e = describe_shard(out.tmp(), name, n);
-    std::lock_guard<std::mutex> lock(entries_mutex);
-    entries[s] = e;
+    out.write_shard(s, n, [&](const std::string& path) {
+      ShardWriter w;
+      cols.add_to(w);
+      w.set_metadata("schema", kTripletSchema);
+      w.set_metadata("schema_version", std::to_string(kTripletSchemaVersion));
+      w.set_metadata("max_candidates", std::to_string(K));
+      w.set_metadata("run", run);
+      w.write(path);
+    });
   });
   stats.shards_written = int64_t(todo.size());
 
   // Whoever finds every shard present (rank 0 under MPI) writes the table and the manifest.
   if (!o.finish) return stats;
-  std::vector<std::string> names;
-  for (int64_t s = 0; s < num_shards; ++s) names.push_back(triplet_shard_name(size_t(s)));
-  stats.complete = out.finish(names, [&](const std::string& tmp) {
+  stats.complete = out.finish(o.threads, [&](size_t s, const std::string&) { return records_in(s); },
+                              [&](const std::string& tmp, const std::vector<ShardEntry>& entries) {
     write_instruction_table((fs::path(tmp) / "instructions.safetensors").string(), rows, kTripletSchema);
-    m.shards.resize(size_t(num_shards));
-    parallel_for(size_t(num_shards), o.threads, [&](size_t s) {
-      const int64_t n = std::min(o.per_shard, stats.triplets - int64_t(s) * o.per_shard);
-      auto it = entries.find(s);
-      m.shards[s] = it != entries.end() ? it->second : describe_shard(tmp, names[s], n);
-    });
+    m.shards = entries;
     const ShardEntry table = describe_shard(tmp, "instructions.safetensors", stats.instructions);
     m.extra["max_candidates"] = K;
     m.extra["trajectory"] = o.recorded_path ? "recorded" : "shortest";
