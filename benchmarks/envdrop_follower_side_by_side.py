@@ -18,6 +18,13 @@ Seq2SeqAgent.train / test / Evaluation.score unchanged. Three things are done fr
 
 Validation: greedy decoding (EnvDrop's test(feedback='argmax')) over all of R2R val seen every
 --val-every iterations; one line per point: iteration, SR, SPL, TL, NE, OSR, seconds so far.
+
+A run can be stopped and started again with the same command: after each validation point the
+scratch folder gets resume.pt (EnvDrop's own Seq2SeqAgent.save of the three models and their
+optimizers, the training batcher's order and position, and the Python, NumPy and torch random
+states), and a run that finds one goes on from it, appending to the TSV (a finished run's too,
+given a larger --iters). Seconds so far then
+count the earlier sessions' time too.
 """
 import argparse
 import json
@@ -119,10 +126,26 @@ def main():
     agent = Seq2SeqAgent(train_env, "", tok, args.maxAction)
     print(f"EnvDrop follower: feedback {a.feedback}, seed {a.seed}, {args}", flush=True)
 
-    start = time.time()
-    with open(out + ".partial", "w") as tsv:
-        tsv.write("iteration\tsr\tspl\ttl\tne\tosr\tseconds\n")
-        for done in range(0, a.iters, a.val_every):
+    resume_path = os.path.join(work, "resume.pt")
+    first, earlier_seconds = 0, 0.0
+    if os.path.exists(resume_path) and os.path.exists(out) and not os.path.exists(out + ".partial"):
+        os.replace(out, out + ".partial")  # a finished run, taken further (a larger --iters)
+    if os.path.exists(resume_path) and os.path.exists(out + ".partial"):
+        state = torch.load(resume_path)
+        args.loadOptim = True
+        agent.load(resume_path)
+        train_env.data, train_env.ix = state["train_data"], state["train_ix"]
+        random.setstate(state["random"])
+        np.random.set_state(state["numpy"])
+        torch.set_rng_state(state["torch"])
+        first, earlier_seconds = state["iteration"], state["seconds"]
+        print(f"resumed at iteration {first} from {resume_path}", flush=True)
+
+    start = time.time() - earlier_seconds
+    with open(out + ".partial", "a" if first else "w") as tsv:
+        if not first:
+            tsv.write("iteration\tsr\tspl\ttl\tne\tosr\tseconds\n")
+        for done in range(first, a.iters, a.val_every):
             agent.env = train_env
             agent.train(min(a.val_every, a.iters - done), feedback=a.feedback)
             agent.env = val_env
@@ -133,6 +156,13 @@ def main():
             print(line, flush=True)
             tsv.write(line + "\n")
             tsv.flush()
+            agent.save(done, resume_path + ".tmp")
+            state = torch.load(resume_path + ".tmp")
+            state.update(iteration=done + a.val_every, seconds=time.time() - start, train_data=train_env.data,
+                         train_ix=train_env.ix, random=random.getstate(), numpy=np.random.get_state(),
+                         torch=torch.get_rng_state())
+            torch.save(state, resume_path + ".tmp")
+            os.replace(resume_path + ".tmp", resume_path)
     os.replace(out + ".partial", out)
 
 
