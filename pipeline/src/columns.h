@@ -34,6 +34,14 @@ class TripletColumns {
 
   int64_t rows() const { return n_; }
   int k() const { return k_; }
+  // The bytes one row of these columns takes with K candidate slots.
+  static int64_t row_bytes(int K) {
+    int64_t bytes = 0;
+#define NAVFORGE_ROW_BYTES(name, type, per_candidate, padding) bytes += int64_t(sizeof(type)) * (per_candidate ? K : 1);
+    NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_ROW_BYTES)
+#undef NAVFORGE_ROW_BYTES
+    return bytes;
+  }
 
   int64_t n_;
   int k_;

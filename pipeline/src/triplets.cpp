@@ -295,17 +295,23 @@ std::vector<MergedPath> merge_instruction_files(const std::vector<std::string>& 
 
 }  // namespace
 
-TripletStats make_triplets(const std::vector<std::string>& instruction_files, const std::string& connectivity_dir,
-                           const std::string& feature_store, const std::string& out_dir, const TripletOptions& o,
-                           Provenance provenance) {
-  if (instruction_files.empty()) throw InputError("", "", "no instruction files given");
-  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
-  if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
-  TripletStats stats;
-  std::vector<MergedPath> paths = merge_instruction_files(instruction_files, o.unique, &stats.duplicates_dropped);
-  const FeatureStore store(feature_store);
+namespace {
 
-  // Graphs of the scans the paths name; an unknown scan is an offender, not a missing file.
+// The scans the paths name and, per scan, what every path there needs: its graph, its shortest
+// paths (unless the recorded walks are used), each viewpoint's candidate views and feature row.
+struct ScanTables {
+  std::vector<std::string> scans;  // sorted
+  std::map<std::string, size_t> index;
+  std::vector<HouseGraph> graphs;
+  std::vector<AllPairs> all_pairs;
+  std::vector<std::vector<std::vector<CandidateView>>> views;
+  std::vector<std::vector<int32_t>> feature_row;
+  int max_candidates = 0;  // K: the most navigable neighbours any viewpoint has
+};
+
+ScanTables scan_tables(const std::vector<MergedPath>& paths, const std::string& connectivity_dir,
+                       const FeatureStore& store, const TripletOptions& o) {
+  // An unknown scan is an offender, not a missing file.
   Offenders offenders(o.max_listed);
   std::set<std::string> scan_set;
   for (auto& m : paths) {
@@ -314,40 +320,40 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
                                               connectivity_file(connectivity_dir, m.path.scan) + ")");
   }
   offenders.throw_if_any();
-  const std::vector<std::string> scans(scan_set.begin(), scan_set.end());
-  std::vector<HouseGraph> graphs = load_graphs(connectivity_dir, scans, o.threads);
-  std::map<std::string, size_t> scan_index;
-  for (size_t s = 0; s < scans.size(); ++s) scan_index[scans[s]] = s;
-
-  // Per scan: shortest paths (unless the recorded walks are used), each viewpoint's candidate
-  // views and feature row, and K = the most navigable neighbours any viewpoint has.
-  std::vector<AllPairs> all_pairs(o.recorded_path ? 0 : graphs.size());
-  std::vector<std::vector<std::vector<CandidateView>>> views(graphs.size());
-  std::vector<std::vector<int32_t>> feature_row(graphs.size());
-  parallel_for(graphs.size(), o.threads, [&](size_t s) {
-    const HouseGraph& g = graphs[s];
-    if (!o.recorded_path) all_pairs[s].compute(g);
-    views[s].resize(size_t(g.size()));
-    feature_row[s].resize(size_t(g.size()));
+  ScanTables t;
+  t.scans.assign(scan_set.begin(), scan_set.end());
+  t.graphs = load_graphs(connectivity_dir, t.scans, o.threads);
+  for (size_t s = 0; s < t.scans.size(); ++s) t.index[t.scans[s]] = s;
+  t.all_pairs.resize(o.recorded_path ? 0 : t.graphs.size());
+  t.views.resize(t.graphs.size());
+  t.feature_row.resize(t.graphs.size());
+  parallel_for(t.graphs.size(), o.threads, [&](size_t s) {
+    const HouseGraph& g = t.graphs[s];
+    if (!o.recorded_path) t.all_pairs[s].compute(g);
+    t.views[s].resize(size_t(g.size()));
+    t.feature_row[s].resize(size_t(g.size()));
     for (int v = 0; v < g.size(); ++v) {
-      if (g.included(v)) views[s][size_t(v)] = candidate_views(g, v);
-      feature_row[s][size_t(v)] = int32_t(store.find(feature_key(g.scan(), g.id(v))));
+      if (g.included(v)) t.views[s][size_t(v)] = candidate_views(g, v);
+      t.feature_row[s][size_t(v)] = int32_t(store.find(feature_key(g.scan(), g.id(v))));
     }
   });
-  int K = 0;
-  for (auto& g : graphs)
+  for (auto& g : t.graphs)
     for (int v = 0; v < g.size(); ++v)
-      if (g.included(v)) K = std::max(K, int(g.neighbours(v).size()));
-  stats.max_candidates = K;
+      if (g.included(v)) t.max_candidates = std::max(t.max_candidates, int(g.neighbours(v).size()));
+  return t;
+}
 
-  // Every path's walk, in parallel; problems are collected per path and reported in order. The
-  // walks fix every instruction's triplet rows, so each process knows which paths its shards need.
+// Every path's walk (viewpoint indices), in parallel; problems are collected per path and reported
+// in order. The walks fix every instruction's triplet rows, so each process knows which paths its
+// shards need.
+std::vector<std::vector<int>> path_walks(const std::vector<MergedPath>& paths, const ScanTables& t,
+                                         const TripletOptions& o) {
   std::vector<std::vector<int>> walks(paths.size());
   std::vector<std::string> problem(paths.size());
   parallel_for(paths.size(), o.threads, [&](size_t i) {
     const R2RPath& p = paths[i].path;
-    const size_t s = scan_index.at(p.scan);
-    const HouseGraph& g = graphs[s];
+    const size_t s = t.index.at(p.scan);
+    const HouseGraph& g = t.graphs[s];
     std::vector<int> walk;
     for (auto& vp : p.path) {
       const int v = g.index(vp);
@@ -358,50 +364,139 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
       walk.push_back(v);
     }
     if (!o.recorded_path) {
-      if (!all_pairs[s].reachable(walk.front(), walk.back())) {
+      if (!t.all_pairs[s].reachable(walk.front(), walk.back())) {
         problem[i] = "start " + p.path.front() + " and goal " + p.path.back() + " are not connected in scan " + p.scan;
         return;
       }
-      walk = all_pairs[s].path(walk.front(), walk.back());
+      walk = t.all_pairs[s].path(walk.front(), walk.back());
     }
-    for (size_t t = 0; t + 1 < walk.size(); ++t) {
-      const auto nb = g.neighbours(walk[t]);
-      if (std::none_of(nb.begin(), nb.end(), [&](const auto& e) { return e.to == walk[t + 1]; })) {
+    for (size_t k = 0; k + 1 < walk.size(); ++k) {
+      const auto nb = g.neighbours(walk[k]);
+      if (std::none_of(nb.begin(), nb.end(), [&](const auto& e) { return e.to == walk[k + 1]; })) {
         problem[i] = "consecutive viewpoints of the path are not neighbours";
         return;
       }
     }
     walks[i] = std::move(walk);
   });
+  Offenders offenders(o.max_listed);
   for (size_t i = 0; i < paths.size(); ++i)
     if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
   offenders.throw_if_any();
+  return walks;
+}
 
-  // The instruction table: one row per instruction, its triplets consecutive.
+// The instruction table: one row per instruction, its triplets consecutive; (*path_of)[row] is
+// the row's path.
+InstructionRows instruction_rows(const std::vector<MergedPath>& paths, const std::vector<std::vector<int>>& walks,
+                                 const ScanTables& t, const FeatureStore& store, std::vector<int32_t>* path_of) {
   InstructionRows rows;
-  rows.scans = scans;
+  rows.scans = t.scans;
   rows.keys = store.keys();
-  std::vector<int32_t> path_of;  // instruction row -> merged path
   int64_t next = 0;
   for (size_t i = 0; i < paths.size(); ++i) {
     const R2RPath& p = paths[i].path;
     for (size_t j = 0; j < p.instructions.size(); ++j) {
       rows.path_id.push_back(p.path_id);
       rows.number.push_back(int32_t(j));
-      rows.scan_index.push_back(int32_t(scan_index.at(p.scan)));
+      rows.scan_index.push_back(int32_t(t.index.at(p.scan)));
       rows.heading.push_back(p.heading);
       rows.distance.push_back(p.distance);
       rows.first_triplet.push_back(next);
       rows.num_steps.push_back(int32_t(walks[i].size()));
       rows.text += p.instructions[j];
       rows.text_offsets.push_back(int64_t(rows.text.size()));
-      path_of.push_back(int32_t(i));
+      path_of->push_back(int32_t(i));
       next += int64_t(walks[i].size());
     }
   }
+  return rows;
+}
+
+// The agent's steps along the walks of the paths marked `needed` (those this process's shards
+// hold), in parallel: one record per step, the candidates in PREVALENT's order.
+std::vector<std::vector<StepRecord>> step_records(const std::vector<MergedPath>& paths,
+                                                  const std::vector<std::vector<int>>& walks,
+                                                  const std::vector<char>& needed, const ScanTables& t,
+                                                  const std::string& feature_store, const TripletOptions& o) {
+  std::vector<size_t> needed_paths;
+  for (size_t i = 0; i < paths.size(); ++i)
+    if (needed[i]) needed_paths.push_back(i);
+  std::vector<std::vector<StepRecord>> steps(paths.size());
+  std::vector<std::string> problem(paths.size());
+  parallel_for(needed_paths.size(), o.threads, [&](size_t k) {
+    const size_t i = needed_paths[k];
+    const R2RPath& p = paths[i].path;
+    const size_t s = t.index.at(p.scan);
+    const HouseGraph& g = t.graphs[s];
+    std::vector<std::vector<ActionCandidate>> cands;
+    const std::vector<StepAction> actions = trajectory_actions(
+        g, walks[i], p.heading, o.agent,
+        [&](int v) -> const std::vector<CandidateView>& { return t.views[s][size_t(v)]; }, &cands);
+    if (actions.size() != walks[i].size()) {
+      problem[i] = "consecutive viewpoints of the path are not neighbours";
+      return;
+    }
+    for (size_t n = 0; n < actions.size(); ++n) {
+      const StepAction& a = actions[n];
+      StepRecord r;
+      r.step = int16_t(n);
+      r.num_steps = int16_t(actions.size());
+      r.feature_index = t.feature_row[s][size_t(a.viewpoint)];
+      r.heading = float(a.heading);
+      r.elevation = float(a.elevation);
+      r.view_index = int8_t(a.view_index);
+      r.teacher_action = int16_t(a.action);
+      r.teacher_view = int8_t(a.action_view);
+      r.teacher_rel_heading = float(a.rel_heading);
+      r.teacher_rel_elevation = float(a.rel_elevation);
+      if (r.feature_index < 0) {
+        problem[i] = "viewpoint " + feature_key(p.scan, g.id(a.viewpoint)) + " has no features in " + feature_store;
+        return;
+      }
+      for (const ActionCandidate& c : cands[n]) {
+        const int32_t row = t.feature_row[s][size_t(c.viewpoint)];
+        if (row < 0) {
+          problem[i] = "neighbour " + feature_key(p.scan, g.id(c.viewpoint)) + " has no features in " + feature_store;
+          return;
+        }
+        r.cand_feature_index.push_back(row);
+        r.cand_view_index.push_back(int8_t(c.view_index));
+        r.cand_rel_heading.push_back(float(c.rel_heading));
+        r.cand_rel_elevation.push_back(float(c.rel_elevation));
+      }
+      r.num_candidates = int16_t(cands[n].size());
+      steps[i].push_back(std::move(r));
+    }
+  });
+  Offenders offenders(o.max_listed);
+  for (size_t i = 0; i < paths.size(); ++i)
+    if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
+  offenders.throw_if_any();
+  return steps;
+}
+
+}  // namespace
+
+TripletStats make_triplets(const std::vector<std::string>& instruction_files, const std::string& connectivity_dir,
+                           const std::string& feature_store, const std::string& out_dir, const TripletOptions& o,
+                           Provenance provenance) {
+  if (instruction_files.empty()) throw InputError("", "", "no instruction files given");
+  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
+  if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
+  TripletStats stats;
+  const std::vector<MergedPath> paths = merge_instruction_files(instruction_files, o.unique, &stats.duplicates_dropped);
+  const FeatureStore store(feature_store);
+  const ScanTables tables = scan_tables(paths, connectivity_dir, store, o);
+  const int K = tables.max_candidates;
+  const std::vector<std::vector<int>> walks = path_walks(paths, tables, o);
+  std::vector<int32_t> path_of;  // instruction row -> merged path
+  const InstructionRows rows = instruction_rows(paths, walks, tables, store, &path_of);
+  const std::vector<std::string>& scans = tables.scans;
+  stats.max_candidates = K;
   stats.paths = int64_t(paths.size());
   stats.instructions = int64_t(path_of.size());
-  stats.triplets = next;
+  stats.triplets = rows.first_triplet.empty() ? 0 : rows.first_triplet.back() + rows.num_steps.back();
 
   // The output, possibly shared with other processes of the same run (PartialDataset).
   Manifest m;
@@ -425,61 +520,10 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
     for (; n > 0 && ins < path_of.size() && rows.first_triplet[ins] < begin + n; ++ins) f(ins);
   };
 
-  // The steps of the paths those shards hold, in parallel.
+  // The steps of the paths those shards hold.
   std::vector<char> needed(paths.size(), 0);
-  for (size_t s : todo) instructions_of(s, [&](size_t ins) { needed[size_t(path_of[ins])] = 1; });
-  std::vector<size_t> needed_paths;
-  for (size_t i = 0; i < paths.size(); ++i)
-    if (needed[i]) needed_paths.push_back(i);
-  std::vector<std::vector<StepRecord>> steps(paths.size());
-  parallel_for(needed_paths.size(), o.threads, [&](size_t k) {
-    const size_t i = needed_paths[k];
-    const R2RPath& p = paths[i].path;
-    const size_t s = scan_index.at(p.scan);
-    const HouseGraph& g = graphs[s];
-    std::vector<std::vector<ActionCandidate>> cands;
-    const std::vector<StepAction> actions = trajectory_actions(
-        g, walks[i], p.heading, o.agent,
-        [&](int v) -> const std::vector<CandidateView>& { return views[s][size_t(v)]; }, &cands);
-    if (actions.size() != walks[i].size()) {
-      problem[i] = "consecutive viewpoints of the path are not neighbours";
-      return;
-    }
-    for (size_t t = 0; t < actions.size(); ++t) {
-      const StepAction& a = actions[t];
-      StepRecord r;
-      r.step = int16_t(t);
-      r.num_steps = int16_t(actions.size());
-      r.feature_index = feature_row[s][size_t(a.viewpoint)];
-      r.heading = float(a.heading);
-      r.elevation = float(a.elevation);
-      r.view_index = int8_t(a.view_index);
-      r.teacher_action = int16_t(a.action);
-      r.teacher_view = int8_t(a.action_view);
-      r.teacher_rel_heading = float(a.rel_heading);
-      r.teacher_rel_elevation = float(a.rel_elevation);
-      if (r.feature_index < 0) {
-        problem[i] = "viewpoint " + feature_key(p.scan, g.id(a.viewpoint)) + " has no features in " + feature_store;
-        return;
-      }
-      for (const ActionCandidate& c : cands[t]) {
-        const int32_t row = feature_row[s][size_t(c.viewpoint)];
-        if (row < 0) {
-          problem[i] = "neighbour " + feature_key(p.scan, g.id(c.viewpoint)) + " has no features in " + feature_store;
-          return;
-        }
-        r.cand_feature_index.push_back(row);
-        r.cand_view_index.push_back(int8_t(c.view_index));
-        r.cand_rel_heading.push_back(float(c.rel_heading));
-        r.cand_rel_elevation.push_back(float(c.rel_elevation));
-      }
-      r.num_candidates = int16_t(cands[t].size());
-      steps[i].push_back(std::move(r));
-    }
-  });
-  for (size_t i = 0; i < paths.size(); ++i)
-    if (!problem[i].empty()) offenders.add(paths[i].file, paths[i].record, problem[i]);
-  offenders.throw_if_any();
+  for (size_t sh : todo) instructions_of(sh, [&](size_t ins) { needed[size_t(path_of[ins])] = 1; });
+  const std::vector<std::vector<StepRecord>> steps = step_records(paths, walks, needed, tables, feature_store, o);
 
   // This process's shards, filled, written and hashed in parallel, one per thread at a time.
   parallel_for(todo.size(), o.threads, [&](size_t k) {
