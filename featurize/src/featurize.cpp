@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
+#include <span>
 
 #include "navforge/features/feature_store.h"
 #include "navforge/formats/connectivity.h"
@@ -41,6 +42,45 @@ Rendered render_job(const FeaturizeOptions& o, const ViewRenderer& renderer, con
   r.seconds = now_seconds() - t0;
   return r;
 }
+
+// Store shard c from its viewpoints: each panorama rendered to 36 views (the next one decoded and
+// rendered while the CNN runs on this one) and featurized; a missing panorama under
+// --skip-missing is listed in the shard's "skipped" metadata. Returns the viewpoints kept.
+size_t make_feature_shard(ShardedOutput& out, size_t c, std::span<const Job> jobs, const FeaturizeOptions& o,
+                          const ViewRenderer& renderer, Backbone& net, const FeatureStoreInfo& info,
+                          FeaturizeReport& rep) {
+  std::vector<float> features(size_t(kNumViews) * size_t(info.dim)), logits(size_t(kNumViews) * size_t(info.logits));
+  FeatureShardBuffer data(info, jobs.size());
+  std::vector<std::string> keys;
+  nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
+  std::future<Rendered> next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer),
+                                          std::cref(jobs[0]));
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    Rendered r = next.get();
+    if (i + 1 < jobs.size())
+      next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer), std::cref(jobs[i + 1]));
+    rep.render_seconds += r.seconds;
+    const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
+    if (!r.error.empty()) {
+      skipped.push_back({{"key", key}, {"reason", r.error}});
+      ++rep.skipped;
+      continue;
+    }
+    const double tc = now_seconds();
+    float* keep_logits = info.logits > 0 ? logits.data() : nullptr;
+    net.extract(r.views, features.data(), keep_logits);
+    rep.cnn_seconds += now_seconds() - tc;
+    data.add(features.data(), keep_logits);
+    keys.push_back(key);
+    ++rep.computed;
+  }
+  // Written only now: bad input met before the first shard leaves nothing behind.
+  out.write_shard(c, int64_t(keys.size()), [&](const std::string& path) {
+    write_feature_shard(path, info, keys, data, {{"run", out.run()}, {"skipped", skipped.dump()}});
+  });
+  ++rep.shards_written;
+  return keys.size();
+}
 }  // namespace
 
 FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) {
@@ -64,12 +104,8 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   provenance.inputs.push_back(describe_input(o.backbone.model));
   if (!o.backbone.config.empty()) provenance.inputs.push_back(describe_input(o.backbone.config));
 
-  // Store shard c holds viewpoints [begin, end) of jobs.
+  // Store shard c holds viewpoints [c * per_shard, (c + 1) * per_shard) of jobs.
   const int num_shards = int((jobs.size() + size_t(o.per_shard) - 1) / size_t(o.per_shard));
-  auto slice = [&](size_t c) {
-    const size_t begin = c * size_t(o.per_shard);
-    return std::make_pair(begin, std::min(jobs.size(), begin + size_t(o.per_shard)));
-  };
 
   // The shards are built in <output>.partial and tagged with the run's digest (ShardedOutput):
   // a rerun keeps its own, refuses another run's, and a finished store of this run is left as it is.
@@ -101,50 +137,18 @@ FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) 
   info.vfov = o.view.vfov_deg;
   info.model = o.model_name;
   info.logits = net.logits_dim();
-  const size_t per_vp = size_t(kNumViews) * size_t(info.dim);
-
   for (size_t c : out.damaged())
     std::fprintf(stderr, "featurize: %s/%s is damaged or incomplete; making it again\n", out.tmp().c_str(),
                  out.name(c).c_str());
-  std::vector<float> features(per_vp), logits(size_t(kNumViews) * size_t(info.logits));
-  FeatureShardBuffer data(info, size_t(o.per_shard));
   for (size_t c : out.todo()) {
-    const auto [begin, end] = slice(c);
     const double t0 = now_seconds();
-    std::vector<std::string> keys;
-    data.clear();
-    nlohmann::ordered_json skipped = nlohmann::ordered_json::array();
-    // The next panorama is decoded and rendered while the CNN runs on this one.
-    std::future<Rendered> next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer),
-                                            std::cref(jobs[begin]));
-    for (size_t i = begin; i < end; ++i) {
-      Rendered r = next.get();
-      if (i + 1 < end)
-        next = std::async(std::launch::async, render_job, std::cref(o), std::cref(renderer), std::cref(jobs[i + 1]));
-      rep.render_seconds += r.seconds;
-      const std::string key = feature_key(jobs[i].scan, jobs[i].viewpoint);
-      if (!r.error.empty()) {
-        skipped.push_back({{"key", key}, {"reason", r.error}});
-        ++rep.skipped;
-        continue;
-      }
-      const double tc = now_seconds();
-      float* keep_logits = info.logits > 0 ? logits.data() : nullptr;
-      net.extract(r.views, features.data(), keep_logits);
-      rep.cnn_seconds += now_seconds() - tc;
-      data.add(features.data(), keep_logits);
-      keys.push_back(key);
-      ++rep.computed;
-    }
-    // Written only now: bad input met before the first shard leaves nothing behind.
-    out.write_shard(c, int64_t(keys.size()), [&](const std::string& path) {
-      write_feature_shard(path, info, keys, data, {{"run", run}, {"skipped", skipped.dump()}});
-    });
-    ++rep.shards_written;
+    const size_t begin = c * size_t(o.per_shard), end = std::min(jobs.size(), begin + size_t(o.per_shard));
+    const size_t kept = make_feature_shard(out, c, {jobs.begin() + ptrdiff_t(begin), jobs.begin() + ptrdiff_t(end)},
+                                           o, renderer, net, info, rep);
     const double dt = now_seconds() - t0;
     std::fprintf(stderr, "featurize: %s: %zu viewpoints (%zu views) in %.1f s, %.1f views/s\n",
-                 feature_shard_name(c).c_str(), end - begin, keys.size() * kNumViews, dt,
-                 double(keys.size() * kNumViews) / std::max(dt, 1e-9));
+                 feature_shard_name(c).c_str(), end - begin, kept * kNumViews, dt,
+                 double(kept * kNumViews) / std::max(dt, 1e-9));
   }
 
   // Whoever sees every shard present writes the manifest (the same bytes whoever it is); under
