@@ -17,7 +17,9 @@ int main(int argc, char** argv) {
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--triplets", triplets, "triplet set folder (make-triplets)")->required();
   app.add_option("--bert-vocab", vocab, "bert-base-uncased vocab.txt")->required();
-  app.add_option("--format", format, "prevalent | enc | duet | hamt")->required();
+  std::string names;
+  for (const ExportFormat& f : export_formats()) names += std::string(names.empty() ? "" : " | ") + f.name;
+  app.add_option("--format", format, names)->required();
   app.add_option("-o,--output", out, "output file")->required();
   app.add_option("--split-sentences", o.split_sentences, "1: [CLS] s1 [SEP] s2 [SEP] ..., 0: [CLS] text [SEP] "
                                                          "(default: 1 for prevalent, else 0)");
@@ -25,7 +27,7 @@ int main(int argc, char** argv) {
                                                "prevalent, else 0)");
   add_threads_option(app, &o.threads);
   return tool_main(app, argc, argv, [&] {
-    const ExportFormat f = export_format_from_name(format);
+    const ExportFormat& f = export_format_from_name(format);
     const TripletSet set(triplets);
     const WordPiece wp = WordPiece::read(vocab);
     const double t0 = now_seconds();

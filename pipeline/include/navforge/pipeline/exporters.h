@@ -10,16 +10,29 @@
 //   enc        HAMT/ScaleVLN *_enc.json: R2R records with instr_encodings (one per instruction)
 //   duet       DUET pre-training jsonl: one line per instruction
 //   hamt       HAMT pre-training jsonl: one line per path
+//
+// Each format is a writer in pipeline/src/export_<name>.cpp, listed once in export_formats().
 #include <string>
+#include <vector>
 
 #include "navforge/formats/tokenizer.h"
 #include "navforge/pipeline/triplets.h"
 
 namespace navforge {
 
-enum class ExportFormat { kPrevalent, kEnc, kDuet, kHamt };
-// "prevalent", "enc", "duet", "hamt"; InputError otherwise.
-ExportFormat export_format_from_name(const std::string& name);
+struct ExportRecord;  // one record's instructions and steps (pipeline/src/export_record.h)
+
+// An export format: how its records are grouped and laid out, and the writer of one record.
+struct ExportFormat {
+  const char* name;
+  bool per_path;             // one record per path, holding all its instructions (else one per instruction)
+  bool json_list;            // one JSON list (else JSON lines)
+  bool prevalent_encoding;   // by default PREVALENT's encoding: sentences split, padded to 80
+  void (*write)(const ExportRecord& record, std::string& out);
+};
+const std::vector<ExportFormat>& export_formats();
+// The format of that name; InputError naming the known ones otherwise.
+const ExportFormat& export_format_from_name(const std::string& name);
 
 struct ExportOptions {
   // Encodings: PREVALENT splits sentences and pads to 80; HAMT/DUET files hold [CLS] text [SEP]
@@ -34,7 +47,7 @@ struct ExportStats {
 };
 
 // Writes the file atomically.
-ExportStats export_corpus(const TripletSet& triplets, const WordPiece& vocab, ExportFormat format,
+ExportStats export_corpus(const TripletSet& triplets, const WordPiece& vocab, const ExportFormat& format,
                           const ExportOptions& options, const std::string& out_file);
 
 }  // namespace navforge
