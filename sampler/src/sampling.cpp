@@ -43,19 +43,23 @@ void check_sample_options(const SampleOptions& o) {
   if (o.path_id_base < 0) bad("--path-id-base must be non-negative");
 }
 
-SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOptions& o) {
-  check_sample_options(o);
-  const size_t num_scans = graphs.size();
-  SampleResult result;
-  std::vector<std::vector<Pair>> per_scan(num_scans);
-  std::vector<std::vector<int32_t>> per_scan_walks(num_scans);  // hops + 1 nodes per qualifying pair
-  // Selecting by rank without a target histogram, each scan's pairs are sorted on the scan's
-  // thread and the sorted runs merged, instead of one sort of all pairs after the parallel part.
-  const bool merge_sorted_scans = !o.enumerate_all && o.target_histogram.empty();
-  parallel_for(num_scans, o.threads, [&](size_t s) {
+namespace {
+
+// Every qualifying (start, goal) pair of every scan, each scan on a thread, with its shortest path
+// traced into the scan's walk array while the start's tree is in cache (so the N x N tables can
+// be reused for the next house instead of kept). With sort_each, each scan's pairs are sorted on
+// its thread.
+struct QualifyingPairs {
+  std::vector<std::vector<Pair>> per_scan;
+  std::vector<std::vector<int32_t>> walks;  // per scan: hops + 1 nodes per pair
+};
+
+QualifyingPairs qualifying_pairs(const std::vector<HouseGraph>& graphs, const SampleOptions& o, bool sort_each) {
+  QualifyingPairs q;
+  q.per_scan.resize(graphs.size());
+  q.walks.resize(graphs.size());
+  parallel_for(graphs.size(), o.threads, [&](size_t s) {
     const HouseGraph& g = graphs[s];
-    // The shortest paths of every qualifying pair are traced here, while their start's tree is
-    // in cache, so the N x N tables can be reused for the next house instead of kept.
     thread_local AllPairs ap;
     ap.compute(g);
     std::vector<int> w;
@@ -76,78 +80,69 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
             (o.excluded_pairs.count({g.scan(), g.id(a), g.id(b)}) ||
              (o.exclude_reversed && o.excluded_pairs.count({g.scan(), g.id(b), g.id(a)}))))
           continue;
-        auto& walks = per_scan_walks[s];
+        auto& walks = q.walks[s];
         uint64_t key = hash_combine(start_hash, id_hash[size_t(b)]);
-        per_scan[s].push_back({key, unit_double(key), int32_t(s), a, b, uint32_t(walks.size()), h, d});
+        q.per_scan[s].push_back({key, unit_double(key), int32_t(s), a, b, uint32_t(walks.size()), h, d});
         ap.path(a, b, &w);
         walks.insert(walks.end(), w.begin(), w.end());
       }
     }
-    if (merge_sorted_scans) std::sort(per_scan[s].begin(), per_scan[s].end());
+    if (sort_each) std::sort(q.per_scan[s].begin(), q.per_scan[s].end());
   });
+  return q;
+}
 
+// --num-paths beyond the pairs there are to draw from (after the histogram's bins, if any).
+void check_enough(const SampleOptions& o, size_t available) {
+  if (o.num_paths > int64_t(available))
+    throw InputError("", "options",
+                     "asked for " + std::to_string(o.num_paths) + " paths but only " + std::to_string(available) +
+                         " (start, goal) pairs meet the constraints" +
+                         (o.target_histogram.empty() ? "" : " and fall in the reference histogram's bins"));
+}
+
+// The first num_paths pairs of the scans' sorted runs, merged: what sorting all pairs and keeping
+// that many gives.
+std::vector<Pair> merge_sorted_runs(const std::vector<std::vector<Pair>>& per_scan, int64_t num_paths) {
+  using Head = std::pair<const Pair*, const Pair*>;  // the run's next pair, its end
+  auto later = [](const Head& x, const Head& y) { return *y.first < *x.first; };
+  std::priority_queue<Head, std::vector<Head>, decltype(later)> heads(later);
+  for (auto& v : per_scan)
+    if (!v.empty()) heads.push({v.data(), v.data() + v.size()});
   std::vector<Pair> pairs;
-  size_t qualifying = 0;
-  for (auto& v : per_scan) qualifying += v.size();
-  result.qualifying_pairs = int64_t(qualifying);
-  // --num-paths beyond the pairs there are to draw from (after the histogram's bins, if any).
-  auto check_enough = [&](size_t available) {
-    if (o.num_paths > int64_t(available))
-      throw InputError("", "options",
-                       "asked for " + std::to_string(o.num_paths) + " paths but only " + std::to_string(available) +
-                           " (start, goal) pairs meet the constraints" +
-                           (o.target_histogram.empty() ? "" : " and fall in the reference histogram's bins"));
-  };
-  if (merge_sorted_scans) {
-    check_enough(qualifying);
-    // The first num_paths of the merged runs: what sorting all pairs and keeping that many gives.
-    using Head = std::pair<const Pair*, const Pair*>;  // the run's next pair, its end
-    auto later = [](const Head& x, const Head& y) { return *y.first < *x.first; };
-    std::priority_queue<Head, std::vector<Head>, decltype(later)> heads(later);
-    for (auto& v : per_scan)
-      if (!v.empty()) heads.push({v.data(), v.data() + v.size()});
-    pairs.reserve(size_t(o.num_paths));
-    while (int64_t(pairs.size()) < o.num_paths) {
-      Head h = heads.top();
-      heads.pop();
-      pairs.push_back(*h.first);
-      if (++h.first != h.second) heads.push(h);
-    }
-  } else {
-    pairs.reserve(qualifying);
-    for (auto& v : per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
+  pairs.reserve(size_t(num_paths));
+  while (int64_t(pairs.size()) < num_paths) {
+    Head h = heads.top();
+    heads.pop();
+    pairs.push_back(*h.first);
+    if (++h.first != h.second) heads.push(h);
   }
-  per_scan.clear();
-  if (!o.target_histogram.empty()) {
-    // weight = target fraction / population fraction of the pair's bin; a bin the target
-    // lacks gets weight 0 and is never drawn.
-    std::map<std::pair<int, int>, int64_t> population;
-    for (auto& p : pairs) ++population[histogram_bin(p.hops, p.distance)];
-    std::vector<Pair> kept;
-    for (auto& p : pairs) {
-      auto bin = histogram_bin(p.hops, p.distance);
-      auto it = o.target_histogram.find(bin);
-      if (it == o.target_histogram.end() || it->second <= 0) continue;
-      double weight = it->second * double(pairs.size()) / double(population[bin]);
-      p.rank = -std::log1p(-p.rank) / weight;  // -log(1 - u) / w, u in [0, 1)
-      kept.push_back(p);
-    }
-    pairs.swap(kept);
-  }
-  if (!o.enumerate_all && !merge_sorted_scans) {
-    check_enough(pairs.size());
-    auto nth = pairs.begin() + o.num_paths;
-    std::nth_element(pairs.begin(), nth, pairs.end());
-    pairs.resize(size_t(o.num_paths));
-    std::sort(pairs.begin(), pairs.end());
-  }
-  if (pairs.empty()) throw InputError("", "options", "no (start, goal) pair meets the constraints");
-  result.selected = int64_t(pairs.size());
+  return pairs;
+}
 
-  const int64_t n = result.selected;
-  const int64_t lo = n * o.shard / o.num_shards, hi = n * (o.shard + 1) / o.num_shards;
-  // The offsets first (a prefix sum of the walks' lengths), then every path and walk filled in
-  // place, blocks of paths on the threads.
+// Re-ranks the pairs to follow the target histogram: weight = target fraction / population
+// fraction of the pair's bin (Efraimidis-Spirakis keys); a bin the target lacks gets weight 0 and
+// its pairs are dropped.
+void weight_by_histogram(std::vector<Pair>& pairs, const SampleOptions& o) {
+  std::map<std::pair<int, int>, int64_t> population;
+  for (auto& p : pairs) ++population[histogram_bin(p.hops, p.distance)];
+  std::vector<Pair> kept;
+  for (auto& p : pairs) {
+    auto bin = histogram_bin(p.hops, p.distance);
+    auto it = o.target_histogram.find(bin);
+    if (it == o.target_histogram.end() || it->second <= 0) continue;
+    double weight = it->second * double(pairs.size()) / double(population[bin]);
+    p.rank = -std::log1p(-p.rank) / weight;  // -log(1 - u) / w, u in [0, 1)
+    kept.push_back(p);
+  }
+  pairs.swap(kept);
+}
+
+// This process's slice [lo, hi) of the selected pairs as paths: the walk offsets first (a prefix
+// sum of the walks' lengths), then every path and walk filled in place, blocks of paths on the
+// threads.
+void fill_paths(const std::vector<Pair>& pairs, const std::vector<std::vector<int32_t>>& walks, int64_t lo, int64_t hi,
+                const SampleOptions& o, SampleResult& result) {
   const size_t count = size_t(hi - lo);
   result.walk_offsets.resize(count + 1);
   result.walk_offsets[0] = 0;
@@ -162,10 +157,47 @@ SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOpt
       double heading = o.fixed_heading ? *o.fixed_heading : round_to(2 * kPi * unit_double(splitmix64(p.key)), 1000);
       if (heading >= 2 * kPi) heading = 0;
       result.paths[i] = {p.scan, p.start, p.goal, o.path_id_base + lo + int64_t(i), round_to(p.distance, 100), heading};
-      const int32_t* w = per_scan_walks[size_t(p.scan)].data() + p.walk;
+      const int32_t* w = walks[size_t(p.scan)].data() + p.walk;
       std::copy(w, w + p.hops + 1, result.walk_nodes.begin() + long(result.walk_offsets[i]));
     }
   });
+}
+
+}  // namespace
+
+SampleResult sample_paths(const std::vector<HouseGraph>& graphs, const SampleOptions& o) {
+  check_sample_options(o);
+  SampleResult result;
+  // Selecting by rank without a target histogram, each scan's pairs are sorted on the scan's
+  // thread and the sorted runs merged, instead of one sort of all pairs after the parallel part.
+  const bool merge_sorted_scans = !o.enumerate_all && o.target_histogram.empty();
+  QualifyingPairs q = qualifying_pairs(graphs, o, merge_sorted_scans);
+  size_t qualifying = 0;
+  for (auto& v : q.per_scan) qualifying += v.size();
+  result.qualifying_pairs = int64_t(qualifying);
+
+  std::vector<Pair> pairs;
+  if (merge_sorted_scans) {
+    check_enough(o, qualifying);
+    pairs = merge_sorted_runs(q.per_scan, o.num_paths);
+  } else {
+    pairs.reserve(qualifying);
+    for (auto& v : q.per_scan) pairs.insert(pairs.end(), v.begin(), v.end());
+  }
+  q.per_scan.clear();
+  if (!o.target_histogram.empty()) weight_by_histogram(pairs, o);
+  if (!o.enumerate_all && !merge_sorted_scans) {
+    check_enough(o, pairs.size());
+    auto nth = pairs.begin() + o.num_paths;
+    std::nth_element(pairs.begin(), nth, pairs.end());
+    pairs.resize(size_t(o.num_paths));
+    std::sort(pairs.begin(), pairs.end());
+  }
+  if (pairs.empty()) throw InputError("", "options", "no (start, goal) pair meets the constraints");
+  result.selected = int64_t(pairs.size());
+
+  const int64_t n = result.selected;
+  fill_paths(pairs, q.walks, n * o.shard / o.num_shards, n * (o.shard + 1) / o.num_shards, o, result);
   return result;
 }
 
