@@ -143,17 +143,21 @@ Vec3f floor_point(const Viewpoint& v) {
   return {float(v.pose[3]), float(v.pose[7]), float(v.pose[11] - v.height)};
 }
 
-Connectivity build_graph(const RayScene& scene, const std::string& scan, const GraphOptions& o, GraphReport* report) {
-  const double t0 = now_seconds();
-  if (!(o.grid > 0) || !(o.min_spacing > 0) || !(o.max_edge > 0) || !(o.clearance >= 0) || o.min_component < 1)
-    throw InputError("", "graph options", "need --grid, --min-spacing, --max-edge > 0, --clearance >= 0, --min-component >= 1");
-  const Builder b(scene, o);
+namespace {
+
+// 1-2. Every up-facing surface under the grid's cell centres, and those with room for a body, per
+// grid row in parallel, concatenated in row order.
+struct FreeFloor {
+  size_t floor_points = 0;
+  std::vector<Vec3f> points;
+  std::vector<std::pair<long, long>> cells;  // (ix, iy) of each point
+};
+
+FreeFloor free_floor(const RayScene& scene, const Builder& b, const GraphOptions& o) {
   const auto box = scene.mesh().bounds();
   const float top = box[1][2] + 1.0f;
   const long nx = long(std::floor((box[1][0] - box[0][0]) / o.grid)) + 1;
   const long ny = long(std::floor((box[1][1] - box[0][1]) / o.grid)) + 1;
-
-  // 1-2. Free floor points, per grid row in parallel, concatenated in row order.
   const size_t rows = size_t(ny);
   std::vector<std::vector<Vec3f>> floors(rows), free_rows(rows);
   std::vector<std::vector<long>> free_cols(rows);
@@ -170,80 +174,77 @@ Connectivity build_graph(const RayScene& scene, const std::string& scan, const G
         }
     }
   });
-  std::vector<Vec3f> all_free;
-  std::vector<std::pair<long, long>> cell_of;  // (ix, iy) of each free point
-  size_t n_floor = 0;
+  FreeFloor f;
   for (long iy = 0; iy < ny; ++iy) {
-    n_floor += floors[size_t(iy)].size();
-    all_free.insert(all_free.end(), free_rows[size_t(iy)].begin(), free_rows[size_t(iy)].end());
-    for (long ix : free_cols[size_t(iy)]) cell_of.emplace_back(ix, iy);
+    f.floor_points += floors[size_t(iy)].size();
+    f.points.insert(f.points.end(), free_rows[size_t(iy)].begin(), free_rows[size_t(iy)].end());
+    for (long ix : free_cols[size_t(iy)]) f.cells.emplace_back(ix, iy);
   }
-  // Free regions: free points joined to their 8 grid neighbours when the floor between them
-  // steps at most max_step. Regions smaller than min_region_area (bed and sofa tops, table tops)
-  // get no viewpoints, so they neither shadow the floor beside them nor become islands.
+  return f;
+}
+
+// Free regions: free points joined to their 8 grid neighbours when the floor between them steps at
+// most max_step. Regions smaller than min_region_area (bed and sofa tops, table tops) get no
+// viewpoints, so they neither shadow the floor beside them nor become islands.
+std::vector<Vec3f> walkable_points(const FreeFloor& f, const GraphOptions& o) {
+  std::unordered_map<uint64_t, std::vector<int>> at_cell;
+  auto cell_key = [](long x, long y) { return (uint64_t(uint32_t(x)) << 32) | uint32_t(y); };
+  const size_t n = f.points.size();
+  for (size_t i = 0; i < n; ++i) at_cell[cell_key(f.cells[i].first, f.cells[i].second)].push_back(int(i));
+  UnionFind regions;
+  for (size_t i = 0; i < n; ++i) regions.add();
+  const long dxs[4] = {1, 0, 1, -1}, dys[4] = {0, 1, 1, 1};
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k)
+      if (auto it = at_cell.find(cell_key(f.cells[i].first + dxs[k], f.cells[i].second + dys[k])); it != at_cell.end())
+        for (int j : it->second)
+          if (std::abs(f.points[size_t(j)][2] - f.points[i][2]) <= o.max_step) regions.unite(int(i), j);
+  std::unordered_map<int, size_t> region_size;
+  for (size_t i = 0; i < n; ++i) ++region_size[regions.find(int(i))];
   std::vector<Vec3f> pts;
-  {
-    std::unordered_map<uint64_t, std::vector<int>> at_cell;
-    auto cell_key = [](long x, long y) { return (uint64_t(uint32_t(x)) << 32) | uint32_t(y); };
-    for (size_t i = 0; i < all_free.size(); ++i) at_cell[cell_key(cell_of[i].first, cell_of[i].second)].push_back(int(i));
-    UnionFind regions;
-    for (size_t i = 0; i < all_free.size(); ++i) regions.add();
-    const long dxs[4] = {1, 0, 1, -1}, dys[4] = {0, 1, 1, 1};
-    for (size_t i = 0; i < all_free.size(); ++i)
-      for (int k = 0; k < 4; ++k)
-        if (auto it = at_cell.find(cell_key(cell_of[i].first + dxs[k], cell_of[i].second + dys[k])); it != at_cell.end())
-          for (int j : it->second)
-            if (std::abs(all_free[size_t(j)][2] - all_free[i][2]) <= o.max_step) regions.unite(int(i), j);
-    std::unordered_map<int, size_t> region_size;
-    for (size_t i = 0; i < all_free.size(); ++i) ++region_size[regions.find(int(i))];
-    for (size_t i = 0; i < all_free.size(); ++i)
-      if (double(region_size[regions.find(int(i))]) * o.grid * o.grid >= o.min_region_area) pts.push_back(all_free[i]);
-  }
-  // A seeded order of the free points (a pure function of seed and position in the grid order).
-  std::vector<uint64_t> key(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) key[i] = hash_combine(o.seed, uint64_t(i));
-  std::vector<size_t> order(pts.size());
+  for (size_t i = 0; i < n; ++i)
+    if (double(region_size[regions.find(int(i))]) * o.grid * o.grid >= o.min_region_area) pts.push_back(f.points[i]);
+  return pts;
+}
+
+// A seeded order of n points (a pure function of seed and position in the grid order).
+std::vector<size_t> seeded_order(size_t n, uint64_t seed) {
+  std::vector<uint64_t> key(n);
+  for (size_t i = 0; i < n; ++i) key[i] = hash_combine(seed, uint64_t(i));
+  std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t(0));
   std::sort(order.begin(), order.end(), [&](size_t a, size_t c) { return key[a] != key[c] ? key[a] < key[c] : a < c; });
+  return order;
+}
 
-  // 3. Poisson disk.
+// The viewpoints being chosen, their edges and components, and the grid that finds them by place.
+struct Draft {
+  explicit Draft(double cell) : grid(cell) {}
   std::vector<Vec3f> vps;
-  PointGrid grid(o.min_spacing);
-  auto far_from_all = [&](const Vec3f& p, double r) {
+  PointGrid grid;
+  std::vector<std::vector<int>> adj;
+  UnionFind components;
+
+  bool far_from_all(const Vec3f& p, double r) const {
     bool ok = true;
     grid.near(p, r, [&](int id) { ok = ok && dist3(vps[size_t(id)], p) >= r; });
     return ok;
-  };
-  for (size_t i : order)
-    if (far_from_all(pts[i], o.min_spacing)) {
-      grid.add(int(vps.size()), pts[i]);
-      vps.push_back(pts[i]);
-    }
-
-  // 4. Edges among them (each pair once, i < j, in parallel over i).
-  std::vector<std::vector<int>> adj_rows(vps.size());
-  parallel_for(vps.size(), o.threads, [&](size_t i) {
-    grid.near(vps[i], o.max_edge, [&](int j) {
-      if (size_t(j) > i && b.is_edge(vps[i], vps[size_t(j)])) adj_rows[i].push_back(j);
-    });
-    std::sort(adj_rows[i].begin(), adj_rows[i].end());
-  });
-  std::vector<std::vector<int>> adj(vps.size());
-  UnionFind uf;
-  for (size_t i = 0; i < vps.size(); ++i) uf.add();
-  for (size_t i = 0; i < vps.size(); ++i)
-    for (int j : adj_rows[i]) {
-      adj[i].push_back(j);
-      adj[size_t(j)].push_back(int(i));
-      uf.unite(int(i), j);
-    }
-
-  // 5. Bridges, in the same seeded order: a free point becomes a viewpoint when it links two
-  // viewpoints that are in different components, or whose way through the graph is more than
-  // `bridge_detour` times longer than through it (a doorway between two rooms that were already
-  // joined elsewhere).
-  size_t bridges = 0;
-  auto distance_within = [&](int from, double cutoff) {  // Dijkstra bounded by cutoff
+  }
+  int add(const Vec3f& p) {
+    const int id = int(vps.size());
+    vps.push_back(p);
+    grid.add(id, p);
+    adj.emplace_back();
+    components.add();
+    return id;
+  }
+  void link(int i, int j) {
+    adj[size_t(i)].push_back(j);
+    adj[size_t(j)].push_back(i);
+    components.unite(i, j);
+  }
+  // Graph distances from `from`, Dijkstra bounded by cutoff.
+  std::unordered_map<int, double> distance_within(int from, double cutoff) const {
     std::unordered_map<int, double> dist{{from, 0.0}};
     std::priority_queue<std::pair<double, int>, std::vector<std::pair<double, int>>, std::greater<>> todo;
     todo.push({0.0, from});
@@ -261,83 +262,112 @@ Connectivity build_graph(const RayScene& scene, const std::string& scan, const G
       }
     }
     return dist;
-  };
+  }
+};
+
+// 3-4. A Poisson disk over the walkable points in the seeded order, then the edges among the
+// chosen viewpoints (each pair once, i < j, tested in parallel over i).
+Draft poisson_viewpoints(const std::vector<Vec3f>& pts, const std::vector<size_t>& order, const Builder& b,
+                         const GraphOptions& o) {
+  Draft d(o.min_spacing);
+  for (size_t i : order)
+    if (d.far_from_all(pts[i], o.min_spacing)) d.add(pts[i]);
+  std::vector<std::vector<int>> adj_rows(d.vps.size());
+  parallel_for(d.vps.size(), o.threads, [&](size_t i) {
+    d.grid.near(d.vps[i], o.max_edge, [&](int j) {
+      if (size_t(j) > i && b.is_edge(d.vps[i], d.vps[size_t(j)])) adj_rows[i].push_back(j);
+    });
+    std::sort(adj_rows[i].begin(), adj_rows[i].end());
+  });
+  for (size_t i = 0; i < d.vps.size(); ++i)
+    for (int j : adj_rows[i]) d.link(int(i), j);
+  return d;
+}
+
+// 5. Bridges, in the same seeded order: a free point becomes a viewpoint when it links two
+// viewpoints that are in different components, or whose way through the graph is more than
+// `bridge_detour` times longer than through it (a doorway between two rooms that were already
+// joined elsewhere). Returns how many were added.
+size_t add_bridges(Draft& d, const std::vector<Vec3f>& pts, const std::vector<size_t>& order, const Builder& b,
+                   const GraphOptions& o) {
+  size_t bridges = 0;
   for (size_t i : order) {
     const Vec3f& p = pts[i];
-    if (!far_from_all(p, o.min_spacing / 2)) continue;
+    if (!d.far_from_all(p, o.min_spacing / 2)) continue;
     std::vector<int> links;
-    grid.near(p, o.max_edge, [&](int j) { links.push_back(j); });
+    d.grid.near(p, o.max_edge, [&](int j) { links.push_back(j); });
     std::sort(links.begin(), links.end());
     std::vector<int> kept;
     for (int j : links)
-      if (b.is_edge(p, vps[size_t(j)])) kept.push_back(j);
+      if (b.is_edge(p, d.vps[size_t(j)])) kept.push_back(j);
     if (kept.size() < 2) continue;
     bool useful = false;
     for (size_t x = 0; x < kept.size() && !useful; ++x)
-      for (size_t y = x + 1; y < kept.size() && !useful; ++y) useful = uf.find(kept[x]) != uf.find(kept[y]);
+      for (size_t y = x + 1; y < kept.size() && !useful; ++y)
+        useful = d.components.find(kept[x]) != d.components.find(kept[y]);
     double farthest = 0;
-    for (int j : kept) farthest = std::max(farthest, double(dist3(p, vps[size_t(j)])));
+    for (int j : kept) farthest = std::max(farthest, double(dist3(p, d.vps[size_t(j)])));
     for (size_t x = 0; x < kept.size() && !useful; ++x) {
-      const double via_x = dist3(p, vps[size_t(kept[x])]);
-      const auto dist = distance_within(kept[x], o.bridge_detour * (via_x + farthest));
+      const double via_x = dist3(p, d.vps[size_t(kept[x])]);
+      const auto dist = d.distance_within(kept[x], o.bridge_detour * (via_x + farthest));
       for (size_t y = 0; y < kept.size() && !useful; ++y) {
         if (y == x) continue;
         const auto it = dist.find(kept[y]);
-        useful = it == dist.end() || it->second > o.bridge_detour * (via_x + dist3(p, vps[size_t(kept[y])]));
+        useful = it == dist.end() || it->second > o.bridge_detour * (via_x + dist3(p, d.vps[size_t(kept[y])]));
       }
     }
     if (!useful) continue;
-    const int id = int(vps.size());
-    vps.push_back(p);
-    grid.add(id, p);
-    adj.emplace_back();
-    uf.add();
-    for (int j : kept) {
-      adj[size_t(id)].push_back(j);
-      adj[size_t(j)].push_back(id);
-      uf.unite(id, j);
-    }
+    const int id = d.add(p);
+    for (int j : kept) d.link(id, j);
     ++bridges;
   }
+  return bridges;
+}
 
-  // 6. Drop small components; keep the survivors in selection order.
-  std::unordered_map<int, int> size_of;
-  for (size_t i = 0; i < vps.size(); ++i) ++size_of[uf.find(int(i))];
-  std::vector<int> new_index(vps.size(), -1);
+// 6. The viewpoints of components of at least min_component, in selection order; new_index maps a
+// draft viewpoint to its place there (-1: dropped).
+struct KeptViewpoints {
   std::vector<size_t> kept;
+  std::vector<int> new_index;
   size_t components = 0;
-  for (auto& [root, count] : size_of) components += count >= o.min_component;
-  for (size_t i = 0; i < vps.size(); ++i)
-    if (size_of[uf.find(int(i))] >= o.min_component) {
-      new_index[i] = int(kept.size());
-      kept.push_back(i);
-    }
-  if (kept.empty())
-    throw InputError("", scan, "no navigable viewpoints (" + std::to_string(pts.size()) + " free floor points, " +
-                                   std::to_string(vps.size()) + " viewpoints, all in components smaller than " +
-                                   std::to_string(o.min_component) + ")");
+};
 
-  // 7. The connectivity records.
+KeptViewpoints large_components(Draft& d, const GraphOptions& o) {
+  std::unordered_map<int, int> size_of;
+  for (size_t i = 0; i < d.vps.size(); ++i) ++size_of[d.components.find(int(i))];
+  KeptViewpoints k;
+  k.new_index.assign(d.vps.size(), -1);
+  for (auto& [root, count] : size_of) k.components += count >= o.min_component;
+  for (size_t i = 0; i < d.vps.size(); ++i)
+    if (size_of[d.components.find(int(i))] >= o.min_component) {
+      k.new_index[i] = int(k.kept.size());
+      k.kept.push_back(i);
+    }
+  return k;
+}
+
+// 7. The connectivity records: ids and camera yaws seeded per scan, the edges as unobstructed,
+// visible = unobstructed or in sight within max_visible (tested in parallel).
+Connectivity connectivity_records(const RayScene& scene, const std::string& scan, const Draft& d,
+                                  const KeptViewpoints& k, const GraphOptions& o, size_t* edges, double* edge_length) {
   Connectivity c;
   c.scan = scan;
-  const size_t n = kept.size();
-  size_t edges = 0;
-  double edge_length = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const Vec3f& p = vps[kept[k]];
+  const size_t n = k.kept.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3f& p = d.vps[k.kept[i]];
     Viewpoint v;
-    v.image_id = viewpoint_id(scan, o.seed, k);
-    const double yaw = 2 * kPi * unit_double(hash_combine(hash_string(scan, o.seed ^ 0x796177ull), uint64_t(k)));
+    v.image_id = viewpoint_id(scan, o.seed, i);
+    const double yaw = 2 * kPi * unit_double(hash_combine(hash_string(scan, o.seed ^ 0x796177ull), uint64_t(i)));
     v.pose = CameraPose::upright(Vec3(p[0], p[1], p[2] + o.camera_height), yaw).matrix();
     v.height = o.camera_height;
     v.included = true;
     v.visible.assign(n, false);
     v.unobstructed.assign(n, false);
-    for (int j : adj[kept[k]]) {
-      v.unobstructed[size_t(new_index[size_t(j)])] = true;
-      if (size_t(new_index[size_t(j)]) > k) {
-        ++edges;
-        edge_length += dist3(p, vps[size_t(j)]);
+    for (int j : d.adj[k.kept[i]]) {
+      v.unobstructed[size_t(k.new_index[size_t(j)])] = true;
+      if (size_t(k.new_index[size_t(j)]) > i) {
+        ++*edges;
+        *edge_length += dist3(p, d.vps[size_t(j)]);
       }
     }
     c.viewpoints.push_back(std::move(v));
@@ -345,22 +375,44 @@ Connectivity build_graph(const RayScene& scene, const std::string& scan, const G
   std::vector<std::vector<uint8_t>> vis(n, std::vector<uint8_t>(n, 0));
   parallel_for(n, o.threads, [&](size_t i) {
     for (size_t j = i + 1; j < n; ++j) {
-      const Vec3f a = lifted(vps[kept[i]], o.camera_height), e = lifted(vps[kept[j]], o.camera_height);
+      const Vec3f a = lifted(d.vps[k.kept[i]], o.camera_height), e = lifted(d.vps[k.kept[j]], o.camera_height);
       vis[i][j] = dist3(a, e) <= o.max_visible && scene.line_of_sight(a, e);
     }
   });
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j)
       if (vis[i][j] || c.viewpoints[i].unobstructed[j]) c.viewpoints[i].visible[j] = c.viewpoints[j].visible[i] = true;
+  return c;
+}
 
+}  // namespace
+
+Connectivity build_graph(const RayScene& scene, const std::string& scan, const GraphOptions& o, GraphReport* report) {
+  const double t0 = now_seconds();
+  if (!(o.grid > 0) || !(o.min_spacing > 0) || !(o.max_edge > 0) || !(o.clearance >= 0) || o.min_component < 1)
+    throw InputError("", "graph options", "need --grid, --min-spacing, --max-edge > 0, --clearance >= 0, --min-component >= 1");
+  const Builder b(scene, o);
+  const FreeFloor floor = free_floor(scene, b, o);
+  const std::vector<Vec3f> pts = walkable_points(floor, o);
+  const std::vector<size_t> order = seeded_order(pts.size(), o.seed);
+  Draft draft = poisson_viewpoints(pts, order, b, o);
+  const size_t bridges = add_bridges(draft, pts, order, b, o);
+  const KeptViewpoints k = large_components(draft, o);
+  if (k.kept.empty())
+    throw InputError("", scan, "no navigable viewpoints (" + std::to_string(pts.size()) + " free floor points, " +
+                                   std::to_string(draft.vps.size()) + " viewpoints, all in components smaller than " +
+                                   std::to_string(o.min_component) + ")");
+  size_t edges = 0;
+  double edge_length = 0;
+  Connectivity c = connectivity_records(scene, scan, draft, k, o, &edges, &edge_length);
   if (report) {
-    report->floor_points = n_floor;
-    report->free_points = all_free.size();
+    report->floor_points = floor.floor_points;
+    report->free_points = floor.points.size();
     report->walkable_points = pts.size();
-    report->viewpoints = n;
+    report->viewpoints = k.kept.size();
     report->bridges = bridges;
-    report->dropped = vps.size() - n;
-    report->components = components;
+    report->dropped = draft.vps.size() - k.kept.size();
+    report->components = k.components;
     report->edges = edges;
     report->mean_edge_length = edges ? edge_length / double(edges) : 0;
     report->seconds = now_seconds() - t0;
