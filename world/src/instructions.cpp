@@ -303,19 +303,34 @@ bool turns_identify_goal(const House& house, const HouseGraph& g, const AllPairs
   return true;
 }
 
-std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
-                              const std::vector<StepAction>& steps, Rng& rng, bool name_turns) {
-  auto pick = [&](std::initializer_list<const char*> options) {
+namespace {
+
+// One instruction being written: the house, the walk and its steps, and the RNG every choice
+// draws from, in the order of the code below (reordering the draws changes every instruction).
+// Without turn words (name_turns false) every turn is "straight": the clauses name where to go.
+class InstructionWriter {
+ public:
+  InstructionWriter(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                    const std::vector<StepAction>& steps, Rng& rng, bool name_turns)
+      : house(house), g(g), walk(walk), steps(steps), rng(rng), name_turns(name_turns), runs(room_runs(house, g, walk)) {}
+
+  std::string write() {
+    std::vector<std::string> clauses = route_clauses();
+    clauses.push_back(stop_clause());
+    return joined(clauses);
+  }
+
+ private:
+  std::string pick(std::initializer_list<const char*> options) {
     return std::string(*(options.begin() + rng.below(options.size())));
-  };
-  const std::vector<Run> runs = room_runs(house, g, walk);
-  std::vector<std::string> clauses;
-  auto room_name = [&](int r) {
+  }
+  std::string room_name(int r) {
     const std::vector<std::vector<std::string>> groups = room_description_groups(house, r);
     const std::vector<std::string>& group = groups[rng.below(groups.size())];
     return group[rng.below(group.size())];
-  };
-  auto passed_object = [&](const Run& run) -> const HouseObject* {
+  }
+  // The landmark passed closest (within 1 m) on a run, if any.
+  const HouseObject* passed_object(const Run& run) const {
     const HouseObject* best = nullptr;
     double best_d = 1.0;
     for (auto& o : house.objects) {
@@ -326,11 +341,10 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
       }
     }
     return best;
-  };
-  // Without turn words (name_turns false) every turn is "straight": the clause names where to go.
+  }
   // " on your left" / " on your right" for an object passed on a run (by the side of the step
   // nearest to it), or nothing half the time.
-  auto side_of = [&](const Run& run, const HouseObject& o) -> std::string {
+  std::string side_of(const Run& run, const HouseObject& o) {
     if (rng.uniform() < 0.5) return "";
     const double cx = (o.min[0] + o.max[0]) / 2, cy = (o.min[1] + o.max[1]) / 2;
     double best = 1e9, cross = 0;
@@ -342,9 +356,9 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     // Always "on/to your/the left": instruction_stats.py does not read those as turns.
     return cross > 0 ? pick({" on your left", " to your left", " on the left", " on your left hand side"})
                      : pick({" on your right", " to your right", " on the right", " on your right hand side"});
-  };
+  }
   // `deg`: the turn's size, for "slight" (under 60 degrees) and "sharp" (over 110) phrasings.
-  auto turn_words = [&](Turn t, double deg = 90) -> std::string {
+  std::string turn_words(Turn t, double deg = 90) {
     if (!name_turns) t = Turn::kStraight;
     deg = std::abs(deg);
     if ((t == Turn::kLeft || t == Turn::kRight) && (deg < 60 || deg > 110) && rng.uniform() < 0.5) {
@@ -364,9 +378,9 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
         return pick({"go straight", "walk forward", "continue straight", "keep going straight", "head forward",
                      "carry on ahead", "proceed forward", "move ahead", "keep walking", "walk straight ahead"});
     }
-  };
+  }
   // A flight: up or down the staircase to the floor it arrives at.
-  auto flight = [&](const Run& run) {
+  std::string flight(const Run& run) {
     const int from = house.rooms[size_t(viewpoint_room(house, g, walk[run.first]))].floor;
     const bool up = run.to_floor > from;
     const std::string to = pick({" to the ", " all the way to the "});
@@ -379,66 +393,10 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
                        "go downstairs", "head downstairs", "walk down the stairs", "go down the steps",
                        "descend one flight"}) + std::string(" to the ")) +
            floor_name(house, run.to_floor, rng);
-  };
-
-  const Turn first_turn = name_turns ? turn_of(steps.front().rel_heading) : Turn::kStraight;
-  const double first_deg = steps.front().rel_heading * 180 / kPi;
-  if (runs.size() <= 1) {
-    const std::string where = runs.empty() ? "the house" : room_name(runs[0].room);
-    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
-    if (!runs.empty() && runs[0].to_floor >= 0) s += flight(runs[0]);
-    else s += pick({"walk across ", "go through ", "cross ", "walk through ", "make your way across ", "head across ",
-                    "move through ", "travel through ", "navigate through "}) + where;
-    clauses.push_back(s);
-  } else {
-    std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
-    if (runs[0].to_floor >= 0) s += flight(runs[0]);
-    else s += pick({"leave ", "exit ", "walk out of ", "go out of ", "step out of ", "head out of ", "make your way out of ",
-                    "get out of ", "depart from "}) +
-              room_name(runs[0].room);
-    clauses.push_back(s);
-    for (size_t k = 1; k < runs.size(); ++k) {
-      const Run& run = runs[k];
-      // The turn taken on entering: at the step that leaves the previous room.
-      const Turn t = name_turns ? turn_of(steps[runs[k - 1].last].rel_heading) : Turn::kStraight;
-      const double deg = steps[runs[k - 1].last].rel_heading * 180 / kPi;
-      const bool hall = house.rooms[size_t(run.room)].type == "hallway";
-      std::string c;
-      if (run.to_floor >= 0) c = (t == Turn::kStraight ? "" : turn_words(t, deg) + " and ") + flight(run);
-      else if (t == Turn::kStraight)
-        c = (rng.uniform() < 0.2 ? turn_words(Turn::kStraight) + " into "
-                                 : pick({"go straight into ", "continue into ", "walk into ", "enter ", "step into ",
-                                         "proceed into ", "make your way into ", "head into ", "go through the doorway into ",
-                                         "pass through the door into ", "go through the entrance into ",
-                                         "walk through the opening into "})) +
-            room_name(run.room);
-      else if (hall && k + 1 < runs.size()) c = turn_words(t, deg) + pick({" into ", " down ", " along "}) + room_name(run.room);
-      else c = turn_words(t, deg) + pick({" into ", " and enter ", " and go into ", " and step into ", " through the door into "}) +
-               room_name(run.room);
-      clauses.push_back(c);
-      if (k + 1 < runs.size()) {
-        if (const HouseObject* o = passed_object(run); o && rng.uniform() < 0.6)
-          clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past ", "walk by ", "keep going past ",
-                                  "go by ", "move past ", "head past ", "walk alongside ", "you will pass ",
-                                  "you will see ", "you should notice ", "stroll past ", "wander past "}) +
-                            the(object_name(*o, rng)) + side_of(run, *o));
-      }
-    }
   }
-  // Where to stop: next to a piece of furniture when one is close, else in the room.
-  const Vec3& end = g.position(walk.back());
-  const HouseObject* near = nullptr;
-  double near_d = 1.3;
-  const int end_floor = house.floor_at(end[2] - kCameraHeight);
-  for (auto& o : house.objects) {
-    if (!is_landmark(o) || house.rooms[size_t(o.room)].floor != end_floor) continue;
-    const double d = distance_to_box(o, end[0], end[1]);
-    if (d < near_d) near_d = d, near = &o;
-  }
-  const int last_room = runs.empty() ? -1 : runs.back().room;
   // "the middle of " when the goal is in the central third of its room's box (both ways), "the
   // corner of " when it is within 1.2 m of two of its walls, else nothing.
-  auto where_in = [&](int r) -> std::string {
+  std::string where_in(int r, const Vec3& end) {
     const std::array<double, 4>& b = house.rooms[size_t(r)].box;
     const double fx = (end[0] - b[0]) / (b[1] - b[0]), fy = (end[1] - b[2]) / (b[3] - b[2]);
     if (std::abs(fx - 0.5) < 1.0 / 6 && std::abs(fy - 0.5) < 1.0 / 6)
@@ -446,80 +404,162 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
     if (std::min(end[0] - b[0], b[1] - end[0]) < 1.2 && std::min(end[1] - b[2], b[3] - end[1]) < 1.2)
       return pick({"the corner of ", "a corner of "});
     return "";
-  };
-  const std::string where = last_room >= 0 ? where_in(last_room) : "";
-  // A second piece within 1.3 m on the far side of the goal (over 120 degrees from the nearest,
-  // seen from it): the goal is between them.
-  const HouseObject* other_side = nullptr;
-  if (near) {
-    auto bearing = [&](const HouseObject& o) {
-      return std::atan2((o.min[1] + o.max[1]) / 2 - end[1], (o.min[0] + o.max[0]) / 2 - end[0]);
-    };
-    for (auto& o : house.objects) {
-      if (&o == near || !is_landmark(o) || o.category == near->category ||
-          house.rooms[size_t(o.room)].floor != end_floor || distance_to_box(o, end[0], end[1]) >= 1.3)
-        continue;
-      const double apart = std::abs(std::remainder(bearing(o) - bearing(*near), 2 * kPi));
-      if (apart > 2 * kPi / 3) {
-        other_side = &o;
-        break;
+  }
+
+  // The clauses of the way: out of the first room (or across it), then one per room entered, with
+  // a landmark passed on the way now and then.
+  std::vector<std::string> route_clauses() {
+    std::vector<std::string> clauses;
+    const Turn first_turn = name_turns ? turn_of(steps.front().rel_heading) : Turn::kStraight;
+    const double first_deg = steps.front().rel_heading * 180 / kPi;
+    if (runs.size() <= 1) {
+      const std::string where = runs.empty() ? "the house" : room_name(runs[0].room);
+      std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
+      if (!runs.empty() && runs[0].to_floor >= 0) s += flight(runs[0]);
+      else s += pick({"walk across ", "go through ", "cross ", "walk through ", "make your way across ", "head across ",
+                      "move through ", "travel through ", "navigate through "}) + where;
+      clauses.push_back(s);
+    } else {
+      std::string s = first_turn == Turn::kStraight ? "" : turn_words(first_turn, first_deg) + " and ";
+      if (runs[0].to_floor >= 0) s += flight(runs[0]);
+      else s += pick({"leave ", "exit ", "walk out of ", "go out of ", "step out of ", "head out of ", "make your way out of ",
+                      "get out of ", "depart from "}) +
+                room_name(runs[0].room);
+      clauses.push_back(s);
+      for (size_t k = 1; k < runs.size(); ++k) {
+        const Run& run = runs[k];
+        // The turn taken on entering: at the step that leaves the previous room.
+        const Turn t = name_turns ? turn_of(steps[runs[k - 1].last].rel_heading) : Turn::kStraight;
+        const double deg = steps[runs[k - 1].last].rel_heading * 180 / kPi;
+        const bool hall = house.rooms[size_t(run.room)].type == "hallway";
+        std::string c;
+        if (run.to_floor >= 0) c = (t == Turn::kStraight ? "" : turn_words(t, deg) + " and ") + flight(run);
+        else if (t == Turn::kStraight)
+          c = (rng.uniform() < 0.2 ? turn_words(Turn::kStraight) + " into "
+                                   : pick({"go straight into ", "continue into ", "walk into ", "enter ", "step into ",
+                                           "proceed into ", "make your way into ", "head into ", "go through the doorway into ",
+                                           "pass through the door into ", "go through the entrance into ",
+                                           "walk through the opening into "})) +
+              room_name(run.room);
+        else if (hall && k + 1 < runs.size()) c = turn_words(t, deg) + pick({" into ", " down ", " along "}) + room_name(run.room);
+        else c = turn_words(t, deg) + pick({" into ", " and enter ", " and go into ", " and step into ", " through the door into "}) +
+                 room_name(run.room);
+        clauses.push_back(c);
+        if (k + 1 < runs.size()) {
+          if (const HouseObject* o = passed_object(run); o && rng.uniform() < 0.6)
+            clauses.push_back(pick({"walk past ", "pass ", "go past ", "continue past ", "walk by ", "keep going past ",
+                                    "go by ", "move past ", "head past ", "walk alongside ", "you will pass ",
+                                    "you will see ", "you should notice ", "stroll past ", "wander past "}) +
+                              the(object_name(*o, rng)) + side_of(run, *o));
+        }
       }
     }
+    return clauses;
   }
-  // A window within 1.3 m of the goal, on its floor (walls' windows: offsets along the wall from `from`).
-  bool by_window = false;
-  for (auto& w : house.walls) {
-    if (w.floor != end_floor) continue;
-    const double len = std::hypot(w.to[0] - w.from[0], w.to[1] - w.from[1]);
-    for (auto& win : w.windows) {
-      const double f = (win[0] + win[1]) / 2 / std::max(len, 1e-9);
-      const double x = w.from[0] + f * (w.to[0] - w.from[0]), y = w.from[1] + f * (w.to[1] - w.from[1]);
-      by_window = by_window || std::hypot(x - end[0], y - end[1]) < 1.3;
-    }
-  }
-  std::string stop;
-  if (other_side && rng.uniform() < 0.4)
-    stop = pick({"stop between ", "wait between ", "stand between "}) + the(object_name(*near, rng)) + " and " +
-           the(object_name(*other_side, rng));
-  else if (by_window && !near && rng.uniform() < 0.6)
-    stop = pick({"stop by the window", "wait next to the window", "stop in front of the window", "stand at the window"});
-  else if (near && (last_room < 0 || rng.uniform() < 0.6))
-    stop = pick({"stop next to ", "wait by ", "stop in front of ", "stop beside ", "wait next to ", "stop when you reach ",
-                 "stop near ", "halt beside ", "your goal is next to ", "come to a stop next to ", "stand next to ",
-                 "stop close to ", "pause beside ", "end up next to ", "finish beside ", "your destination is beside ",
-                 "wait in front of ", "stand still beside ", "your stopping point is beside ",
-                 "stop once you reach "}) + the(object_name(*near, rng));
-  else if (last_room >= 0 && runs.size() > 1)
-    stop = where.empty()
-               ? pick({"stop there", "stop just inside", "wait there", "stop once inside", "stop as soon as you enter",
-                       "stop after entering", "wait just inside the door", "stop at the entrance",
-                       "remain just inside"})
-               : pick({"stop in ", "wait in "}) + where + "the room";
-  else if (last_room >= 0)
-    stop = pick({"stop in ", "wait in ", "stop once you are in ", "end in ", "finish in ", "stay in "}) + where + room_name(last_room);
-  else
-    stop = "stop";
-  clauses.push_back(stop);
 
-  // Two sentences when the path is long, one otherwise; clauses joined by commas or "then", "and"
-  // before the stop; a sentence may open with "first," / "next," and the like.
-  std::string text;
-  const size_t split = clauses.size() > 3 ? clauses.size() / 2 : clauses.size();
-  for (size_t i = 0; i < clauses.size(); ++i) {
-    if (i == 0 || i == split) {
-      if (i) text += ". ";
-      const std::string opener = rng.uniform() < 0.3 ? (i == 0 ? pick({"first, ", "from here, ", "starting here, ", "to begin, ",
-                                                                        "okay, ", "alright, "})
-                                                               : pick({"then ", "after that, ", "next, ", "from there, ",
-                                                                       "now ", "once there, "}))
-                                                     : "";
-      text += capitalise(opener + clauses[i]);
-    } else {
-      text += (i + 1 == clauses.size() ? pick({" and ", " and then ", ", and finally "})
-                                       : pick({", ", ", ", ", then ", " and "})) + clauses[i];
+  // Where to stop: next to a piece of furniture when one is close, else in the room.
+  std::string stop_clause() {
+    const Vec3& end = g.position(walk.back());
+    const HouseObject* near = nullptr;
+    double near_d = 1.3;
+    const int end_floor = house.floor_at(end[2] - kCameraHeight);
+    for (auto& o : house.objects) {
+      if (!is_landmark(o) || house.rooms[size_t(o.room)].floor != end_floor) continue;
+      const double d = distance_to_box(o, end[0], end[1]);
+      if (d < near_d) near_d = d, near = &o;
     }
+    const int last_room = runs.empty() ? -1 : runs.back().room;
+    const std::string where = last_room >= 0 ? where_in(last_room, end) : "";
+    // A second piece within 1.3 m on the far side of the goal (over 120 degrees from the nearest,
+    // seen from it): the goal is between them.
+    const HouseObject* other_side = nullptr;
+    if (near) {
+      auto bearing = [&](const HouseObject& o) {
+        return std::atan2((o.min[1] + o.max[1]) / 2 - end[1], (o.min[0] + o.max[0]) / 2 - end[0]);
+      };
+      for (auto& o : house.objects) {
+        if (&o == near || !is_landmark(o) || o.category == near->category ||
+            house.rooms[size_t(o.room)].floor != end_floor || distance_to_box(o, end[0], end[1]) >= 1.3)
+          continue;
+        const double apart = std::abs(std::remainder(bearing(o) - bearing(*near), 2 * kPi));
+        if (apart > 2 * kPi / 3) {
+          other_side = &o;
+          break;
+        }
+      }
+    }
+    // A window within 1.3 m of the goal, on its floor (walls' windows: offsets along the wall from `from`).
+    bool by_window = false;
+    for (auto& w : house.walls) {
+      if (w.floor != end_floor) continue;
+      const double len = std::hypot(w.to[0] - w.from[0], w.to[1] - w.from[1]);
+      for (auto& win : w.windows) {
+        const double f = (win[0] + win[1]) / 2 / std::max(len, 1e-9);
+        const double x = w.from[0] + f * (w.to[0] - w.from[0]), y = w.from[1] + f * (w.to[1] - w.from[1]);
+        by_window = by_window || std::hypot(x - end[0], y - end[1]) < 1.3;
+      }
+    }
+    std::string stop;
+    if (other_side && rng.uniform() < 0.4)
+      stop = pick({"stop between ", "wait between ", "stand between "}) + the(object_name(*near, rng)) + " and " +
+             the(object_name(*other_side, rng));
+    else if (by_window && !near && rng.uniform() < 0.6)
+      stop = pick({"stop by the window", "wait next to the window", "stop in front of the window", "stand at the window"});
+    else if (near && (last_room < 0 || rng.uniform() < 0.6))
+      stop = pick({"stop next to ", "wait by ", "stop in front of ", "stop beside ", "wait next to ", "stop when you reach ",
+                   "stop near ", "halt beside ", "your goal is next to ", "come to a stop next to ", "stand next to ",
+                   "stop close to ", "pause beside ", "end up next to ", "finish beside ", "your destination is beside ",
+                   "wait in front of ", "stand still beside ", "your stopping point is beside ",
+                   "stop once you reach "}) + the(object_name(*near, rng));
+    else if (last_room >= 0 && runs.size() > 1)
+      stop = where.empty()
+                 ? pick({"stop there", "stop just inside", "wait there", "stop once inside", "stop as soon as you enter",
+                         "stop after entering", "wait just inside the door", "stop at the entrance",
+                         "remain just inside"})
+                 : pick({"stop in ", "wait in "}) + where + "the room";
+    else if (last_room >= 0)
+      stop = pick({"stop in ", "wait in ", "stop once you are in ", "end in ", "finish in ", "stay in "}) + where + room_name(last_room);
+    else
+      stop = "stop";
+    return stop;
   }
-  return text + ".";
+
+  std::string joined(const std::vector<std::string>& clauses) {
+    // Two sentences when the path is long, one otherwise; clauses joined by commas or "then", "and"
+    // before the stop; a sentence may open with "first," / "next," and the like.
+    std::string text;
+    const size_t split = clauses.size() > 3 ? clauses.size() / 2 : clauses.size();
+    for (size_t i = 0; i < clauses.size(); ++i) {
+      if (i == 0 || i == split) {
+        if (i) text += ". ";
+        const std::string opener = rng.uniform() < 0.3 ? (i == 0 ? pick({"first, ", "from here, ", "starting here, ", "to begin, ",
+                                                                          "okay, ", "alright, "})
+                                                                 : pick({"then ", "after that, ", "next, ", "from there, ",
+                                                                         "now ", "once there, "}))
+                                                       : "";
+        text += capitalise(opener + clauses[i]);
+      } else {
+        text += (i + 1 == clauses.size() ? pick({" and ", " and then ", ", and finally "})
+                                         : pick({", ", ", ", ", then ", " and "})) + clauses[i];
+      }
+    }
+    return text + ".";
+  }
+
+  const House& house;
+  const HouseGraph& g;
+  const std::vector<int>& walk;
+  const std::vector<StepAction>& steps;
+  Rng& rng;
+  const bool name_turns;
+  const std::vector<Run> runs;
+};
+
+}  // namespace
+
+std::string house_instruction(const House& house, const HouseGraph& g, const std::vector<int>& walk,
+                              const std::vector<StepAction>& steps, Rng& rng, bool name_turns) {
+  return InstructionWriter(house, g, walk, steps, rng, name_turns).write();
 }
 
 size_t write_path_instructions(const std::string& paths_file, const std::string& out, int per_path, uint64_t seed,
