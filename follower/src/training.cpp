@@ -15,6 +15,7 @@
 #include "navforge/formats/random.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/nn/torch_io.h"
+#include "navforge/nn/training_loop.h"
 #include "navforge/pipeline/pretrain.h"
 #include "navforge/pretrain/training.h"
 #include "navforge/sampler/geometry.h"
@@ -448,21 +449,90 @@ torch::Tensor a2c_loss(Follower& model, NavEnv& env, const Batch& part, const Fo
   }
   return loss / std::max(1.0, total);
 }
+
+// The follower's step (a batch of an epoch's seeded order: imitation, and A2C beside it under
+// EnvDrop's feedback), its validation (greedy rollouts: SR, then SPL, pick the best) and
+// checkpoints, for run_training.
+struct FollowerTrainer : Trainer {
+  FollowerTrainer(const FollowerTrainOptions& o, NavEnv& env, const std::vector<FollowerEpisode>& train,
+                  const std::vector<FollowerEpisode>& val, const FollowerConfig& cfg, const std::vector<std::string>& words,
+                  Follower& model, torch::optim::Adam& opt, const nlohmann::ordered_json& extra, bool teacher_forcing,
+                  bool with_a2c, torch::Device device)
+      : o(o), env(env), train(train), val(val), cfg(cfg), words(words), model(model), opt(opt), extra(extra),
+        teacher_forcing(teacher_forcing), with_a2c(with_a2c), device(device),
+        per_epoch(std::max<int64_t>(1, int64_t(train.size()) / o.batch)) {}
+
+  double step(int64_t it) override {
+    // Batch i of epoch e: a seeded permutation of the episodes, so a resumed run draws the same.
+    const int64_t epoch = it / per_epoch;
+    if (epoch != order_epoch) {
+      order.resize(train.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
+      shuffle(order, rng);
+      order_epoch = epoch;
+    }
+    Batch part;
+    for (int64_t k = 0; k < o.batch; ++k)
+      part.push_back(&train[order[size_t(((it % per_epoch) * o.batch + k) % int64_t(order.size()))]]);
+    model->train();
+    torch::Tensor loss = imitation_loss(model, env, part, teacher_forcing, device, in);
+    if (with_a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
+    return optimizer_step(opt, *model, loss, o.clip);
+  }
+  std::string train_columns(double mean_loss) override { return fixed(mean_loss, 6); }
+  Validation validate(int64_t) override {
+    double sr = -1, spl = -1;
+    Validation v;
+    if (!val.empty()) {
+      const NavScores s = score_rollouts(env, val, rollout(&model, env, val, Policy::kGreedy, o.batch, device, o.seed));
+      sr = s.mean.sr;
+      spl = s.mean.spl;
+      v.shown = "validation SR " + fixed(sr, 4) + " SPL " + fixed(spl, 4);
+    }
+    v.columns = fixed(sr, 6) + "\t" + fixed(spl, 6);
+    v.best = sr > best_sr || (sr == best_sr && spl > best_spl);
+    if (v.best) {
+      best_sr = sr;
+      best_spl = spl;
+    }
+    return v;
+  }
+  void save(int64_t done, bool best) override {
+    const FollowerCheckpoint ci{cfg, words, done, best_sr, best_spl, extra};
+    if (best) save_follower(o.output_dir + "/best.safetensors", model, ci, nullptr);
+    save_follower(o.output_dir + "/last.safetensors", model, ci, &opt);
+  }
+
+  const FollowerTrainOptions& o;
+  NavEnv& env;
+  const std::vector<FollowerEpisode> &train, &val;
+  const FollowerConfig& cfg;
+  const std::vector<std::string>& words;
+  Follower& model;
+  torch::optim::Adam& opt;
+  const nlohmann::ordered_json& extra;
+  const bool teacher_forcing, with_a2c;
+  const torch::Device device;
+  const int64_t per_epoch;
+  std::vector<size_t> order;
+  int64_t order_epoch = -1;
+  StepInputs in;
+  double best_sr = -1, best_spl = -1;
+};
 }  // namespace
 
-double train_follower(const FollowerTrainOptions& o) {
-  set_torch_threads(o.threads);
-  const torch::Device device = parse_device(o.device);
+namespace {
+
+void check_follower_options(const FollowerTrainOptions& o) {
   if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0) || o.max_steps < 1)
     throw InputError("", "options", "batch, iterations, --val-every, --log-every, --max-steps and --lr must be positive");
   if (o.feedback != "teacher" && o.feedback != "sample" && o.feedback != "student")
     throw InputError("", "--feedback", "'" + o.feedback + "' is not sample, teacher or student");
-  const bool teacher_forcing = o.feedback != "student", with_a2c = o.a2c || o.feedback == "sample";
   if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
   if (!(o.ml_weight >= 0) || !(o.gamma >= 0 && o.gamma <= 1) || !(o.entropy_weight >= 0))
     throw InputError("", "--ml-weight", "--ml-weight and --entropy-weight must be >= 0, --gamma in [0, 1]");
-  const FollowerLanguage language = o.model.language;
-  const bool featured = language == FollowerLanguage::kFeatures, bert = language == FollowerLanguage::kPrevalent;
+  const bool featured = o.model.language == FollowerLanguage::kFeatures, bert = o.model.language == FollowerLanguage::kPrevalent;
   if (featured && (o.train_features.empty() || o.aug_features.size() != o.aug_files.size() ||
                    (!o.val_file.empty() && o.val_features.empty())))
     throw InputError("", "--train-features", "--language features needs the word features of --train, of each --aug "
@@ -471,37 +541,67 @@ double train_follower(const FollowerTrainOptions& o) {
   if (bert && o.resume.empty() && o.prevalent_checkpoint.empty())
     throw InputError("", "--prevalent", "--language prevalent starts from a pretrain checkpoint");
 
+}
+
+// The words and the episodes: BERT's WordPiece for the PREVALENT encoder, else EnvDrop's
+// vocabulary; the training episodes (then --aug's, in order), the validation ones, and each
+// file's word features under --language features.
+struct FollowerData {
+  std::unique_ptr<R2RVocab> vocab;
+  std::unique_ptr<WordPiece> wordpiece;
+  std::vector<std::string> words;
+  std::vector<std::unique_ptr<WordFeatures>> word_features;
+  std::vector<FollowerEpisode> train, val;
+};
+
+FollowerData load_follower_data(const FollowerTrainOptions& o) {
+  const bool featured = o.model.language == FollowerLanguage::kFeatures, bert = o.model.language == FollowerLanguage::kPrevalent;
   // The words: BERT's WordPiece for the PREVALENT encoder; else EnvDrop's vocabulary, from a file
   // or built from the training instructions.
   std::vector<std::string> texts;
   if (!bert && o.vocab_file.empty())
     for (auto& p : read_r2r(o.train_file)) texts.insert(texts.end(), p.instructions.begin(), p.instructions.end());
-  std::unique_ptr<R2RVocab> vocab;
-  std::unique_ptr<WordPiece> wordpiece;
-  if (bert) wordpiece = std::make_unique<WordPiece>(WordPiece::read(o.bert_vocab));
-  else vocab = std::make_unique<R2RVocab>(o.vocab_file.empty() ? R2RVocab::build(texts, o.min_count) : R2RVocab::read(o.vocab_file));
-  const std::vector<std::string> words = bert ? wordpiece->tokens() : vocab->words();
-  auto load = [&](const std::string& f) { return bert ? load_episodes(f, *wordpiece) : load_episodes(f, *vocab); };
-  std::vector<std::unique_ptr<WordFeatures>> word_features;
+  FollowerData d;
+  if (bert) d.wordpiece = std::make_unique<WordPiece>(WordPiece::read(o.bert_vocab));
+  else d.vocab = std::make_unique<R2RVocab>(o.vocab_file.empty() ? R2RVocab::build(texts, o.min_count) : R2RVocab::read(o.vocab_file));
+  d.words = bert ? d.wordpiece->tokens() : d.vocab->words();
+  auto load = [&](const std::string& f) { return bert ? load_episodes(f, *d.wordpiece) : load_episodes(f, *d.vocab); };
   auto attach = [&](std::vector<FollowerEpisode>& eps, size_t first, const std::string& f) {
-    word_features.push_back(std::make_unique<WordFeatures>(f));
-    if (word_features.back()->dim() != word_features.front()->dim())
-      throw InputError(f, "features", "are of another size than " + word_features.front()->path() + "'s");
-    attach_word_features(eps, first, *word_features.back());
+    d.word_features.push_back(std::make_unique<WordFeatures>(f));
+    if (d.word_features.back()->dim() != d.word_features.front()->dim())
+      throw InputError(f, "features", "are of another size than " + d.word_features.front()->path() + "'s");
+    attach_word_features(eps, first, *d.word_features.back());
   };
-  std::vector<FollowerEpisode> train = load(o.train_file);
-  if (featured) attach(train, 0, o.train_features);
+  d.train = load(o.train_file);
+  if (featured) attach(d.train, 0, o.train_features);
   for (size_t i = 0; i < o.aug_files.size(); ++i) {
-    const size_t first = train.size();
-    for (auto& e : load(o.aug_files[i])) train.push_back(std::move(e));
-    if (featured) attach(train, first, o.aug_features[i]);
+    const size_t first = d.train.size();
+    for (auto& e : load(o.aug_files[i])) d.train.push_back(std::move(e));
+    if (featured) attach(d.train, first, o.aug_features[i]);
   }
-  std::vector<FollowerEpisode> val;
   if (!o.val_file.empty()) {
-    val = load(o.val_file);
-    if (featured) attach(val, 0, o.val_features);
-    if (o.val_episodes > 0 && size_t(o.val_episodes) < val.size()) val.resize(size_t(o.val_episodes));
+    d.val = load(o.val_file);
+    if (featured) attach(d.val, 0, o.val_features);
+    if (o.val_episodes > 0 && size_t(o.val_episodes) < d.val.size()) d.val.resize(size_t(o.val_episodes));
   }
+  return d;
+}
+
+}  // namespace
+
+double train_follower(const FollowerTrainOptions& o) {
+  set_torch_threads(o.threads);
+  const torch::Device device = parse_device(o.device);
+  check_follower_options(o);
+  const bool teacher_forcing = o.feedback != "student", with_a2c = o.a2c || o.feedback == "sample";
+  const FollowerLanguage language = o.model.language;
+  const bool featured = language == FollowerLanguage::kFeatures, bert = language == FollowerLanguage::kPrevalent;
+  const FollowerData data = load_follower_data(o);
+  const std::vector<FollowerEpisode>& train = data.train;
+  const std::vector<FollowerEpisode>& val = data.val;
+  const std::vector<std::string>& words = data.words;
+  const std::vector<std::unique_ptr<WordFeatures>>& word_features = data.word_features;
+  const R2RVocab* vocab = data.vocab.get();
   std::vector<std::string> scans = scans_of(train);
   for (auto& s : scans_of(val)) scans.push_back(s);
   std::sort(scans.begin(), scans.end());
@@ -557,8 +657,6 @@ double train_follower(const FollowerTrainOptions& o) {
   }
   fs::create_directories(o.output_dir);
   if (vocab) write_file_atomic(o.output_dir + "/vocab.txt", vocab->to_text());
-  const std::string log_path = o.output_dir + "/train_log.tsv";
-  std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", start);
   nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
                                   {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", with_a2c},
                                   {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
@@ -568,62 +666,17 @@ double train_follower(const FollowerTrainOptions& o) {
   if (bert) extra["prevalent"] = {{"checkpoint", o.prevalent_checkpoint}, {"sha256", prevalent_sha}};
   if (bert && !o.resume.empty()) extra["prevalent"] = info.extra.value("prevalent", nlohmann::ordered_json());
 
-  // Batch i of epoch e: a seeded permutation of the episodes, so a resumed run draws the same.
-  const int64_t per_epoch = std::max<int64_t>(1, int64_t(train.size()) / o.batch);
-  std::vector<size_t> order;
-  int64_t order_epoch = -1;
-  StepInputs in;
-  const double t0 = now_seconds();
-  double loss_acc = 0;
-  int64_t loss_n = 0;
-  for (int64_t it = start; it < o.iterations; ++it) {
-    const int64_t epoch = it / per_epoch;
-    if (epoch != order_epoch) {
-      order.resize(train.size());
-      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      shuffle(order, rng);
-      order_epoch = epoch;
-    }
-    Batch part;
-    for (int64_t k = 0; k < o.batch; ++k)
-      part.push_back(&train[order[size_t(((it % per_epoch) * o.batch + k) % int64_t(order.size()))]]);
-    model->train();
-    torch::Tensor loss = imitation_loss(model, env, part, teacher_forcing, device, in);
-    if (with_a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
-    loss_acc += optimizer_step(opt, *model, loss, o.clip);
-    ++loss_n;
-    const int64_t done = it + 1;
-    if (done % o.log_every == 0)
-      std::fprintf(stderr, "train-follower: iteration %lld: loss %.4f (%.1f s)\n", (long long)done, loss_acc / loss_n,
-                   now_seconds() - t0);
-    if (done % o.val_every == 0 || done == o.iterations) {
-      double sr = -1, spl = -1;
-      if (!val.empty()) {
-        const NavScores s = score_rollouts(env, val, rollout(&model, env, val, Policy::kGreedy, o.batch, device, o.seed));
-        sr = s.mean.sr;
-        spl = s.mean.spl;
-      }
-      char row[256];
-      std::snprintf(row, sizeof row, "%lld\t%.6f\t%.6f\t%.6f\t%.1f\n", (long long)done, loss_acc / std::max<int64_t>(1, loss_n),
-                    sr, spl, now_seconds() - t0);
-      log += row;
-      if (!val.empty())
-        std::fprintf(stderr, "train-follower: iteration %lld: validation SR %.4f SPL %.4f\n", (long long)done, sr, spl);
-      loss_acc = 0;
-      loss_n = 0;
-      const bool better = sr > best_sr || (sr == best_sr && spl > best_spl);
-      if (better) {
-        best_sr = sr;
-        best_spl = spl;
-      }
-      FollowerCheckpoint ci{cfg, words, done, best_sr, best_spl, extra};
-      if (better) save_follower(o.output_dir + "/best.safetensors", model, ci, nullptr);
-      save_follower(o.output_dir + "/last.safetensors", model, ci, &opt);
-      write_file_atomic(log_path, log);
-    }
-  }
-  return best_sr;
+  FollowerTrainer trainer{o, env, train, val, cfg, words, model, opt, extra, teacher_forcing, with_a2c, device};
+  trainer.best_sr = best_sr;
+  trainer.best_spl = best_spl;
+  TrainingSchedule schedule;
+  schedule.start = start;
+  schedule.iterations = o.iterations;
+  schedule.val_every = o.val_every;
+  schedule.log_every = o.log_every;
+  run_training("train-follower", "iteration", o.output_dir + "/train_log.tsv",
+               "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", schedule, trainer);
+  return trainer.best_sr;
 }
 
 }  // namespace navforge

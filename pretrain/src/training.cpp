@@ -15,6 +15,7 @@
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/sha256.h"
 #include "navforge/formats/shard.h"
+#include "navforge/nn/training_loop.h"
 
 namespace fs = std::filesystem;
 
@@ -174,6 +175,107 @@ PretrainMetrics evaluate(Prevalent& model, const PretrainReader& reader, int bat
   return m;
 }
 
+namespace {
+
+// PREVALENT's step (accumulate batches of the reader's epoch order, AdamW under a linear warmup
+// and decay, clipping), its log columns (lr and the window's losses and accuracies), validation
+// on the held-out shards (best: MLM + action accuracy) and checkpoints, for run_training.
+class PretrainTrainer : public Trainer {
+ public:
+  PretrainTrainer(const PretrainOptions& o, const PretrainReader& reader, const PretrainReader* val, Prevalent& model,
+                  torch::optim::AdamW& opt, PrevalentCheckpoint& info, torch::Device device)
+      : o(o), reader(reader), val(val), model(model), opt(opt), info(info), device(device),
+        warmup_steps(int64_t(std::llround(o.warmup * double(o.steps)))), per_epoch((reader.size() + o.batch - 1) / o.batch),
+        order(reader.epoch_order(int(info.epoch))), params(model->parameters()) {}
+
+  double step(int64_t) override {
+    lr = lr_at(info.step);
+    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    opt.zero_grad();
+    double loss = 0;
+    for (int a = 0; a < o.accumulate; ++a) {
+      reader.batch(order, int(info.epoch), info.position, o.batch, &b);
+      if (++info.position == per_epoch) {
+        info.position = 0;
+        order = reader.epoch_order(int(++info.epoch));
+      }
+      BatchResult r = run_batch(model, b, device, o.loss);
+      (r.loss / double(o.accumulate)).backward();
+      accumulate(&window, r, &mlm_sum, &action_sum);
+      loss += r.loss.item<double>() / double(o.accumulate);
+    }
+    if (o.clip > 0) torch::nn::utils::clip_grad_norm_(params, o.clip);
+    opt.step();
+    ++info.step;
+    return loss;
+  }
+  std::string progress() override {
+    finish_window();
+    char s[160];
+    std::snprintf(s, sizeof s, "lr %.2e, MLM %.4f acc %.4f, action %.4f acc %.4f", lr, window.mlm_loss,
+                  window.mlm_accuracy, window.action_loss, window.action_accuracy);
+    return s;
+  }
+  std::string train_columns(double) override {
+    finish_window();
+    const std::string c = fmt(lr) + "\t" + fmt(window.loss) + "\t" + fmt(window.mlm_loss) + "\t" +
+                          fmt(window.mlm_accuracy) + "\t" + fmt(window.action_loss) + "\t" + fmt(window.action_accuracy);
+    last_window = window;
+    window = PretrainMetrics{};
+    mlm_sum = action_sum = 0;
+    finished = false;
+    return c;
+  }
+  Validation validate(int64_t) override {
+    Validation v;
+    if (!val) return v;
+    last_validation = evaluate(model, *val, o.batch, o.eval_batches, device);
+    const PretrainMetrics& m = last_validation;
+    v.columns = fmt(m.loss) + "\t" + fmt(m.mlm_accuracy) + "\t" + fmt(m.action_accuracy);
+    char s[160];
+    std::snprintf(s, sizeof s, "val loss %.4f, MLM accuracy %.4f, action accuracy %.4f", m.loss, m.mlm_accuracy,
+                  m.action_accuracy);
+    v.shown = s;
+    const double score = m.mlm_accuracy + m.action_accuracy;
+    v.best = score > info.best;
+    if (v.best) info.best = score;
+    return v;
+  }
+  void save(int64_t, bool best) override {
+    if (best) save_prevalent((fs::path(o.output_dir) / "best.safetensors").string(), model, info);
+    save_prevalent((fs::path(o.output_dir) / "last.safetensors").string(), model, info, &opt);
+  }
+
+  PretrainMetrics last_window, last_validation;
+
+ private:
+  double lr_at(int64_t step) const {
+    if (step < warmup_steps) return o.lr * double(step + 1) / double(warmup_steps);
+    return o.lr * std::max(0.0, double(o.steps - step) / double(std::max<int64_t>(1, o.steps - warmup_steps)));
+  }
+  void finish_window() {
+    if (!finished) finish(&window, mlm_sum, action_sum, o.loss);
+    finished = true;
+  }
+
+  const PretrainOptions& o;
+  const PretrainReader& reader;
+  const PretrainReader* val;
+  Prevalent& model;
+  torch::optim::AdamW& opt;
+  PrevalentCheckpoint& info;
+  const torch::Device device;
+  const int64_t warmup_steps, per_epoch;
+  std::vector<int64_t> order;
+  std::vector<torch::Tensor> params;
+  PretrainBatch b;
+  PretrainMetrics window;
+  double mlm_sum = 0, action_sum = 0, lr = 0;
+  bool finished = false;
+};
+
+}  // namespace
+
 PretrainMetrics pretrain(const PretrainOptions& o) {
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
@@ -237,87 +339,19 @@ PretrainMetrics pretrain(const PretrainOptions& o) {
   if (!o.resume.empty()) restore_optimizer_state(ShardReader(o.resume), *model, opt);
 
   fs::create_directories(o.output_dir);
-  const std::string log_path = (fs::path(o.output_dir) / "train_log.tsv").string();
-  std::string log = "step\tlr\tloss\tmlm_loss\tmlm_acc\taction_loss\taction_acc\tval_loss\tval_mlm_acc\tval_action_acc\tseconds\n";
-  if (!o.resume.empty() && fs::exists(log_path)) {
-    // Keep the resumed run's lines up to its step, so the log reads as one run.
-    log.clear();
-    for (const std::string& line : read_lines(log_path)) {
-      const bool header = line.rfind("step", 0) == 0;
-      if (header || (!line.empty() && std::stoll(line) <= info.step)) log += line + "\n";
-    }
-  }
-
-  const int64_t warmup_steps = int64_t(std::llround(o.warmup * double(o.steps)));
-  auto lr_at = [&](int64_t step) {
-    if (step < warmup_steps) return o.lr * double(step + 1) / double(warmup_steps);
-    return o.lr * std::max(0.0, double(o.steps - step) / double(std::max<int64_t>(1, o.steps - warmup_steps)));
-  };
-  std::vector<int64_t> order = reader.epoch_order(int(info.epoch));
-  const int64_t per_epoch = (reader.size() + o.batch - 1) / o.batch;
-  PretrainBatch b;
-  PretrainMetrics window, last;
-  double mlm_sum = 0, action_sum = 0;
-  const double t0 = now_seconds();
-  std::vector<torch::Tensor> params = model->parameters();
-  const int64_t stop = o.stop_after > 0 ? std::min(o.stop_after, o.steps) : o.steps;
-  while (info.step < stop) {
-    const double lr = lr_at(info.step);
-    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
-    opt.zero_grad();
-    for (int a = 0; a < o.accumulate; ++a) {
-      reader.batch(order, int(info.epoch), info.position, o.batch, &b);
-      if (++info.position == per_epoch) {
-        info.position = 0;
-        order = reader.epoch_order(int(++info.epoch));
-      }
-      BatchResult r = run_batch(model, b, device, o.loss);
-      (r.loss / double(o.accumulate)).backward();
-      accumulate(&window, r, &mlm_sum, &action_sum);
-    }
-    if (o.clip > 0) torch::nn::utils::clip_grad_norm_(params, o.clip);
-    opt.step();
-    ++info.step;
-    const bool eval_now = info.step % o.eval_every == 0 || info.step == stop;
-    if (info.step % o.log_every == 0 || eval_now) {
-      finish(&window, mlm_sum, action_sum, o.loss);
-      last = window;
-      std::string line = std::to_string(info.step) + "\t" + fmt(lr) + "\t" + fmt(window.loss) + "\t" +
-                         fmt(window.mlm_loss) + "\t" + fmt(window.mlm_accuracy) + "\t" + fmt(window.action_loss) +
-                         "\t" + fmt(window.action_accuracy);
-      std::string shown = "";
-      if (eval_now && val) {
-        const PretrainMetrics v = evaluate(model, *val, o.batch, o.eval_batches, device);
-        last = v;
-        line += "\t" + fmt(v.loss) + "\t" + fmt(v.mlm_accuracy) + "\t" + fmt(v.action_accuracy);
-        char s[160];
-        std::snprintf(s, sizeof s, "; val loss %.4f, MLM accuracy %.4f, action accuracy %.4f", v.loss, v.mlm_accuracy,
-                      v.action_accuracy);
-        shown = s;
-        const double score = v.mlm_accuracy + v.action_accuracy;
-        if (score > info.best) {
-          info.best = score;
-          save_prevalent((fs::path(o.output_dir) / "best.safetensors").string(), model, info);
-        }
-      } else {
-        line += "\t\t\t";
-      }
-      const double dt = now_seconds() - t0;
-      line += "\t" + fmt(dt) + "\n";
-      log += line;
-      std::fprintf(stderr, "pretrain: step %lld/%lld lr %.2e loss %.4f (MLM %.4f acc %.4f, action %.4f acc %.4f)%s [%.1f s]\n",
-                   (long long)info.step, (long long)o.steps, lr, window.loss, window.mlm_loss, window.mlm_accuracy,
-                   window.action_loss, window.action_accuracy, shown.c_str(), dt);
-      window = PretrainMetrics{};
-      mlm_sum = action_sum = 0;
-      if (eval_now) {
-        save_prevalent((fs::path(o.output_dir) / "last.safetensors").string(), model, info, &opt);
-        write_file_atomic(log_path, log);
-      }
-    }
-  }
-  write_file_atomic(log_path, log);
-  return last;
+  PretrainTrainer trainer(o, reader, val.get(), model, opt, info, device);
+  TrainingSchedule schedule;
+  schedule.start = info.step;
+  schedule.iterations = o.steps;
+  schedule.stop = o.stop_after;
+  schedule.val_every = o.eval_every;
+  schedule.log_every = o.log_every;
+  schedule.row_per_log = true;
+  const Validation last = run_training(
+      "pretrain", "step", (fs::path(o.output_dir) / "train_log.tsv").string(),
+      "step\tlr\tloss\tmlm_loss\tmlm_acc\taction_loss\taction_acc\tval_loss\tval_mlm_acc\tval_action_acc\tseconds\n",
+      schedule, trainer);
+  return last.columns.empty() ? trainer.last_window : trainer.last_validation;
 }
 
 // ---- encode ----------------------------------------------------------------------------------

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   app.add_option("--loss", loss, "both, mlm or action (the paper's ablation)")->capture_default_str();
   app.add_option("--batch", o.batch, "samples per batch")->capture_default_str();
   app.add_option("--accumulate", o.accumulate, "batches per optimizer step")->capture_default_str();
-  app.add_option("--steps", o.steps, "optimizer steps")->capture_default_str();
+  app.add_option("--steps,--iterations", o.steps, "optimizer steps (--iterations: the name train-speaker and train-follower use)")->capture_default_str();
   app.add_option("--stop-after", o.stop_after, "stop at this step with a resumable checkpoint (jobs in pieces)");
   app.add_option("--lr", o.lr, "peak learning rate (AdamW)")->capture_default_str();
   app.add_option("--warmup", o.warmup, "fraction of the steps with a linear warm-up, then linear decay to 0")
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   app.add_option("--mask-probability", o.mask_probability, "MLM masking of non-special tokens")->capture_default_str();
   app.add_option("--layout", layout, "orientation features: blocked or interleaved")->capture_default_str();
   app.add_flag("--no-shuffle-epochs", no_shuffle_epochs, "visit the shards in stored order in every epoch");
-  app.add_option("--eval-every", o.eval_every, "steps between validations and checkpoints")->capture_default_str();
+  app.add_option("--eval-every,--val-every", o.eval_every, "steps between validations and checkpoints (--val-every: the trainers' name)")->capture_default_str();
   app.add_option("--eval-batches", o.eval_batches, "validation batches (0: all)")->capture_default_str();
   app.add_option("--log-every", o.log_every, "steps between log lines")->capture_default_str();
   app.add_option("--seed", o.seed, "seed (initialisation, dropout, masking, epoch orders)")->capture_default_str();

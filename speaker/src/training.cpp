@@ -8,6 +8,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
+#include "navforge/nn/training_loop.h"
 #include "navforge/sampler/geometry.h"
 
 namespace navforge {
@@ -74,6 +75,81 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
   model->train();
   return {tokens ? loss_sum / double(tokens) : 0, corpus_bleu(hyps, refs).bleu[3]};
 }
+
+// The speaker's step (a teacher-forced batch of an epoch's seeded order), its validation (loss
+// and BLEU-4) and checkpoints, for run_training.
+struct SpeakerTrainer : Trainer {
+  SpeakerTrainer(const SpeakerTrainOptions& o, const SpeakerWorld& world, const SpeakerCorpus& train,
+                 const SpeakerCorpus& val, const R2RVocab& vocab, const SpeakerConfig& cfg, Speaker& model,
+                 torch::optim::Adam& opt, const std::vector<Sample>& samples, const nlohmann::ordered_json& extra,
+                 double best, torch::Device device)
+      : o(o), world(world), train(train), val(val), vocab(vocab), cfg(cfg), model(model), opt(opt), samples(samples),
+        extra(extra), best(best), device(device),
+        per_epoch(int64_t(samples.size()) / o.batch > 0 ? int64_t(samples.size()) / o.batch : 1), t0(now_seconds()) {}
+
+  double step(int64_t it) override {
+    // Epoch e visits the samples in an order drawn from (seed, e); iteration it takes the
+    // (it mod per_epoch)-th batch of it: the same whether or not the run was resumed.
+    const int64_t epoch = it / per_epoch;
+    if (epoch != order_epoch) {
+      order = samples;
+      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
+      shuffle(order, rng);
+      order_epoch = epoch;
+    }
+    const size_t first = size_t(it % per_epoch) * size_t(o.batch);
+    std::vector<const SpeakerPath*> ptrs;
+    std::vector<const std::vector<int32_t>*> seqs;
+    for (size_t i = first; i < std::min(order.size(), first + size_t(o.batch)); ++i) {
+      ptrs.push_back(&train.paths[order[i].path]);
+      seqs.push_back(&train.encoded[order[i].path][order[i].instr]);
+    }
+    SpeakerBatch b = make_speaker_batch(world, ptrs, device);
+    auto [in, tgt] = teacher_forcing(seqs, &words);
+    auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
+    auto loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
+                                                     torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
+    return optimizer_step(opt, *model, loss, o.clip);
+  }
+  // The words and seconds so far let a benchmark take the time per iteration without the setup.
+  std::string progress() override {
+    char s[96];
+    std::snprintf(s, sizeof s, "%.0f words/s, %lld words", double(words) / (now_seconds() - t0), (long long)words);
+    return s;
+  }
+  std::string train_columns(double mean_loss) override { return fixed(mean_loss, 5); }
+  Validation validate(int64_t) override {
+    double vloss = 0, bleu = -1;
+    if (!o.val_file.empty()) std::tie(vloss, bleu) = navforge::validate(model, world, val, vocab, o.val_paths, 64, o.threads, device);
+    Validation v;
+    v.columns = fixed(vloss, 5) + "\t" + fixed(bleu, 5);
+    if (!o.val_file.empty()) v.shown = "val loss " + fixed(vloss, 4) + ", val BLEU-4 " + fixed(bleu, 4);
+    v.best = bleu > best || o.val_file.empty();
+    best = std::max(best, bleu);
+    return v;
+  }
+  void save(int64_t done, bool is_best) override {
+    const SpeakerCheckpoint ci{cfg, vocab.words(), done, best, extra};
+    if (is_best) save_speaker(o.output_dir + "/best.safetensors", model, ci);
+    save_speaker(o.output_dir + "/last.safetensors", model, ci, &opt);
+  }
+
+  const SpeakerTrainOptions& o;
+  const SpeakerWorld& world;
+  const SpeakerCorpus &train, &val;
+  const R2RVocab& vocab;
+  const SpeakerConfig& cfg;
+  Speaker& model;
+  torch::optim::Adam& opt;
+  const std::vector<Sample>& samples;
+  const nlohmann::ordered_json& extra;
+  double best;
+  const torch::Device device;
+  const int64_t per_epoch;
+  const double t0;
+  std::vector<Sample> order;
+  int64_t order_epoch = -1, words = 0;
+};
 }  // namespace
 
 double train_speaker(const SpeakerTrainOptions& o) {
@@ -134,78 +210,23 @@ double train_speaker(const SpeakerTrainOptions& o) {
   }
   fs::create_directories(o.output_dir);
   write_file_atomic(o.output_dir + "/vocab.txt", vocab.to_text());
-  const std::string log_path = o.output_dir + "/train_log.tsv";
-  std::string log = resumed_training_log(log_path, "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n", start);
 
   std::vector<Sample> samples;
   for (uint32_t p = 0; p < train.paths.size(); ++p)
     for (uint32_t k = 0; k < train.encoded[p].size(); ++k) samples.push_back({p, k});
-  const int64_t per_epoch = int64_t(samples.size()) / o.batch > 0 ? int64_t(samples.size()) / o.batch : 1;
-  std::vector<Sample> order;
-  int64_t order_epoch = -1;
-
   nlohmann::ordered_json extra = {{"train", o.train_file}, {"val", o.val_file}, {"store", o.store},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"seed", o.seed},
                                   {"agent", agent_model_name(o.agent)}};
   model->train();
-  const double t0 = now_seconds();
-  double loss_acc = 0;
-  int64_t loss_n = 0, words = 0;
-  for (int64_t it = start; it < o.iterations; ++it) {
-    // Epoch e visits the samples in an order drawn from (seed, e); iteration it takes the
-    // (it mod per_epoch)-th batch of it: the same whether or not the run was resumed.
-    const int64_t epoch = it / per_epoch;
-    if (epoch != order_epoch) {
-      order = samples;
-      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      shuffle(order, rng);
-      order_epoch = epoch;
-    }
-    const size_t first = size_t(it % per_epoch) * size_t(o.batch);
-    std::vector<const SpeakerPath*> ptrs;
-    std::vector<const std::vector<int32_t>*> seqs;
-    for (size_t i = first; i < std::min(order.size(), first + size_t(o.batch)); ++i) {
-      ptrs.push_back(&train.paths[order[i].path]);
-      seqs.push_back(&train.encoded[order[i].path][order[i].instr]);
-    }
-    SpeakerBatch b = make_speaker_batch(world, ptrs, device);
-    auto [in, tgt] = teacher_forcing(seqs, &words);
-    auto logits = model->decode(model->encode(b.actions, b.views, b.lengths), in.to(device));
-    auto loss = torch::nn::functional::cross_entropy(logits.reshape({-1, logits.size(-1)}), tgt.to(device).reshape({-1}),
-                                                     torch::nn::functional::CrossEntropyFuncOptions().ignore_index(R2RVocab::kPad));
-    loss_acc += optimizer_step(opt, *model, loss, o.clip);
-    ++loss_n;
-    const int64_t done = it + 1;
-    if (done % o.log_every == 0) {
-      const double dt = now_seconds() - t0;
-      // The words and seconds so far let a benchmark take the time per iteration without the setup.
-      std::fprintf(stderr, "train-speaker: iteration %lld/%lld loss %.4f (%.0f words/s, %lld words, %.2f s, ETA %.0f s)\n",
-                   (long long)done, (long long)o.iterations, loss_acc / double(loss_n), double(words) / dt,
-                   (long long)words, dt, dt / double(done - start) * double(o.iterations - done));
-    }
-    if (done % o.val_every == 0 || done == o.iterations) {
-      double vloss = 0, bleu = -1;
-      if (!o.val_file.empty()) std::tie(vloss, bleu) = validate(model, world, val, vocab, o.val_paths, 64, o.threads, device);
-      char row[256];
-      std::snprintf(row, sizeof row, "%lld\t%.5f\t%.5f\t%.5f\t%.1f\n", (long long)done, loss_acc / double(std::max<int64_t>(loss_n, 1)),
-                    vloss, bleu, now_seconds() - t0);
-      log += row;
-      write_file_atomic(log_path, log);
-      std::fprintf(stderr, "train-speaker: iteration %lld: train loss %.4f, val loss %.4f, val BLEU-4 %.4f%s\n",
-                   (long long)done, loss_acc / double(std::max<int64_t>(loss_n, 1)), vloss, bleu,
-                   bleu > best ? " (best so far)" : "");
-      loss_acc = 0;
-      loss_n = 0;
-      SpeakerCheckpoint ci{cfg, vocab.words(), done, std::max(best, bleu), extra};
-      if (bleu > best || o.val_file.empty()) {
-        best = std::max(best, bleu);
-        ci.best_bleu = best;
-        save_speaker(o.output_dir + "/best.safetensors", model, ci);
-      }
-      save_speaker(o.output_dir + "/last.safetensors", model, ci, &opt);
-    }
-  }
-  return best;
+  SpeakerTrainer trainer{o, world, train, val, vocab, cfg, model, opt, samples, extra, best, device};
+  TrainingSchedule schedule;
+  schedule.start = start;
+  schedule.iterations = o.iterations;
+  schedule.val_every = o.val_every;
+  schedule.log_every = o.log_every;
+  run_training("train-speaker", "iteration", o.output_dir + "/train_log.tsv",
+               "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n", schedule, trainer);
+  return trainer.best;
 }
 
 }  // namespace navforge
