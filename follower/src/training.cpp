@@ -288,27 +288,14 @@ std::vector<std::vector<RolloutPoint>> rollout(Follower* model, NavEnv& env, con
   return out;
 }
 
-std::string submission_json(const NavEnv& env, const std::vector<FollowerEpisode>& episodes,
-                            const std::vector<std::vector<RolloutPoint>>& rollouts) {
-  std::string out = "[";
+std::vector<Trajectory> submission(const NavEnv& env, const std::vector<FollowerEpisode>& episodes,
+                                   const std::vector<std::vector<RolloutPoint>>& rollouts) {
+  std::vector<Trajectory> out(episodes.size());
   for (size_t i = 0; i < episodes.size(); ++i) {
     const HouseGraph& g = env.graph_of(episodes[i].nav.scan);
-    out += i ? ",\n{\"instr_id\":" : "\n{\"instr_id\":";
-    append_json_string(out, episodes[i].instr_id);
-    out += ",\"trajectory\":[";
-    for (size_t k = 0; k < rollouts[i].size(); ++k) {
-      if (k) out += ',';
-      out += '[';
-      append_json_string(out, g.id(rollouts[i][k].viewpoint));
-      out += ',';
-      append_json_double(out, rollouts[i][k].heading);
-      out += ',';
-      append_json_double(out, rollouts[i][k].elevation);
-      out += ']';
-    }
-    out += "]}";
+    out[i].instr_id = episodes[i].instr_id;
+    for (const RolloutPoint& p : rollouts[i]) out[i].points.push_back({g.id(p.viewpoint), p.heading, p.elevation});
   }
-  out += "\n]\n";
   return out;
 }
 

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     eo.blind = blind;
     NavEnv env(conn, scans_of(episodes), fs.get(), eo);
     const auto rollouts = rollout(model.get(), env, episodes, policy, batch, dev, seed, random_steps);
-    write_file_atomic(out, submission_json(env, episodes, rollouts));
+    write_file_atomic(out, submission_json(submission(env, episodes, rollouts)));
     const NavScores s = score_rollouts(env, episodes, rollouts);
     std::fprintf(stderr, "run-follower: %s on %lld episodes: SR %.4f SPL %.4f nDTW %.4f NE %.2f TL %.2f -> %s\n",
                  policy_name.c_str(), (long long)s.episodes, s.mean.sr, s.mean.spl, s.mean.ndtw, s.mean.ne, s.mean.tl,

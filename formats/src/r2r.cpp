@@ -1,5 +1,6 @@
 #include "navforge/formats/r2r.h"
 
+#include <set>
 #include <unordered_map>
 
 #include "navforge/formats/atomic_file.h"
@@ -75,6 +76,61 @@ std::string r2r_to_json(const std::vector<R2RPath>& paths) {
 
 void write_r2r(const std::string& file, const std::vector<R2RPath>& paths) {
   write_file_atomic(file, r2r_to_json(paths));
+}
+
+std::string submission_json(const std::vector<Trajectory>& trajectories) {
+  std::string out = "[";
+  for (size_t i = 0; i < trajectories.size(); ++i) {
+    out += i ? ",\n{\"instr_id\":" : "\n{\"instr_id\":";
+    append_json_string(out, trajectories[i].instr_id);
+    out += ",\"trajectory\":[";
+    for (size_t k = 0; k < trajectories[i].points.size(); ++k) {
+      const TrajectoryPoint& p = trajectories[i].points[k];
+      if (k) out += ',';
+      out += '[';
+      append_json_string(out, p.viewpoint);
+      out += ',';
+      append_json_double(out, p.heading);
+      out += ',';
+      append_json_double(out, p.elevation);
+      out += ']';
+    }
+    out += "]}";
+  }
+  out += "\n]\n";
+  return out;
+}
+
+std::vector<Trajectory> read_submission(const std::string& file) {
+  const nlohmann::json j = parse_json_file(file);
+  if (!j.is_array()) throw InputError(file, "", "a submission is a JSON array of {instr_id, trajectory}");
+  std::vector<Trajectory> out;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < j.size(); ++i) {
+    RecordReader r(file, "record " + std::to_string(i), j[i]);
+    if (!j[i].is_object()) r.fail("is not an object");
+    Trajectory t;
+    t.instr_id = r.string("instr_id");
+    t.record = "record " + std::to_string(i) + " (instr_id " + t.instr_id + ")";
+    RecordReader rr(file, t.record, j[i]);
+    const nlohmann::json& traj = rr.array("trajectory");
+    if (traj.empty()) rr.fail("trajectory is empty");
+    for (size_t k = 0; k < traj.size(); ++k) {
+      const nlohmann::json& point = traj[k];
+      if (!point.is_array() || point.empty() || !point[0].is_string())
+        rr.fail("trajectory point " + std::to_string(k) + " is not [viewpoint, heading, elevation]");
+      for (size_t c = 1; c < point.size(); ++c)
+        if (!point[c].is_number()) rr.fail("trajectory point " + std::to_string(k) + " has a non-numeric angle");
+      TrajectoryPoint p;
+      p.viewpoint = point[0].get<std::string>();
+      if (point.size() > 1) p.heading = point[1].get<double>();
+      if (point.size() > 2) p.elevation = point[2].get<double>();
+      t.points.push_back(std::move(p));
+    }
+    if (!seen.insert(t.instr_id).second) rr.fail("instr_id " + t.instr_id + " is given twice");
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 }  // namespace navforge

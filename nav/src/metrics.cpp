@@ -86,34 +86,6 @@ NavScores average(const std::vector<EpisodeScores>& episodes) {
   return out;
 }
 
-std::vector<Trajectory> read_trajectories(const std::string& file) {
-  const nlohmann::json j = parse_json_file(file);
-  if (!j.is_array()) throw InputError(file, "", "a submission is a JSON array of {instr_id, trajectory}");
-  std::vector<Trajectory> out;
-  std::set<std::string> seen;
-  for (size_t i = 0; i < j.size(); ++i) {
-    RecordReader r(file, "record " + std::to_string(i), j[i]);
-    if (!j[i].is_object()) r.fail("is not an object");
-    Trajectory t;
-    t.instr_id = r.string("instr_id");
-    t.record = "record " + std::to_string(i) + " (instr_id " + t.instr_id + ")";
-    RecordReader rr(file, t.record, j[i]);
-    const nlohmann::json& traj = rr.array("trajectory");
-    if (traj.empty()) rr.fail("trajectory is empty");
-    for (size_t k = 0; k < traj.size(); ++k) {
-      const nlohmann::json& point = traj[k];
-      if (!point.is_array() || point.empty() || !point[0].is_string())
-        rr.fail("trajectory point " + std::to_string(k) + " is not [viewpoint, heading, elevation]");
-      for (size_t c = 1; c < point.size(); ++c)
-        if (!point[c].is_number()) rr.fail("trajectory point " + std::to_string(k) + " has a non-numeric angle");
-      t.viewpoints.push_back(point[0].get<std::string>());
-    }
-    if (!seen.insert(t.instr_id).second) rr.fail("instr_id " + t.instr_id + " is given twice");
-    out.push_back(std::move(t));
-  }
-  return out;
-}
-
 NavEvaluation evaluate_navigation(const std::string& connectivity_dir,
                                   const std::vector<std::pair<std::string, std::string>>& splits,
                                   const std::string& trajectories_file, int threads) {
@@ -137,7 +109,7 @@ NavEvaluation evaluate_navigation(const std::string& connectivity_dir,
       }
     }
   }
-  const std::vector<Trajectory> trajectories = read_trajectories(trajectories_file);
+  const std::vector<Trajectory> trajectories = read_submission(trajectories_file);
   std::set<std::string> given;
   for (const Trajectory& t : trajectories) {
     if (!episodes.count(t.instr_id))
@@ -169,22 +141,22 @@ NavEvaluation evaluate_navigation(const std::string& connectivity_dir,
     const HouseGraph& g = graphs[k];
     const std::vector<int> reference = g.walk(e.path->path, e.file, "path_id " + std::to_string(e.path->path_id));
     std::vector<int> walk;
-    for (size_t n = 0; n < t.viewpoints.size(); ++n) {
-      const int v = g.index(t.viewpoints[n]);
+    for (size_t n = 0; n < t.points.size(); ++n) {
+      const int v = g.index(t.points[n].viewpoint);
       if (v < 0 || !g.included(v))
-        throw InputError(trajectories_file, t.record, "viewpoint " + t.viewpoints[n] + " is " +
+        throw InputError(trajectories_file, t.record, "viewpoint " + t.points[n].viewpoint + " is " +
                                                           (v < 0 ? "not in" : "excluded from") + " scan " + e.path->scan);
       if (!walk.empty() && v != walk.back()) {
         const auto nb = g.neighbours(walk.back());
         if (std::none_of(nb.begin(), nb.end(), [&](const Edge& x) { return x.to == v; }))
           throw InputError(trajectories_file, t.record, "point " + std::to_string(n) + " jumps from " +
-                                                            t.viewpoints[n - 1] + " to " + t.viewpoints[n] +
+                                                            t.points[n - 1].viewpoint + " to " + t.points[n].viewpoint +
                                                             ", which are not neighbours in scan " + e.path->scan);
       }
       walk.push_back(v);
     }
     if (walk.front() != reference.front())
-      throw InputError(trajectories_file, t.record, "the trajectory starts at " + t.viewpoints.front() +
+      throw InputError(trajectories_file, t.record, "the trajectory starts at " + t.points.front().viewpoint +
                                                         ", not at the episode's start " + e.path->path.front());
     scores[i] = score_episode(all[k], walk, reference);
   });

@@ -6,7 +6,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace navforge;
   const std::string f = fuzz::scratch_file("submission.json", data, size);
-  fuzz::refusals_are_input_errors([&] { (void)read_trajectories(f); });
+  fuzz::refusals_are_input_errors([&] { (void)read_submission(f); });
   fuzz::refusals_are_input_errors([&] {
     (void)evaluate_navigation(NAVFORGE_FUZZ_WORLD, {{"fuzz", NAVFORGE_FUZZ_WORLD "/split.json"}}, f);
   });

@@ -124,9 +124,9 @@ struct RolloutPoint {
 std::vector<std::vector<RolloutPoint>> rollout(Follower* model, NavEnv& env, const std::vector<FollowerEpisode>& episodes,
                                                Policy policy, int batch, torch::Device device, uint64_t seed,
                                                int random_steps = 5);
-// R2R's submission JSON of rollouts.
-std::string submission_json(const NavEnv& env, const std::vector<FollowerEpisode>& episodes,
-                            const std::vector<std::vector<RolloutPoint>>& rollouts);
+// The rollouts as an R2R submission (formats/r2r.h: submission_json writes it, eval-nav reads it).
+std::vector<Trajectory> submission(const NavEnv& env, const std::vector<FollowerEpisode>& episodes,
+                                   const std::vector<std::vector<RolloutPoint>>& rollouts);
 // SR and SPL (and the rest) of rollouts against the episodes' gold paths.
 NavScores score_rollouts(const NavEnv& env, const std::vector<FollowerEpisode>& episodes,
                          const std::vector<std::vector<RolloutPoint>>& rollouts);

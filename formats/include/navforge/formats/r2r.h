@@ -74,4 +74,21 @@ constexpr const char* kR2RFileEnd = "\n]\n";
 std::string r2r_to_json(const std::vector<R2RPath>& paths);
 void write_r2r(const std::string& file, const std::vector<R2RPath>& paths);
 
+// An R2R submission (the leaderboard's format): what run-follower writes and eval-nav scores,
+// [{"instr_id": "<path_id>_<j>", "trajectory": [[viewpoint, heading, elevation], ...]}, ...].
+struct TrajectoryPoint {
+  std::string viewpoint;
+  double heading = 0, elevation = 0;  // radians, MatterSim's
+};
+struct Trajectory {
+  std::string instr_id;
+  std::vector<TrajectoryPoint> points;
+  std::string record;  // read: "record 3 (instr_id 6250_1)", for errors
+};
+// One trajectory per line inside the array.
+std::string submission_json(const std::vector<Trajectory>& trajectories);
+// InputError naming the file and the record for a malformed one, an empty trajectory or a
+// repeated instr_id. A point may leave out its angles (read as 0).
+std::vector<Trajectory> read_submission(const std::string& file);
+
 }  // namespace navforge

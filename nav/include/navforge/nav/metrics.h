@@ -41,15 +41,7 @@ struct NavScores {
 };
 NavScores average(const std::vector<EpisodeScores>& episodes);
 
-// A submission (R2R leaderboard format): [{"instr_id": "<path_id>_<j>", "trajectory":
-// [[viewpoint, heading, elevation], ...]}, ...]. InputError naming the file and the record for a
-// malformed one or a repeated instr_id.
-struct Trajectory {
-  std::string instr_id;
-  std::vector<std::string> viewpoints;
-  std::string record;  // "record 3 (instr_id 6250_1)", for errors
-};
-std::vector<Trajectory> read_trajectories(const std::string& file);
+// A submission is formats/r2r.h's (Trajectory, read_submission).
 
 // Scores a submission against R2R-format splits over the graphs in connectivity_dir. Every
 // instruction of every split must have exactly one trajectory and every trajectory must belong
