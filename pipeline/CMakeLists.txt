@@ -8,7 +8,7 @@ add_library(navforge_pipeline
   src/export_hamt.cpp
 )
 target_include_directories(navforge_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(navforge_pipeline PUBLIC navforge_features navforge_sampler navforge_formats)
+target_link_libraries(navforge_pipeline PUBLIC navforge_corpus navforge_features navforge_sampler navforge_formats)
 navforge_library(navforge_pipeline)
 
 foreach(tool make-triplets pretrain-shards pretrain-batches export-pretrain)

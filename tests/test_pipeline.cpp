@@ -10,7 +10,7 @@
 #include "navforge/formats/random.h"
 #include "navforge/formats/shard.h"
 #include "navforge/pipeline/pretrain.h"
-#include "navforge/pipeline/triplet_columns.h"
+#include "navforge/corpus/triplet_columns.h"
 #include "test_util.h"
 
 using namespace navforge;

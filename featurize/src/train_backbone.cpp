@@ -63,7 +63,7 @@ ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>
       const Skybox sky = load_skybox(skybox_dir(o.images, scan), v.image_id, SkyboxLayout::kAuto);
       const std::vector<cv::Mat> views = renderer.render_views(sky, v.pose);
       const std::vector<ViewLabels> labels = labeller.label(v.pose, o.vfov_deg, double(o.view_w) / o.view_h);
-      std::vector<int> order(36);
+      std::vector<int> order(kNumViews);
       std::iota(order.begin(), order.end(), 0);
       Rng rng(hash_combine(hash_string(scan, o.seed), uint64_t(vps[k])));
       shuffle(order, rng);
@@ -313,7 +313,7 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
   torch::manual_seed(o.seed);
   const FeatureStore store(o.features);
   const FeatureStoreInfo& info = store.info();
-  if (info.views != 36) throw InputError(o.features, "manifest.json", "has " + std::to_string(info.views) + " views a viewpoint, not 36");
+  store.require_panoramas("the probe");
   const int dim = o.orientation_only ? kOrientationDim : info.dim;
   const std::vector<float> orientation = view_orientation_features(0, AngleLayout::kInterleaved);
   // The stored viewpoints of the scans, labelled, with their features as rows of one tensor.

@@ -16,7 +16,7 @@
 #include "navforge/formats/sha256.h"
 #include "navforge/nn/torch_io.h"
 #include "navforge/nn/training_loop.h"
-#include "navforge/pipeline/pretrain.h"
+#include "navforge/corpus/pretrain_reader.h"
 #include "navforge/pretrain/training.h"
 #include "navforge/sampler/geometry.h"
 
@@ -656,13 +656,9 @@ double train_follower(const FollowerTrainOptions& o) {
   FollowerTrainer trainer{o, env, train, val, cfg, words, model, opt, extra, teacher_forcing, with_a2c, device};
   trainer.best_sr = best_sr;
   trainer.best_spl = best_spl;
-  TrainingSchedule schedule;
-  schedule.start = start;
-  schedule.iterations = o.iterations;
-  schedule.val_every = o.val_every;
-  schedule.log_every = o.log_every;
   run_training("train-follower", "iteration", o.output_dir + "/train_log.tsv",
-               "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n", schedule, trainer);
+               "iteration\ttrain_loss\tval_sr\tval_spl\tseconds\n",
+               {.start = start, .iterations = o.iterations, .val_every = o.val_every, .log_every = o.log_every}, trainer);
   return trainer.best_sr;
 }
 

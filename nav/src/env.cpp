@@ -12,8 +12,7 @@ NavEnv::NavEnv(const std::string& connectivity_dir, const std::vector<std::strin
                NavEnvOptions options)
     : graphs_(load_graphs(connectivity_dir, scans, options.threads)), store_(store), o_(options) {
   if (store_) {
-    if (store_->info().views != kNumViews)
-      throw InputError(store_->dir(), "", "the environment needs 36 views per viewpoint");
+    store_->require_panoramas("the navigation environment");
     dim_ = store_->info().dim;
     stored_.resize(size_t(kNumViews) * size_t(dim_));
   }

@@ -340,17 +340,12 @@ PretrainMetrics pretrain(const PretrainOptions& o) {
 
   fs::create_directories(o.output_dir);
   PretrainTrainer trainer(o, reader, val.get(), model, opt, info, device);
-  TrainingSchedule schedule;
-  schedule.start = info.step;
-  schedule.iterations = o.steps;
-  schedule.stop = o.stop_after;
-  schedule.val_every = o.eval_every;
-  schedule.log_every = o.log_every;
-  schedule.row_per_log = true;
   const Validation last = run_training(
       "pretrain", "step", (fs::path(o.output_dir) / "train_log.tsv").string(),
       "step\tlr\tloss\tmlm_loss\tmlm_acc\taction_loss\taction_acc\tval_loss\tval_mlm_acc\tval_action_acc\tseconds\n",
-      schedule, trainer);
+      {.start = info.step, .iterations = o.steps, .stop = o.stop_after, .val_every = o.eval_every,
+       .log_every = o.log_every, .row_per_log = true},
+      trainer);
   return last.columns.empty() ? trainer.last_window : trainer.last_validation;
 }
 

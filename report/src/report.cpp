@@ -18,7 +18,7 @@
 #include "navforge/formats/json_io.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/r2r.h"
-#include "navforge/pipeline/triplets.h"
+#include "navforge/corpus/triplet_set.h"
 
 namespace navforge {
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "navforge/formats/json_io.h"
+
 namespace navforge {
 
 double wrap_two_pi(double a) {
@@ -261,6 +263,35 @@ std::vector<StepAction> trajectory_actions(const HouseGraph& g, const std::vecto
     if (candidates) candidates->push_back(std::move(cands));
   }
   return steps;
+}
+
+std::string candview_relangles_json(const std::vector<HouseGraph>& graphs, size_t* viewpoints, size_t* entries) {
+  std::string json = "{";
+  *viewpoints = *entries = 0;
+  for (const HouseGraph& g : graphs)
+    for (int v = 0; v < g.size(); ++v) {
+      if (!g.included(v)) continue;
+      json += (*viewpoints)++ ? ",\n" : "\n";
+      append_json_string(json, feature_key(g.scan(), g.id(v)));
+      json += ":{";
+      bool first = true;
+      for (const CandidateView& c : candidate_views(g, v)) {
+        if (!first) json += ",";
+        first = false;
+        append_json_string(json, g.id(c.viewpoint));
+        json += ":[";
+        append_json_int(json, c.view_index);
+        for (double x : {c.angular_distance, c.rel_heading, c.rel_elevation}) {
+          json += ",";
+          append_json_double(json, x);
+        }
+        json += "]";
+        ++*entries;
+      }
+      json += "}";
+    }
+  json += "\n}\n";
+  return json;
 }
 
 }  // namespace navforge

@@ -9,7 +9,6 @@
 #include "navforge/common/tool.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
-#include "navforge/formats/json_io.h"
 #include "navforge/sampler/geometry.h"
 
 using namespace navforge;
@@ -25,31 +24,8 @@ int main(int argc, char** argv) {
   add_threads_option(app, &threads);
   return tool_main(app, argc, argv, [&] {
     const std::vector<HouseGraph> graphs = load_graphs(conn, select_scans(conn, scans_csv, scans_file), threads);
-    std::string json = "{";
     size_t viewpoints = 0, entries = 0;
-    for (const HouseGraph& g : graphs)
-      for (int v = 0; v < g.size(); ++v) {
-        if (!g.included(v)) continue;
-        json += viewpoints++ ? ",\n" : "\n";
-        append_json_string(json, g.scan() + "_" + g.id(v));
-        json += ":{";
-        bool first = true;
-        for (const CandidateView& c : candidate_views(g, v)) {
-          if (!first) json += ",";
-          first = false;
-          append_json_string(json, g.id(c.viewpoint));
-          json += ":[";
-          append_json_int(json, c.view_index);
-          for (double x : {c.angular_distance, c.rel_heading, c.rel_elevation}) {
-            json += ",";
-            append_json_double(json, x);
-          }
-          json += "]";
-          ++entries;
-        }
-        json += "}";
-      }
-    json += "\n}\n";
+    const std::string json = candview_relangles_json(graphs, &viewpoints, &entries);
     write_file_atomic(out, json);
     std::fprintf(stderr, "export-candviews: %zu viewpoints, %zu neighbour views -> %s\n", viewpoints, entries, out.c_str());
   });

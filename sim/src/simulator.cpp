@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "navforge/formats/connectivity.h"
+#include "navforge/formats/conventions.h"
 #include "navforge/formats/error.h"
 #include "navforge/views/skybox.h"
 
@@ -128,7 +129,7 @@ void Simulator::populate(SimState& s) const {
 }
 
 void Simulator::render(SimState& s) {
-  const std::string key = s.scanId + "_" + s.location.viewpointId;
+  const std::string key = feature_key(s.scanId, s.location.viewpointId);
   auto it = atlases_.find(key);
   if (it == atlases_.end()) {
     Skybox sky;

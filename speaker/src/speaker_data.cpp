@@ -24,9 +24,7 @@ SpeakerWorld::SpeakerWorld(const std::string& connectivity_dir, const std::vecto
   }
   if (!store.empty()) {
     store_ = std::make_unique<FeatureStore>(store);
-    if (store_->info().views != kNumViews)
-      throw InputError(store, "", "the speaker needs 36 views per viewpoint, the store has " +
-                                      std::to_string(store_->info().views));
+    store_->require_panoramas("the speaker");
     store_dim_ = store_->info().dim;
   }
 }
@@ -41,7 +39,7 @@ SpeakerPath SpeakerWorld::prepare(const R2RPath& p, const std::string& file, con
     const int i = g.index(vp);
     if (i < 0) throw InputError(file, record, "viewpoint '" + vp + "' is not in scan " + p.scan);
     if (store_ && !store_->contains(feature_key(p.scan, vp)))
-      throw InputError(file, record, "viewpoint " + p.scan + "_" + vp + " has no features in " + store_dir_);
+      throw InputError(file, record, "viewpoint " + feature_key(p.scan, vp) + " has no features in " + store_dir_);
     out.walk.push_back(i);
   }
   out.steps = trajectory_actions(g, out.walk, p.heading, agent_);

@@ -219,13 +219,9 @@ double train_speaker(const SpeakerTrainOptions& o) {
                                   {"agent", agent_model_name(o.agent)}};
   model->train();
   SpeakerTrainer trainer{o, world, train, val, vocab, cfg, model, opt, samples, extra, best, device};
-  TrainingSchedule schedule;
-  schedule.start = start;
-  schedule.iterations = o.iterations;
-  schedule.val_every = o.val_every;
-  schedule.log_every = o.log_every;
   run_training("train-speaker", "iteration", o.output_dir + "/train_log.tsv",
-               "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n", schedule, trainer);
+               "iteration\ttrain_loss\tval_loss\tval_bleu4\tseconds\n",
+               {.start = start, .iterations = o.iterations, .val_every = o.val_every, .log_every = o.log_every}, trainer);
   return trainer.best;
 }
 

@@ -4,8 +4,8 @@
 #include "fuzz_util.h"
 #include "navforge/features/feature_store.h"
 #include "navforge/formats/manifest.h"
-#include "navforge/pipeline/pretrain.h"
-#include "navforge/pipeline/triplets.h"
+#include "navforge/corpus/pretrain_reader.h"
+#include "navforge/corpus/triplet_set.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace navforge;

@@ -5,7 +5,7 @@
 
 #include "fuzz_util.h"
 #include "navforge/formats/tokenizer.h"
-#include "navforge/pipeline/pretrain.h"
+#include "navforge/corpus/pretrain_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace navforge;

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """No executable links a heavy dependency it does not use (docs/README's library layers): only the
-CNN stages (featurize, train-backbone, probe-features) link OpenCV DNN, only the HDF5 format links libhdf5, and the model and corpus stages link
-no OpenCV at all. Read from the link lines ninja runs (the build's build.ninja).
+CNN stages (featurize, train-backbone, probe-features) link OpenCV DNN, only the HDF5 format links libhdf5, the model and corpus stages link
+no OpenCV at all, and the readers of navforge's corpus (the report, pretrain, encode, the follower)
+link corpus/, not the stages that write it (pipeline/). Read from the link lines ninja runs (the build's build.ninja).
 
     test_link_dependencies.py BUILD_DIR
 """
@@ -19,6 +20,9 @@ HDF5 = {"bin/feature-store", "bin/navforge_tests"}
 NO_OPENCV = {"bin/" + t for t in ["sample-paths", "train-speaker", "synth-instructions", "eval-speaker", "make-triplets",
                                   "pretrain-shards", "pretrain-batches", "export-pretrain", "pretrain", "encode",
                                   "train-follower", "run-follower", "eval-nav", "feature-store", "shard-info"]}
+
+# Read navforge's corpus through corpus/ alone: no stage library.
+NO_STAGES = {"bin/" + t for t in ["navforge", "pretrain", "encode", "train-follower", "run-follower"]}
 
 
 def link_lines(build_ninja):
@@ -60,6 +64,12 @@ class LinkDependencies(unittest.TestCase):
     def test_model_and_corpus_stages_link_no_opencv(self):
         for t in NO_OPENCV:
             self.assertNotIn("opencv", self.links.get(t, ""), t)
+
+    def test_corpus_readers_link_no_stage_library(self):
+        for t in NO_STAGES:
+            self.assertIn(t, self.links)
+            self.assertNotIn("navforge_pipeline", self.links[t], t)
+            self.assertIn("navforge_corpus", self.links[t], t)
 
 
 if __name__ == "__main__":

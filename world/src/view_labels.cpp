@@ -50,7 +50,7 @@ ViewLabeller::ViewLabeller(const House& house, const TriangleMesh& mesh) : house
 std::vector<ViewLabels> ViewLabeller::label(const std::array<double, 16>& pose, double vfov_deg, double aspect, int grid) const {
   const Vec3f eye = Vec3f(float(pose[3]), float(pose[7]), float(pose[11]));
   const double ty = std::tan(vfov_deg * kPi / 360), tx = ty * aspect;
-  std::vector<ViewLabels> out(36);
+  std::vector<ViewLabels> out(kNumViews);
   for (int ix = 0; ix < 36; ++ix) {
     const double h = view_heading(ix), e = view_elevation(ix);
     // The view's frame in the world: forward, right, up.

@@ -12,7 +12,9 @@
 #include <unordered_set>
 #include <vector>
 
+#include "navforge/formats/conventions.h"
 #include "navforge/formats/dataset.h"
+#include "navforge/formats/error.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/partial_dataset.h"
 #include "navforge/formats/shard.h"
@@ -32,18 +34,8 @@ struct FeatureStoreInfo {
 // Version 2 added the manifest's "skipped" list (viewpoints featurize --skip-missing left out);
 // version 3 the optional `logits` tensor (manifest "logits": C). Versions 1 and 2 are still read.
 constexpr int kFeatureStoreSchemaVersion = 3;
-// A viewpoint's key, "<scan>_<viewpoint>" (the R2R TSV's and HAMT/DUET's): scan ids have no '_'
-// (every writer checks valid_scan_id), so a key splits at its first '_'.
-inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }
-inline bool valid_scan_id(const std::string& scan) { return !scan.empty() && scan.find('_') == std::string::npos; }
-// (scan, viewpoint) of a key; false when it is not "<scan>_<viewpoint>" with both parts non-empty.
-inline bool split_feature_key(const std::string& key, std::string* scan, std::string* viewpoint) {
-  const size_t cut = key.find('_');
-  if (cut == std::string::npos || cut == 0 || cut + 1 == key.size()) return false;
-  *scan = key.substr(0, cut);
-  *viewpoint = key.substr(cut + 1);
-  return true;
-}
+// A viewpoint's key, "<scan>_<viewpoint>": feature_key, split_feature_key and valid_scan_id in
+// formats/conventions.h.
 // "features-00012.safetensors"
 std::string feature_shard_name(size_t index);
 // Row `row` of a shard's `keys` tensor (zero-padded ASCII) as a string.
@@ -110,6 +102,13 @@ class FeatureStore {
   // Checks the manifest and every shard's size (and with verify_hashes, sha256).
   explicit FeatureStore(const std::string& dir, bool verify_hashes = false);
   const FeatureStoreInfo& info() const { return info_; }
+  // InputError naming the store unless it holds MatterSim's 36 views per viewpoint, which
+  // `who` ("the speaker", "pre-training") needs.
+  void require_panoramas(const std::string& who) const {
+    if (info_.views != kNumViews)
+      throw InputError(dir_, "manifest.json", who + " needs " + std::to_string(kNumViews) +
+                                                   " views per viewpoint, the store has " + std::to_string(info_.views));
+  }
   size_t size() const { return index_.size(); }
   bool contains(const std::string& key) const { return index_.count(key) != 0; }
   // views * dim floats into out; InputError naming the store and the key when absent.

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "navforge/formats/conventions.h"
 #include "navforge/formats/json_io.h"
 
 namespace navforge {
@@ -21,9 +22,8 @@ struct R2RPath {
   nlohmann::ordered_json extra = nlohmann::ordered_json::object();
 };
 
-// The instruction id of instruction j of a path: "<path_id>_<j>" (R2R's and every peer's
-// submissions, EnvDrop's and PREVALENT's instr_id; the `*_enc.json` expansion).
-inline std::string instruction_id(int64_t path_id, size_t j) { return std::to_string(path_id) + "_" + std::to_string(j); }
+// The instruction id of instruction j of a path, "<path_id>_<j>": instruction_id in
+// formats/conventions.h.
 
 // Validates every record: types, a non-empty path, unique path_ids. InputError names the file
 // and the record ("record 12 (path_id 6250)").

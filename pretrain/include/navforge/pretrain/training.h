@@ -12,7 +12,7 @@
 
 #include "navforge/features/orientation.h"
 #include "navforge/nn/torch_io.h"
-#include "navforge/pipeline/pretrain.h"
+#include "navforge/corpus/pretrain_reader.h"
 #include "navforge/pretrain/model.h"
 
 namespace navforge {

@@ -9,17 +9,12 @@
 
 #include <Eigen/Core>
 
+#include "navforge/formats/conventions.h"
 #include "navforge/sampler/house_graph.h"
 
 namespace navforge {
 
-constexpr int kNumViews = 36;
-constexpr int kViewsPerLevel = 12;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kViewStep = kPi / 6;  // 30 degrees
-
-inline double view_heading(int ix) { return (ix % kViewsPerLevel) * kViewStep; }
-inline double view_elevation(int ix) { return (ix / kViewsPerLevel - 1) * kViewStep; }
+// The views and their angles (kNumViews, view_heading, view_elevation): formats/conventions.h.
 // The discretized view nearest to a camera pose (heading snapped to 30 deg, elevation to a level).
 int nearest_view(double heading, double elevation);
 
@@ -90,6 +85,10 @@ struct CandidateView {
 // (heading 0, elevation -30 deg) and keep for each neighbour the first view of least angular
 // distance. Sorted by neighbour index.
 std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Camera& cam = {});
+// scanvp_candview_relangles.json (HAMT, DUET, ScaleVLN read it; docs/formats.md): for every
+// included viewpoint, {"<scan>_<vp>": {"<neighbour>": [view_index, angular_distance,
+// rel_heading, rel_elevation]}}, one viewpoint a line. *viewpoints and *entries count them.
+std::string candview_relangles_json(const std::vector<HouseGraph>& graphs, size_t* viewpoints, size_t* entries);
 
 // How an agent's heading and elevation evolve along a trajectory (docs/conventions.md). Every
 // MatterSim-based tool (EnvDrop, Speaker-Follower, PREVALENT, HAMT, DUET) runs the simulator

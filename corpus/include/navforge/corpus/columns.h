@@ -1,14 +1,14 @@
 #pragma once
 // Column buffers and shard views of the per-triplet columns shared by triplet shards and
 // pre-training shards (docs/formats.md), all generated from NAVFORGE_TRIPLET_COLUMNS
-// (navforge/pipeline/triplet_columns.h): the same names, dtypes and meaning in both, so one
+// (navforge/corpus/triplet_columns.h): the same names, dtypes and meaning in both, so one
 // writer and one view serve both.
 #include <cstdint>
 #include <span>
 #include <vector>
 
 #include "navforge/formats/shard.h"
-#include "navforge/pipeline/triplet_columns.h"
+#include "navforge/corpus/triplet_columns.h"
 
 namespace navforge {
 
