@@ -1,8 +1,12 @@
 # The executables' plumbing (tool_main, --version, exit codes, malloc settings) and option sets
-# (--agent, --resume; dist/ adds --shard for the stages that scale out). Only executables link it: no
+# (--agent, --resume, --threads/--device/--connectivity; dist/ adds --shard for the stages that scale
+# out), and shard-info. Only executables link it: no
 # library parses a command line.
 add_library(navforge_common src/tool.cpp src/resume_option.cpp)
 target_include_directories(navforge_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-# sampler: agent_option.h names the agent models of navforge/sampler/geometry.h.
-target_link_libraries(navforge_common PUBLIC navforge_formats navforge_sampler CLI11::CLI11)
+target_link_libraries(navforge_common PUBLIC navforge_formats CLI11::CLI11)
 navforge_library(navforge_common)
+
+# shard-info reads any navforge shard; it lives here, above formats/, so that no library folder's
+# tool reaches up the stack for the command-line helpers.
+navforge_tool(shard-info tools/shard_info.cpp navforge_formats navforge_common)

@@ -29,4 +29,3 @@ navforge_library(navforge_formats)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/navforge/formats/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/navforge/formats)
 
-navforge_tool(shard-info tools/shard_info.cpp navforge_formats navforge_common)

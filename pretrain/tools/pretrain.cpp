@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--dropout", dropout, "dropout (0.1)");
   app.add_option("--action-head", action_head,
                  "cls (the release: the pooled [CLS] alone) or candidates (scores each candidate's view)")
+      ->check(CLI::IsMember({"cls", "candidates"}))
       ->capture_default_str();
   app.add_option("--loss", loss, "both, mlm or action (the paper's ablation)")->capture_default_str();
   app.add_option("--batch", o.batch, "samples per batch")->capture_default_str();
@@ -66,8 +67,6 @@ int main(int argc, char** argv) {
     if (language_layers >= 0) o.model.language_layers = language_layers;
     if (cross_layers >= 0) o.model.cross_layers = cross_layers;
     if (dropout >= 0) o.model.dropout = dropout;
-    if (action_head != "cls" && action_head != "candidates")
-      throw InputError("", "--action-head", "'" + action_head + "' is not cls or candidates");
     o.model.action_head = action_head;
     if (o.model.hidden % o.model.heads) throw InputError("", "--heads", "must divide --hidden");
     if (!pretrain_loss_from_name(loss, &o.loss)) throw InputError("", "--loss", "'" + loss + "' is not both, mlm or action");

@@ -136,15 +136,6 @@ std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Ca
   return best;
 }
 
-const char* agent_model_name(AgentModel m) { return m == AgentModel::kDiscretized ? "discretized" : "continuous"; }
-
-bool agent_model_from_name(const std::string& name, AgentModel* out) {
-  if (name == "discretized") *out = AgentModel::kDiscretized;
-  else if (name == "continuous") *out = AgentModel::kContinuous;
-  else return false;
-  return true;
-}
-
 AgentPose discretized_pose(double heading, double elevation) {
   AgentPose p;
   const int step = int(std::lround(wrap_two_pi(heading) / kViewStep)) % kViewsPerLevel;

@@ -1,12 +1,12 @@
 #pragma once
-// --agent discretized|continuous: the one switch between the agent models (geometry.h) for every
+// --agent discretized|continuous: the one switch between the agent models (formats/conventions.h) for every
 // tool that turns trajectories into steps. Tools record the choice in their provenance.
 #include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "navforge/sampler/geometry.h"
+#include "navforge/formats/conventions.h"
 
 namespace navforge {
 

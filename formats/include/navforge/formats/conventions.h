@@ -18,6 +18,24 @@ constexpr double kViewStep = kPi / 6;  // 30 degrees
 inline double view_heading(int ix) { return (ix % kViewsPerLevel) * kViewStep; }
 inline double view_elevation(int ix) { return (ix / kViewsPerLevel - 1) * kViewStep; }
 
+// How an agent's heading and elevation evolve along a trajectory (docs/conventions.md; the poses
+// and candidates of each are sampler/geometry.h's). Every MatterSim-based tool (EnvDrop,
+// Speaker-Follower, PREVALENT, HAMT, DUET) runs the simulator with discretized viewing angles, so
+// their data assume the first model; the second is navforge's earlier one, kept for users who
+// want the true direction of travel.
+enum class AgentModel {
+  kDiscretized,  // MatterSim, setDiscretizedViewingAngles(true): the agent always faces one of the 36 views
+  kContinuous,   // the start heading, then the direction of each hop; elevation 0
+};
+inline const char* agent_model_name(AgentModel m) { return m == AgentModel::kDiscretized ? "discretized" : "continuous"; }
+// false for another name
+inline bool agent_model_from_name(const std::string& name, AgentModel* out) {
+  if (name == "discretized") *out = AgentModel::kDiscretized;
+  else if (name == "continuous") *out = AgentModel::kContinuous;
+  else return false;
+  return true;
+}
+
 // A viewpoint's key, "<scan>_<viewpoint>" (the R2R TSV's and HAMT/DUET's): scan ids have no '_'
 // (every writer checks valid_scan_id), so a key splits at its first '_'.
 inline std::string feature_key(const std::string& scan, const std::string& viewpoint) { return scan + "_" + viewpoint; }

@@ -90,16 +90,7 @@ std::vector<CandidateView> candidate_views(const HouseGraph& g, int vp, const Ca
 // rel_heading, rel_elevation]}}, one viewpoint a line. *viewpoints and *entries count them.
 std::string candview_relangles_json(const std::vector<HouseGraph>& graphs, size_t* viewpoints, size_t* entries);
 
-// How an agent's heading and elevation evolve along a trajectory (docs/conventions.md). Every
-// MatterSim-based tool (EnvDrop, Speaker-Follower, PREVALENT, HAMT, DUET) runs the simulator
-// with discretized viewing angles, so their data assume the first model; the second is
-// navforge's earlier one, kept for users who want the true direction of travel.
-enum class AgentModel {
-  kDiscretized,  // MatterSim, setDiscretizedViewingAngles(true): the agent always faces one of the 36 views
-  kContinuous,   // the start heading, then the direction of each hop; elevation 0
-};
-const char* agent_model_name(AgentModel m);                    // "discretized", "continuous"
-bool agent_model_from_name(const std::string& name, AgentModel* out);  // false for another name
+// The agent models (AgentModel, agent_model_name, agent_model_from_name): formats/conventions.h.
 
 struct AgentPose {
   double heading = 0, elevation = 0;  // radians
