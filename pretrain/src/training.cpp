@@ -34,6 +34,7 @@ torch::Tensor long_tensor(const std::vector<int64_t>& v, std::vector<int64_t> sh
 // What one batch contributes to the losses and accuracies.
 struct BatchResult {
   torch::Tensor loss;  // the training objective (MLM + action, or either alone)
+  double loss_value = 0;  // its value, from the two losses read below (no second device sync)
   double mlm_loss = 0, action_loss = 0;
   int64_t masked = 0, mlm_correct = 0, samples = 0, action_correct = 0;
 };
@@ -58,7 +59,10 @@ BatchResult run_batch(Prevalent& model, const PretrainBatch& b, torch::Device de
     const torch::Tensor l = torch::nn::functional::cross_entropy(logits, target);
     r.mlm_loss = l.item<double>();
     r.mlm_correct = (logits.argmax(1) == target).sum().item<int64_t>();
-    if (loss != PretrainLoss::kAction) total = total + l;
+    if (loss != PretrainLoss::kAction) {
+      total = total + l;
+      r.loss_value += r.mlm_loss;
+    }
   }
   torch::Tensor logits;
   if (model->config().action_head == "cls") {
@@ -73,7 +77,10 @@ BatchResult run_batch(Prevalent& model, const PretrainBatch& b, torch::Device de
   const torch::Tensor l = torch::nn::functional::cross_entropy(logits, action);
   r.action_loss = l.item<double>();
   r.action_correct = (logits.argmax(1) == action).sum().item<int64_t>();
-  if (loss != PretrainLoss::kMlm) total = total + l;
+  if (loss != PretrainLoss::kMlm) {
+    total = total + l;
+    r.loss_value += r.action_loss;
+  }
   r.loss = total;
   return r;
 }
@@ -95,11 +102,6 @@ void finish(PretrainMetrics* m, double mlm_sum, double action_sum, PretrainLoss 
   m->loss = (loss != PretrainLoss::kAction ? m->mlm_loss : 0) + (loss != PretrainLoss::kMlm ? m->action_loss : 0);
 }
 
-std::string fmt(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6f", x);
-  return b;
-}
 }  // namespace
 
 bool pretrain_loss_from_name(const std::string& name, PretrainLoss* out) {
@@ -123,7 +125,7 @@ void save_prevalent(const std::string& path, Prevalent& model, const PrevalentCh
   w.set_metadata("step", std::to_string(info.step));
   w.set_metadata("epoch", std::to_string(info.epoch));
   w.set_metadata("position", std::to_string(info.position));
-  w.set_metadata("best", fmt(info.best));
+  w.set_metadata("best", fixed(info.best, 6));
   w.set_metadata("extra", info.extra.dump());
   w.write(path);
 }
@@ -202,7 +204,7 @@ class PretrainTrainer : public Trainer {
       BatchResult r = run_batch(model, b, device, o.loss);
       (r.loss / double(o.accumulate)).backward();
       accumulate(&window, r, &mlm_sum, &action_sum);
-      loss += r.loss.item<double>() / double(o.accumulate);
+      loss += r.loss_value / double(o.accumulate);
     }
     if (o.clip > 0) torch::nn::utils::clip_grad_norm_(params, o.clip);
     opt.step();
@@ -218,8 +220,9 @@ class PretrainTrainer : public Trainer {
   }
   std::string train_columns(double) override {
     finish_window();
-    const std::string c = fmt(lr) + "\t" + fmt(window.loss) + "\t" + fmt(window.mlm_loss) + "\t" +
-                          fmt(window.mlm_accuracy) + "\t" + fmt(window.action_loss) + "\t" + fmt(window.action_accuracy);
+    const std::string c = fixed(lr, 6) + "\t" + fixed(window.loss, 6) + "\t" + fixed(window.mlm_loss, 6) + "\t" +
+                          fixed(window.mlm_accuracy, 6) + "\t" + fixed(window.action_loss, 6) + "\t" +
+                          fixed(window.action_accuracy, 6);
     last_window = window;
     window = PretrainMetrics{};
     mlm_sum = action_sum = 0;
@@ -231,7 +234,7 @@ class PretrainTrainer : public Trainer {
     if (!val) return v;
     last_validation = evaluate(model, *val, o.batch, o.eval_batches, device);
     const PretrainMetrics& m = last_validation;
-    v.columns = fmt(m.loss) + "\t" + fmt(m.mlm_accuracy) + "\t" + fmt(m.action_accuracy);
+    v.columns = fixed(m.loss, 6) + "\t" + fixed(m.mlm_accuracy, 6) + "\t" + fixed(m.action_accuracy, 6);
     char s[160];
     std::snprintf(s, sizeof s, "val loss %.4f, MLM accuracy %.4f, action accuracy %.4f", m.loss, m.mlm_accuracy,
                   m.action_accuracy);
