@@ -376,6 +376,14 @@ TEST_F(PretrainCorpus, EncodeWritesTheLanguageStream) {
   auto got = torch::from_blob(const_cast<uint8_t*>(f.data), {180, 40, 64}, torch::kFloat)[0];
   EXPECT_TRUE(torch::allclose(got, want[0], 1e-5, 1e-5));
   EXPECT_EQ(shard_key(out.tensor("instr_ids"), 0), std::to_string(read_r2r(file("val_instr.json"))[0].path_id) + "_0");
+  // Whatever --threads, the same bytes (each batch on one worker with a single-threaded BLAS).
+  for (const char* threads : {"1", "2"}) {
+    auto t = test::run(test::tool("encode") + " --checkpoint " + file("enc/last.safetensors") + " --instructions " +
+                       file("val_instr.json") + " --bert-vocab " + vocab + " --f32 --max-length 40 --batch 16 --threads " +
+                       threads + " -o " + file(std::string("enc_") + threads + ".safetensors"));
+    ASSERT_EQ(t.exit_code, 0) << t.output;
+  }
+  EXPECT_EQ(read_file(file("enc_1.safetensors")), read_file(file("enc_2.safetensors")));
 }
 
 // The batch's candidates are the triplet's (views, -1 padding; sin/cos of the relative angles), and

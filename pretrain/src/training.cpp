@@ -381,16 +381,23 @@ int64_t encode_instructions(const std::string& checkpoint, const std::vector<std
       }
   const int64_t n = int64_t(ids.size()), H = info.config.hidden;
   std::vector<float> features(size_t(n) * size_t(L) * size_t(H));
-  torch::NoGradGuard ng;
-  for (int64_t b = 0; b < n; b += o.batch) {
-    const int64_t m = std::min<int64_t>(o.batch, n - b);
-    std::vector<int64_t> tok(tokens.begin() + b * L, tokens.begin() + (b + m) * L), mask(size_t(m * L));
-    for (int64_t i = 0; i < m; ++i)
-      for (int j = 0; j < L; ++j) mask[size_t(i * L + j)] = j < lengths[size_t(b + i)];
-    const torch::Tensor out =
-        model->language_features(long_tensor(tok, {m, L}, device), long_tensor(mask, {m, L}, device))
-            .to(torch::kCPU).to(torch::kFloat).contiguous();
-    std::memcpy(&features[size_t(b * L * H)], out.data_ptr<float>(), size_t(m * L * H) * 4);
+  // Workers encode whole batches, each with a single-threaded BLAS, as synth-instructions decodes:
+  // the features then do not depend on --threads (a multi-threaded GEMM rounds differently with
+  // its thread count).
+  const int64_t batches = (n + o.batch - 1) / o.batch;
+  {
+    ScopedBlasThreads single(1);
+    parallel_for(size_t(batches), device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
+      torch::NoGradGuard no_grad;
+      const int64_t b = int64_t(bi) * o.batch, m = std::min<int64_t>(o.batch, n - b);
+      std::vector<int64_t> tok(tokens.begin() + b * L, tokens.begin() + (b + m) * L), mask(size_t(m * L));
+      for (int64_t i = 0; i < m; ++i)
+        for (int j = 0; j < L; ++j) mask[size_t(i * L + j)] = j < lengths[size_t(b + i)];
+      const torch::Tensor out =
+          model->language_features(long_tensor(tok, {m, L}, device), long_tensor(mask, {m, L}, device))
+              .to(torch::kCPU).to(torch::kFloat).contiguous();
+      std::memcpy(&features[size_t(b * L * H)], out.data_ptr<float>(), size_t(m * L * H) * 4);
+    });
   }
   ShardWriter w;
   if (o.f16) {
