@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc)
 NAVFORGE_SHARED ?= $(abspath ../shared)
 export NAVFORGE_SHARED
 
-.PHONY: all setup configure build tools fuzz-build test demo install deb bench fuzz clean
+.PHONY: all setup configure build tools fuzz-build test demo demo-reproducible install deb bench fuzz clean
 
 all: build
 
@@ -43,6 +43,10 @@ HOUSE_ARGS ?= --floors 1-2 --rooms 3-4 --material-variation 0 --lighting-variati
 BACKBONE ?= trained
 demo: tools
 	HOUSE_ARGS="$(HOUSE_ARGS)" BACKBONE="$(BACKBONE)" bash examples/demo.sh $(BUILD)/bin demo-out
+# The demo again, trainings included, into demo-out (the first run moved to demo-out.first): every
+# output but the logs has the same bytes (make test's demo_reproducible reuses the trained models).
+demo-reproducible: demo
+	HOUSE_ARGS="$(HOUSE_ARGS)" BACKBONE="$(BACKBONE)" bash examples/demo_reproducible.sh $(BUILD)/bin demo-out
 
 # Everything a user runs or builds against, under PREFIX (docs/install.md): bin/, lib/ (libraries,
 # CMake package, Python module and reader package), include/, share/.

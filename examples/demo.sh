@@ -17,7 +17,16 @@ mkdir -p "$out"
 t0=$(date +%s.%N)
 
 src=$(cd "$(dirname "$0")/.." && pwd)
-threads=$(nproc)
+threads=${DEMO_THREADS:-$(nproc)}
+# DEMO_TRAINED=<a finished demo run in this same folder, moved aside>: its trained models (the
+# backbone, the speaker, the two encoders, the followers) are copied instead of trained again, and
+# every other stage runs on them: make test's demo_reproducible (examples/demo_reproducible.sh --quick).
+trained=${DEMO_TRAINED:-}
+reused() {  # reused PATH...: with DEMO_TRAINED, copies these outputs from that run and succeeds
+  [[ -n $trained ]] || return 1
+  local p
+  for p; do mkdir -p "$(dirname "$p")" && cp -a "$trained/${p#"$out/"}" "$p"; done
+}
 # Each section's wall time goes to timings.txt (a log: not compared between runs), for the report.
 timings="$out/timings.txt"
 : > "$timings"
@@ -67,6 +76,7 @@ mkdir -p "$out/models"
 # docs/featurize.md has both demos' numbers).
 if [[ ${BACKBONE:-trained} == trained ]]; then
   model="$out/models/backbone.safetensors"
+  reused "$model" "$out/models/backbone.txt" ||
   "$bin/train-backbone" --connectivity "$world" --images "$out/world/images" --houses "$out/world/houses" \
     --scans-file "$out/train_scans.txt" --val-scans-file "$out/unseen_scans.txt" --width 128 --height 96 \
     --input-size 64x48 --views 2 --epochs 4 --batch 32 --lr 1e-3 --seed 1 --threads "$threads" \
@@ -98,6 +108,7 @@ section "5. template instructions (rooms, turns, furniture) for 900 train and 15
   --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 -o "$out/instructions_unseen.json"
 
 section "6. train-speaker on the train houses (features from the store), validated on the held-out houses"
+reused "$out/speaker" ||
 "$bin/train-speaker" --connectivity "$world" --features "$out/features" --train "$out/instructions_train.json" \
   --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
   --dropout 0.3 --lr 3e-3 --val-every 150 --log-every 100 --threads "$threads" --seed 1 -o "$out/speaker"
@@ -146,11 +157,14 @@ echo "       then without the action loss (the paper's ablation); encode the hel
 # iterations) needs no encoder, so it starts now on one core while the encoder trains on the other.
 finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
           ITERATIONS=150 CONFIGS="random shortest scratch sample finetune" THREADS=1)
+# Reused followers: their folders are there, so make runs only run-follower and eval-nav on them.
+for c in scratch sample finetune; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
 "${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
 sample_run=$!
 trap 'kill $sample_run 2>/dev/null || true' EXIT
 pretrain_threads=$(( threads > 1 ? threads - 1 : 1 ))
 for loss in both mlm; do
+  reused "$out/prevalent_$loss" "$out/prevalent_$loss.txt" ||
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
     --loss $loss --action-head candidates --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 \
     --threads "$pretrain_threads" \

@@ -77,9 +77,12 @@ add_test(NAME demo_runs
 # Started first (COST) and not alone: it leaves part of a core idle (1.6 of 2 cores), which the
 # unit tests fill. Its time under the 10 minutes `make demo` promises is make demo's own to show.
 set_tests_properties(demo_runs PROPERTIES TIMEOUT 900 FIXTURES_SETUP demo_output COST 2000)
-# The demo again into the same folder: every output but the logs must have the same bytes.
+# The demo again into the same folder, on one thread, its trained models reused (the trainers'
+# own tests show theirs reproducible): every output but the logs must have the same bytes. The
+# whole demo twice, trainings included, is `make demo-reproducible` (a second demo here doubled
+# make test's critical path).
 add_test(NAME demo_reproducible
-  COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/examples/demo_reproducible.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_BINARY_DIR}/demo-test-out --quick)
 # Not serial: tests that do not read the demo's folder run beside it; those that do take its lock.
 # COST: ctest starts it as soon as demo_runs ends, so the unit tests fill the other core meanwhile.
 set_tests_properties(demo_reproducible PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED demo_output RESOURCE_LOCK demo_output_folder
