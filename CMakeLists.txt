@@ -7,6 +7,14 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+# Unity builds: a library's sources (and the tests') compile as a few files of up to 8 sources
+# each. libtorch's templates are instantiated once per compiled file, and that, not parsing (the
+# precompiled header below does that once), is most of a file's time: five of the test files took
+# 176 s of CPU apart and 59 s as one. -DCMAKE_UNITY_BUILD=OFF for a quicker edit-compile loop.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8 CACHE STRING "sources per unity file")
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   # The sloppiness lets ccache cache the files that use the precompiled libtorch header.

@@ -147,7 +147,8 @@ std::string TorchResNet::describe() const {
   std::string s = bottleneck_ ? "bottleneck " : "basic ";
   int depth = 2;  // the stem's convolution and fc
   for (size_t i = 0; i < stage_blocks_.size(); ++i) {
-    s += (i ? "," : "") + std::to_string(stage_blocks_[i]);
+    if (i) s += ",";  // not `(i ? "," : "") + to_string(...)`: GCC 12 warns falsely on it (-Wstringop-overflow)
+    s += std::to_string(stage_blocks_[i]);
     depth += stage_blocks_[i] * (bottleneck_ ? 3 : 2);
   }
   const int64_t groups = blocks_.empty() ? 1 : (bottleneck_ ? blocks_[0].c2 : blocks_[0].c1).groups;

@@ -18,6 +18,7 @@
 #include "navforge/sampler/house_graph.h"
 #include "navforge/views/skybox.h"
 #include "navforge/world/instructions.h"
+#include "text_internal.h"
 
 namespace navforge {
 
@@ -85,10 +86,12 @@ Skybox paint_skybox(const BoxRoom& room, const Viewpoint& v, int n) {
 }  // namespace
 
 void write_grid_world(const std::string& out, const GridWorldOptions& o) {
-  if (o.houses < 1 || o.min_side < 1 || o.max_side < o.min_side || !(o.spacing > 0))
-    throw InputError("", "options", "need --houses >= 1, 1 <= --min-side <= --max-side, --spacing > 0");
-  if (o.face_size < 0 || (o.face_size > 0 && o.face_size < 2)) throw InputError("", "--skyboxes", "a face is at least 2 texels");
-  if (o.layout != "strip" && o.layout != "faces") throw InputError("", "--skybox-layout", "'" + o.layout + "' is unknown");
+  require_positive("houses", o.houses);
+  require_positive("min_side", o.min_side);
+  require_positive("spacing", o.spacing);
+  if (o.max_side < o.min_side) throw OptionError("max_side", "is below the minimum side");
+  if (o.face_size < 0 || (o.face_size > 0 && o.face_size < 2)) throw OptionError("face_size", "a face is at least 2 texels");
+  if (o.layout != "strip" && o.layout != "faces") throw OptionError("layout", "'" + o.layout + "' is unknown");
   std::filesystem::create_directories(out);
   std::string scans;
   nlohmann::ordered_json rooms = nlohmann::ordered_json::object();  // per house: its box and wall colours
@@ -172,10 +175,7 @@ int nearest_wall(const GridHouse& h, const Vec3& p) {
   return best;
 }
 
-std::string capitalise(std::string s) {
-  if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
-  return s;
-}
+using text_detail::capitalise;
 
 // One instruction for a walk; rng picks among phrasings.
 std::string instruction(const HouseGraph& g, const GridHouse& house, const std::vector<int>& walk,

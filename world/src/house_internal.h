@@ -16,6 +16,8 @@ namespace navforge::house_detail {
 // Geometry in whole millimetres and colours in steps of 1e-4, so the JSON, the OBJ (%.5f) and
 // the MTL (%.4f) state the same numbers.
 inline double mm(double x) { return std::round(x * 1000) / 1000; }
+// A wall runs along x when its two ends share y (walls are axis-aligned).
+inline bool along_x(const HouseWall& w) { return w.from[1] == w.to[1]; }
 inline std::array<float, 3> rgb4(std::array<float, 3> c) {
   for (auto& v : c) v = float(std::round(double(std::clamp(v, 0.0f, 1.0f)) * 1e4) / 1e4);
   return c;

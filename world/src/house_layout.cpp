@@ -115,7 +115,6 @@ void add_walls(House& h, int floor) {
 }
 
 double wall_length(const HouseWall& w) { return std::abs(w.to[0] - w.from[0]) + std::abs(w.to[1] - w.from[1]); }
-bool along_x(const HouseWall& w) { return w.from[1] == w.to[1]; }
 
 // The rooms on the two sides of a wall.
 std::array<int, 2> wall_rooms(const House& h, const HouseWall& w) {

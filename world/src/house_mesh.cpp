@@ -157,7 +157,6 @@ class MeshBuilder {
   std::map<std::string, int> textures_;
 };
 
-bool along_x(const HouseWall& w) { return w.from[1] == w.to[1]; }
 
 // One wall: solid pieces between its openings, pieces under windows and over openings and
 // windows, cut where the room on either side changes so each face has one room's material; with

@@ -6,6 +6,7 @@
 
 #include "navforge/formats/error.h"
 #include "house_internal.h"
+#include "text_internal.h"
 
 namespace navforge {
 
@@ -149,10 +150,7 @@ std::string rug_pattern_word(const HouseObject& rug) {
   if (t == "rug checks") return "checked ";
   return "";
 }
-std::string capitalise(std::string s) {
-  if (!s.empty()) s[0] = char(std::toupper(static_cast<unsigned char>(s[0])));
-  return s;
-}
+using text_detail::capitalise;
 // mesh-graph's cameras stand 1.5 m above their floor (GraphOptions::camera_height).
 constexpr double kCameraHeight = 1.5;
 // A floor by its ordinal ("the second floor", "the second level"); the highest of a house of
@@ -565,7 +563,7 @@ std::string house_instruction(const House& house, const HouseGraph& g, const std
 size_t write_path_instructions(const std::string& paths_file, const std::string& out, int per_path, uint64_t seed,
                              const std::function<const HouseGraph&(const std::string& scan)>& graph_of,
                              const DescribePath& describe) {
-  if (per_path < 1) throw InputError("", "--per-path", "must be positive");
+  if (per_path < 1) throw OptionError("per_path", "must be positive");
   std::vector<R2RPath> paths = read_r2r(paths_file);
   for (size_t i = 0; i < paths.size(); ++i) {
     R2RPath& p = paths[i];
