@@ -186,7 +186,7 @@ TEST(Backbone, LibtorchBf16IsCloseToFloat32OrRefused) {
       Backbone b(o, size, size);
       ADD_FAILURE() << "bf16 accepted on a CPU without AVX512-BF16";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("--precision"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("precision: ", 0), 0u) << e.what();  // the option, not a tool's flag
     }
     std::printf("this CPU has no AVX512-BF16: bf16 is refused (checked)\n");
     return;
@@ -223,10 +223,10 @@ TEST(Backbone, BadLibtorchModelsAreNamed) {
   expect_error(o, "'features'");
   o.output_layer = "";
   o.device = "tpu";
-  expect_error(o, "--device");
+  expect_error(o, "device: ");  // the library names its option; a tool's error names its flag
   o.device = "cpu";
   o.precision = "fp8";
-  expect_error(o, "--precision");
+  expect_error(o, "precision: ");
   o.precision = "float32";
   // A state dict without layer3: the missing tensor is named with the file.
   const std::string cut = dir.file("cut.safetensors");

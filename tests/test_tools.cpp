@@ -228,3 +228,20 @@ print(len(cand), entries, bad)
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output, "10567 42936 0\n");
 }
+
+// A library names an impossible option by its own name ("face_size", "min_side"); the tool names
+// its flag instead: by the rule ("--min-side") or by its own mapping where the flag is spelt
+// otherwise (make-grid-world's --skyboxes sets face_size).
+TEST(ToolErrors, LibraryOptionErrorsNameTheToolsFlags) {
+  TempDir dir;
+  auto expect_flag = [&](const std::string& args, const std::string& message) {
+    auto r = run(test::tool("make-grid-world") + " " + args + " -o " + dir.file("w"));
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("make-grid-world: error: " + message), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("w")));
+  };
+  expect_flag("--houses 1 --min-side 0", "--min-side: must be positive");
+  expect_flag("--houses 1 --min-side 4 --max-side 3", "--max-side: is below the minimum side");
+  expect_flag("--houses 1 --skyboxes 1", "--skyboxes: a face is at least 2 texels");
+  expect_flag("--houses 1 --skyboxes 8 --skybox-layout cube", "--skybox-layout: 'cube' is unknown");
+}

@@ -108,7 +108,7 @@ PretrainReader::PretrainReader(const std::string& dir, const std::string& featur
     throw InputError(mpath, "extra", std::string("incomplete description of the shards: ") + e.what());
   }
   if (options_.masking.probability < 0 || options_.masking.probability > 1)
-    throw InputError("", "--mask-probability", "must be in [0, 1]");
+    throw OptionError("mask_probability", "must be in [0, 1]");
   instructions_ = std::make_unique<InstructionTable>(data_->file("instructions.safetensors"));
   for (size_t k = 0; k < data_->shard_count(); ++k) {
     const int64_t records = data_->shard_records(k);

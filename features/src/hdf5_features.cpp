@@ -90,7 +90,7 @@ void write_double_attr(hid_t obj, const char* name, double value) {
 void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtype, const std::string& model,
                  int64_t records_per_shard, int logits) {
   quiet_hdf5();
-  if (logits < 0) throw InputError("", "--logits", "the number of logits cannot be negative");
+  if (logits < 0) throw OptionError("logits", "the number of logits cannot be negative");
   if (!fs::exists(h5)) throw InputError(h5, "", "file does not exist");
   if (H5Fis_hdf5(h5.c_str()) <= 0) throw InputError(h5, "", "not an HDF5 file");
   Handle f(H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -174,7 +174,7 @@ void import_hdf5(const std::string& h5, const std::string& store_dir, DType dtyp
 
 void export_hdf5(const FeatureStore& store, const std::string& h5, const Hdf5ExportOptions& o) {
   quiet_hdf5();
-  if (o.gzip < 0 || o.gzip > 9) throw InputError("", "--gzip", "the deflate level is 0..9");
+  if (o.gzip < 0 || o.gzip > 9) throw OptionError("gzip", "the deflate level is 0..9");
   const std::string tmp = h5 + ".tmp-" + std::to_string(::getpid());
   const auto& info = store.info();
   if (o.logits && info.logits == 0)

@@ -43,7 +43,7 @@ class OpenCvNet : public Backbone::Net {
       throw InputError(o.model, o.output_layer, "the network has no layer of this name");
     if (!o.logits_layer.empty()) {
       if (o.output_layer.empty())
-        throw InputError(o.model, o.logits_layer, "keeping logits needs the feature layer named (--output-layer)");
+        throw OptionError("output_layer", "keeping the logits of " + o.model + " needs its feature layer named too");
       if (net_.getLayerId(o.logits_layer) < 0)
         throw InputError(o.model, o.logits_layer, "the network has no logits layer of this name");
     }
@@ -84,9 +84,9 @@ class OpenCvNet : public Backbone::Net {
 // AVX512-BF16; elsewhere libtorch emulates it, slower than float32, so it is refused).
 torch::ScalarType convolution_type(const BackboneOptions& o) {
   if (o.precision == "float32") return torch::kFloat32;
-  if (o.precision != "bf16") throw InputError("", "--precision", "is float32 or bf16, not '" + o.precision + "'");
+  if (o.precision != "bf16") throw OptionError("precision", "is float32 or bf16, not '" + o.precision + "'");
   if (parse_device(o.device).is_cpu() && !__builtin_cpu_supports("avx512bf16"))
-    throw InputError("", "--precision", "bf16 needs a CPU with AVX512-BF16 (or a GPU); this CPU would emulate it, slower than float32");
+    throw OptionError("precision", "bf16 needs a CPU with AVX512-BF16 (or a GPU); this CPU would emulate it, slower than float32");
   return torch::kBFloat16;
 }
 
@@ -188,14 +188,14 @@ std::string describe_backbone(const BackboneOptions& o) {
 Backbone::Backbone(const BackboneOptions& o, int view_w, int view_h) : o_(o) {
   if (!fs::exists(o_.model)) throw InputError(o_.model, "", "model file does not exist");
   if (!o_.config.empty() && !fs::exists(o_.config)) throw InputError(o_.config, "", "model config does not exist");
-  if (o_.batch <= 0) throw InputError("", "options", "--batch must be positive");
+  if (o_.batch <= 0) throw OptionError("batch", "must be positive");
   if (!(o_.scale > 0) || o_.std[0] <= 0 || o_.std[1] <= 0 || o_.std[2] <= 0)
     throw InputError("", "options", "scale and std must be positive");
   if (is_torch_model(o_.model)) {
     net_ = std::make_unique<TorchNet>(o_);
   } else {
-    if (o_.device != "cpu") throw InputError(o_.model, "--device", "OpenCV DNN runs on the CPU only; a device needs a .safetensors ResNet (libtorch)");
-    if (o_.precision != "float32") throw InputError(o_.model, "--precision", "OpenCV DNN runs float32 only; bf16 needs a .safetensors ResNet (libtorch)");
+    if (o_.device != "cpu") throw OptionError("device", "OpenCV DNN (" + o_.model + ") runs on the CPU only; a device needs a .safetensors ResNet (libtorch)");
+    if (o_.precision != "float32") throw OptionError("precision", "OpenCV DNN (" + o_.model + ") runs float32 only; bf16 needs a .safetensors ResNet (libtorch)");
     net_ = std::make_unique<OpenCvNet>(o_);
   }
   in_w_ = o_.input_w > 0 ? o_.input_w : view_w;

@@ -85,9 +85,9 @@ size_t make_feature_shard(ShardedOutput& out, size_t c, std::span<const Job> job
 
 FeaturizeReport run_featurize(const FeaturizeOptions& o, Provenance provenance) {
   const double t_start = now_seconds();
-  if (o.per_shard <= 0) throw InputError("", "--per-shard", "must be positive");
+  if (o.per_shard <= 0) throw OptionError("per_shard", "must be positive");
   if (o.num_shards <= 0 || o.shard < 0 || o.shard >= o.num_shards)
-    throw InputError("", "--shard", "need 0 <= shard < num-shards");
+    throw OptionError("shard", "need 0 <= shard < num_shards");
   if (o.output.empty()) throw InputError("", "-o", "an output folder is required");
 
   // The viewpoints, in store order.

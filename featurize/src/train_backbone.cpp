@@ -40,8 +40,10 @@ void add_labels(ViewSet& s, const ViewLabels& l) {
 
 // The checks train-backbone and probe-features share.
 void check_training_options(const std::vector<std::string>& train_scans, int epochs, int batch, double lr) {
-  if (train_scans.empty()) throw InputError("", "--scans-file", "no training scans");
-  if (epochs < 1 || batch < 1 || !(lr > 0)) throw InputError("", "options", "--epochs, --batch and --lr must be positive");
+  if (train_scans.empty()) throw OptionError("train_scans", "no training scans");
+  require_positive("epochs", epochs);
+  require_positive("batch", batch);
+  require_positive("lr", lr);
 }
 
 ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>& scans) {
@@ -234,7 +236,7 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   const ViewSet train = load_views(o, o.train_scans), val = load_views(o, o.val_scans);
   report.train_views = train.images.size();
   report.val_views = val.images.size();
-  if (train.images.empty()) throw InputError(o.connectivity, "--scans-file", "the training scans have no included viewpoints");
+  if (train.images.empty()) throw InputError(o.connectivity, "", "the training scans have no included viewpoints");
 
   ResNetTrunk trunk(o.depth);
   if (!o.init.empty()) load_resnet(o.init, trunk);
@@ -352,7 +354,7 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
   const ViewSet train = load(o.train_scans, &train_f), val = load(o.val_scans, &val_f);
   report.train_views = train.room.size();
   report.val_views = val.room.size();
-  if (train.room.empty()) throw InputError(o.features, "--scans-file", "holds no viewpoint of the training scans");
+  if (train.room.empty()) throw InputError(o.features, "", "holds no viewpoint of the training scans");
   // Standardised by the training views' mean and deviation, so one learning rate suits every store.
   const torch::Tensor mean = train_f.mean(0), sd = train_f.std(0).clamp_min(1e-6);
   train_f = (train_f - mean) / sd;

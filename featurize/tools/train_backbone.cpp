@@ -58,5 +58,5 @@ int main(int argc, char** argv) {
     if (r.val_views) line("held-out", r.val);
     std::fprintf(stderr, "train-backbone: %zu training views, %d epochs in %.1f s -> %s\n", r.train_views, o.epochs, r.seconds,
                  o.output.c_str());
-  });
+  }, {{"train_scans", "--scans-file"}});
 }

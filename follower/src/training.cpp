@@ -447,21 +447,11 @@ struct FollowerTrainer : Trainer {
                   bool with_a2c, torch::Device device)
       : o(o), env(env), train(train), val(val), cfg(cfg), words(words), model(model), opt(opt), extra(extra),
         teacher_forcing(teacher_forcing), with_a2c(with_a2c), device(device),
-        per_epoch(std::max<int64_t>(1, int64_t(train.size()) / o.batch)) {}
+        batches(train.size(), o.batch, o.seed, EpochBatches::Short::kWrap) {}
 
   double step(int64_t it) override {
-    // Batch i of epoch e: a seeded permutation of the episodes, so a resumed run draws the same.
-    const int64_t epoch = it / per_epoch;
-    if (epoch != order_epoch) {
-      order.resize(train.size());
-      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      shuffle(order, rng);
-      order_epoch = epoch;
-    }
     Batch part;
-    for (int64_t k = 0; k < o.batch; ++k)
-      part.push_back(&train[order[size_t(((it % per_epoch) * o.batch + k) % int64_t(order.size()))]]);
+    for (size_t i : batches.batch(it)) part.push_back(&train[i]);
     model->train();
     torch::Tensor loss = imitation_loss(model, env, part, teacher_forcing, device, in);
     if (with_a2c) loss = o.ml_weight * loss + a2c_loss(model, env, part, o, device, in);
@@ -501,9 +491,7 @@ struct FollowerTrainer : Trainer {
   const nlohmann::ordered_json& extra;
   const bool teacher_forcing, with_a2c;
   const torch::Device device;
-  const int64_t per_epoch;
-  std::vector<size_t> order;
-  int64_t order_epoch = -1;
+  EpochBatches batches;  // epoch orders drawn from (seed, epoch): a resumed run draws the same
   StepInputs in;
   double best_sr = -1, best_spl = -1;
 };
@@ -512,21 +500,26 @@ struct FollowerTrainer : Trainer {
 namespace {
 
 void check_follower_options(const FollowerTrainOptions& o) {
-  if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0) || o.max_steps < 1)
-    throw InputError("", "options", "batch, iterations, --val-every, --log-every, --max-steps and --lr must be positive");
+  require_positive("batch", o.batch);
+  require_positive("iterations", o.iterations);
+  require_positive("val_every", o.val_every);
+  require_positive("log_every", o.log_every);
+  require_positive("lr", o.lr);
+  require_positive("max_steps", o.max_steps);
   if (o.feedback != "teacher" && o.feedback != "sample" && o.feedback != "student")
-    throw InputError("", "--feedback", "'" + o.feedback + "' is not sample, teacher or student");
-  if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
-  if (!(o.ml_weight >= 0) || !(o.gamma >= 0 && o.gamma <= 1) || !(o.entropy_weight >= 0))
-    throw InputError("", "--ml-weight", "--ml-weight and --entropy-weight must be >= 0, --gamma in [0, 1]");
+    throw OptionError("feedback", "'" + o.feedback + "' is not sample, teacher or student");
+  if (o.model.hidden < 2 || o.model.hidden % 2) throw OptionError("hidden", "must be an even number of at least 2");
+  if (!(o.ml_weight >= 0)) throw OptionError("ml_weight", "must be >= 0");
+  if (!(o.entropy_weight >= 0)) throw OptionError("entropy_weight", "must be >= 0");
+  if (!(o.gamma >= 0 && o.gamma <= 1)) throw OptionError("gamma", "must be in [0, 1]");
   const bool featured = o.model.language == FollowerLanguage::kFeatures, bert = o.model.language == FollowerLanguage::kPrevalent;
   if (featured && (o.train_features.empty() || o.aug_features.size() != o.aug_files.size() ||
                    (!o.val_file.empty() && o.val_features.empty())))
-    throw InputError("", "--train-features", "--language features needs the word features of --train, of each --aug "
-                                             "(--aug-features, in order) and of --val (--val-features)");
-  if (bert && o.bert_vocab.empty()) throw InputError("", "--bert-vocab", "--language prevalent tokenizes with BERT's vocabulary");
+    throw OptionError("train_features", "language features needs the word features of the training file, of each "
+                                        "augmentation file (aug_features, in order) and of the validation file (val_features)");
+  if (bert && o.bert_vocab.empty()) throw OptionError("bert_vocab", "language prevalent tokenizes with BERT's vocabulary");
   if (bert && o.resume.empty() && o.prevalent_checkpoint.empty())
-    throw InputError("", "--prevalent", "--language prevalent starts from a pretrain checkpoint");
+    throw OptionError("prevalent", "language prevalent starts from a pretrain checkpoint");
 
 }
 

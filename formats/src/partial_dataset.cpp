@@ -24,7 +24,7 @@ std::string run_digest(const Provenance& p, RunDigest what) {
 PartialDataset::PartialDataset(std::string dir, std::string run, int shard, int num_shards)
     : dir_(std::move(dir)), run_(std::move(run)), shard_(shard), num_shards_(num_shards) {
   if (num_shards_ < 1 || shard_ < 0 || shard_ >= num_shards_)
-    throw InputError("", "--shard", "need 0 <= shard < num-shards");
+    throw OptionError("shard", "need 0 <= shard < num_shards");
   if (fs::exists(dir_)) {
     std::string theirs;  // the run a finished dataset names in its manifest, if any
     try {

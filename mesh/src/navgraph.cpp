@@ -389,8 +389,11 @@ Connectivity connectivity_records(const RayScene& scene, const std::string& scan
 
 Connectivity build_graph(const RayScene& scene, const std::string& scan, const GraphOptions& o, GraphReport* report) {
   const double t0 = now_seconds();
-  if (!(o.grid > 0) || !(o.min_spacing > 0) || !(o.max_edge > 0) || !(o.clearance >= 0) || o.min_component < 1)
-    throw InputError("", "graph options", "need --grid, --min-spacing, --max-edge > 0, --clearance >= 0, --min-component >= 1");
+  require_positive("grid", o.grid);
+  require_positive("min_spacing", o.min_spacing);
+  require_positive("max_edge", o.max_edge);
+  require_positive("min_component", o.min_component);
+  if (!(o.clearance >= 0)) throw OptionError("clearance", "must be >= 0");
   const Builder b(scene, o);
   const FreeFloor floor = free_floor(scene, b, o);
   const std::vector<Vec3f> pts = walkable_points(floor, o);

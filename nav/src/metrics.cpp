@@ -89,7 +89,7 @@ NavScores average(const std::vector<EpisodeScores>& episodes) {
 NavEvaluation evaluate_navigation(const std::string& connectivity_dir,
                                   const std::vector<std::pair<std::string, std::string>>& splits,
                                   const std::string& trajectories_file, int threads) {
-  if (splits.empty()) throw InputError("", "--split", "no split to evaluate");
+  if (splits.empty()) throw OptionError("split", "no split to evaluate");
   struct Episode {
     size_t split;
     const R2RPath* path;

@@ -36,7 +36,7 @@ ResNetTrunkImpl::ResNetTrunkImpl(int depth) {
   std::array<int, 4> blocks;
   if (depth == 18) blocks = {2, 2, 2, 2};
   else if (depth == 34) blocks = {3, 4, 6, 3};
-  else throw InputError("", "--arch", "resnet" + std::to_string(depth) + " is not resnet18 or resnet34");
+  else throw OptionError("arch", "resnet" + std::to_string(depth) + " is not resnet18 or resnet34");
   conv1 = register_module("conv1", conv(3, 64, 7, 2, 3));
   bn1 = register_module("bn1", bn(64));
   int64_t channels = 64;

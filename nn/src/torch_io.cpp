@@ -42,10 +42,10 @@ ScopedBlasThreads::~ScopedBlasThreads() {
 torch::Device parse_device(const std::string& name) {
   if (name == "cpu") return torch::kCPU;
   if (name.rfind("cuda", 0) == 0) {
-    if (!torch::cuda::is_available()) throw InputError("", "--device", "this libtorch has no CUDA device");
+    if (!torch::cuda::is_available()) throw OptionError("device", "this libtorch has no CUDA device");
     return torch::Device(name);
   }
-  throw InputError("", "--device", "'" + name + "' is not cpu or cuda[:N]");
+  throw OptionError("device", "'" + name + "' is not cpu or cuda[:N]");
 }
 
 std::string param_key(const torch::Tensor& p) { return c10::guts::to_string(p.unsafeGetTensorImpl()); }

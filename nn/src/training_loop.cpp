@@ -6,9 +6,31 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
+#include "navforge/formats/random.h"
 #include "navforge/nn/torch_io.h"
 
 namespace navforge {
+
+EpochBatches::EpochBatches(size_t n, int64_t batch, uint64_t seed, Short when_short)
+    : n_(n), batch_(batch), per_epoch_(std::max<int64_t>(1, int64_t(n) / std::max<int64_t>(1, batch))), seed_(seed),
+      short_(when_short) {}
+
+std::vector<size_t> EpochBatches::batch(int64_t it) {
+  const int64_t epoch = it / per_epoch_;
+  if (epoch != order_epoch_) {
+    order_.resize(n_);
+    for (size_t i = 0; i < n_; ++i) order_[i] = i;
+    Rng rng(hash_combine(seed_, uint64_t(epoch)));
+    shuffle(order_, rng);
+    order_epoch_ = epoch;
+  }
+  const size_t first = size_t(it % per_epoch_) * size_t(batch_);
+  std::vector<size_t> out;
+  if (n_ == 0) return out;
+  const size_t size = short_ == Short::kWrap ? size_t(batch_) : std::min(n_, first + size_t(batch_)) - first;
+  for (size_t k = 0; k < size; ++k) out.push_back(order_[(first + k) % n_]);
+  return out;
+}
 
 std::string fixed(double x, int digits) {
   char s[64];
@@ -19,7 +41,7 @@ std::string fixed(double x, int digits) {
 Validation run_training(const std::string& tool, const std::string& unit, const std::string& log_path,
                         const std::string& log_header, const TrainingSchedule& s, Trainer& trainer) {
   if (s.iterations < 1 || s.val_every < 1 || s.log_every < 1 || s.start < 0 || s.stop < 0)
-    throw InputError("", "options", "the iterations, --val-every and --log-every must be positive");
+    throw InputError("", "options", "the iterations, the validation interval and the log interval must be positive");
   const int64_t stop = s.stop > 0 ? std::min(s.stop, s.iterations) : s.iterations;
   const int64_t columns = 1 + std::count(log_header.begin(), log_header.end(), '\t');
   std::string log = resumed_training_log(log_path, log_header, s.start);

@@ -29,7 +29,7 @@ const ExportFormat& export_format_from_name(const std::string& name) {
     if (f.name == name) return f;
     known += std::string(known.empty() ? "" : ", ") + f.name;
   }
-  throw InputError("", "--format", "'" + name + "' is not one of " + known);
+  throw OptionError("format", "'" + name + "' is not one of " + known);
 }
 
 void append_int_list(std::string& out, const std::vector<int32_t>& v) {

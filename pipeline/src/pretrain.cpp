@@ -159,8 +159,8 @@ int64_t write_pretrain_shards(ShardedOutput& out, const TripletSet& triplets, co
 PretrainShardStats make_pretrain_shards(const std::string& triplets_dir, const std::string& bert_vocab,
                                         const std::string& out_dir, const PretrainShardOptions& o,
                                         Provenance provenance) {
-  if (o.max_length < 2) throw InputError("", "--max-length", "must be at least 2 ([CLS] and [SEP])");
-  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
+  if (o.max_length < 2) throw OptionError("max_length", "must be at least 2 ([CLS] and [SEP])");
+  if (o.per_shard < 1) throw OptionError("per_shard", "must be at least 1");
   if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
   const TripletSet triplets(triplets_dir);
   const InstructionTable& table = triplets.instructions();

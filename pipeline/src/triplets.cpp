@@ -298,7 +298,7 @@ TripletStats make_triplets(const std::vector<std::string>& instruction_files, co
                            const std::string& feature_store, const std::string& out_dir, const TripletOptions& o,
                            Provenance provenance) {
   if (instruction_files.empty()) throw InputError("", "", "no instruction files given");
-  if (o.per_shard < 1) throw InputError("", "--per-shard", "must be at least 1");
+  if (o.per_shard < 1) throw OptionError("per_shard", "must be at least 1");
   if (fs::exists(out_dir)) throw InputError(out_dir, "", "output folder exists already");
   TripletStats stats;
   const std::vector<MergedPath> paths = merge_instruction_files(instruction_files, o.unique, &stats.duplicates_dropped);

@@ -282,17 +282,20 @@ class PretrainTrainer : public Trainer {
 PretrainMetrics pretrain(const PretrainOptions& o) {
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
-  if (o.batch < 1 || o.accumulate < 1 || o.steps < 1 || o.eval_every < 1 || o.log_every < 1 || !(o.lr > 0) ||
-      o.warmup < 0 || o.warmup > 1)
-    throw InputError("", "options", "batch, accumulate, steps, --eval-every, --log-every and --lr must be positive, "
-                                    "--warmup in [0, 1]");
+  require_positive("batch", o.batch);
+  require_positive("accumulate", o.accumulate);
+  require_positive("steps", o.steps);
+  require_positive("eval_every", o.eval_every);
+  require_positive("log_every", o.log_every);
+  require_positive("lr", o.lr);
+  if (!(o.warmup >= 0 && o.warmup <= 1)) throw OptionError("warmup", "must be in [0, 1]");
   ReaderOptions ro;
   ro.masking.seed = o.seed;
   ro.masking.probability = o.mask_probability;
   ro.layout = o.layout;
   ro.shuffle_epochs = o.shuffle_epochs;
   ro.threads = o.threads;
-  if (o.features.empty()) throw InputError("", "--features", "pre-training needs the feature store");
+  if (o.features.empty()) throw OptionError("features", "pre-training needs the feature store");
   const PretrainReader reader(o.data, o.features, ro);
   if (reader.size() == 0) throw InputError(o.data, "", "holds no records");
   std::unique_ptr<PretrainReader> val;
@@ -310,7 +313,7 @@ PretrainMetrics pretrain(const PretrainOptions& o) {
     info.config.visual_dim = int(probe.feature_dim);
   }
   if (info.config.max_positions < reader.max_length())
-    throw InputError("", "--max-positions", "the shards hold " + std::to_string(reader.max_length()) + " tokens");
+    throw OptionError("max_positions", "the shards hold " + std::to_string(reader.max_length()) + " tokens");
   info.extra = {{"data", o.data}, {"data_manifest_sha256", data_sha}, {"features", o.features},
                 {"val_data", o.val_data}, {"batch", o.batch}, {"accumulate", o.accumulate}, {"steps", o.steps},
                 {"lr", o.lr}, {"warmup", o.warmup}, {"weight_decay", o.weight_decay}, {"clip", o.clip},
@@ -362,7 +365,7 @@ int64_t encode_instructions(const std::string& checkpoint, const std::vector<std
   Prevalent model = load_prevalent(checkpoint, &info, device);
   model->eval();
   if (o.max_length > info.config.max_positions)
-    throw InputError("", "--max-length", "the model has " + std::to_string(info.config.max_positions) + " positions");
+    throw OptionError("max_length", "the model has " + std::to_string(info.config.max_positions) + " positions");
   const WordPiece vocab = WordPiece::read(bert_vocab);
   if (int(vocab.size()) != info.config.vocab)
     throw InputError(bert_vocab, "", "has " + std::to_string(vocab.size()) + " tokens, the model " +

@@ -191,7 +191,7 @@ std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& mo
   if (o.per_path < 1 || o.batch < 1 || o.max_length < 1 || o.beam < 1 || !(o.temperature > 0) || !(o.top_p > 0))
     throw InputError("", "options", "decoding needs positive per-path count, batch, max length, beam, temperature, top-p");
   if (o.mode == SpeakerDecodeOptions::Mode::kBeam && o.per_path > o.beam)
-    throw InputError("", "options", "beam search gives at most --beam instructions per path");
+    throw OptionError("per_path", "beam search gives at most beam instructions per path");
   model->eval();
   // Workers decode whole batches, each with a single-threaded BLAS: a batch's numbers then do
   // not depend on --threads (a multi-threaded GEMM rounds differently with its thread count),

@@ -7,7 +7,6 @@
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
-#include "navforge/formats/random.h"
 #include "navforge/nn/training_loop.h"
 #include "navforge/sampler/geometry.h"
 
@@ -85,24 +84,14 @@ struct SpeakerTrainer : Trainer {
                  double best, torch::Device device)
       : o(o), world(world), train(train), val(val), vocab(vocab), cfg(cfg), model(model), opt(opt), samples(samples),
         extra(extra), best(best), device(device),
-        per_epoch(int64_t(samples.size()) / o.batch > 0 ? int64_t(samples.size()) / o.batch : 1), t0(now_seconds()) {}
+        batches(samples.size(), o.batch, o.seed, EpochBatches::Short::kFewer), t0(now_seconds()) {}
 
   double step(int64_t it) override {
-    // Epoch e visits the samples in an order drawn from (seed, e); iteration it takes the
-    // (it mod per_epoch)-th batch of it: the same whether or not the run was resumed.
-    const int64_t epoch = it / per_epoch;
-    if (epoch != order_epoch) {
-      order = samples;
-      Rng rng(hash_combine(o.seed, uint64_t(epoch)));
-      shuffle(order, rng);
-      order_epoch = epoch;
-    }
-    const size_t first = size_t(it % per_epoch) * size_t(o.batch);
     std::vector<const SpeakerPath*> ptrs;
     std::vector<const std::vector<int32_t>*> seqs;
-    for (size_t i = first; i < std::min(order.size(), first + size_t(o.batch)); ++i) {
-      ptrs.push_back(&train.paths[order[i].path]);
-      seqs.push_back(&train.encoded[order[i].path][order[i].instr]);
+    for (size_t i : batches.batch(it)) {
+      ptrs.push_back(&train.paths[samples[i].path]);
+      seqs.push_back(&train.encoded[samples[i].path][samples[i].instr]);
     }
     SpeakerBatch b = make_speaker_batch(world, ptrs, device);
     auto [in, tgt] = teacher_forcing(seqs, &words);
@@ -145,20 +134,22 @@ struct SpeakerTrainer : Trainer {
   const nlohmann::ordered_json& extra;
   double best;
   const torch::Device device;
-  const int64_t per_epoch;
+  EpochBatches batches;  // epoch orders drawn from (seed, epoch): a resumed run draws the same
   const double t0;
-  std::vector<Sample> order;
-  int64_t order_epoch = -1, words = 0;
+  int64_t words = 0;
 };
 }  // namespace
 
 double train_speaker(const SpeakerTrainOptions& o) {
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
-  if (o.batch < 1 || o.iterations < 1 || o.val_every < 1 || o.log_every < 1 || !(o.lr > 0))
-    throw InputError("", "options", "batch, iterations, --val-every, --log-every and --lr must be positive");
-  if (o.model.hidden < 2 || o.model.hidden % 2) throw InputError("", "--hidden", "must be an even number of at least 2");
-  if (o.model.word_embedding < 1) throw InputError("", "--word-embedding", "must be positive");
+  require_positive("batch", o.batch);
+  require_positive("iterations", o.iterations);
+  require_positive("val_every", o.val_every);
+  require_positive("log_every", o.log_every);
+  require_positive("lr", o.lr);
+  if (o.model.hidden < 2 || o.model.hidden % 2) throw OptionError("hidden", "must be an even number of at least 2");
+  if (o.model.word_embedding < 1) throw OptionError("word_embedding", "must be positive");
   std::vector<R2RPath> train_records = read_r2r(o.train_file);
   std::vector<std::string> scans = scans_of(train_records);
   std::vector<R2RPath> val_records;

@@ -22,5 +22,5 @@ int main(int argc, char** argv) {
   app.add_option("--exclude-fraction", o.exclude_fraction, "fraction of viewpoints marked not included")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
-  return tool_main(app, argc, argv, [&] { write_grid_world(out, o); });
+  return tool_main(app, argc, argv, [&] { write_grid_world(out, o); }, {{"face_size", "--skyboxes"}, {"layout", "--skybox-layout"}});
 }

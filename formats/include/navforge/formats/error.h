@@ -21,6 +21,23 @@ class InputError : public std::runtime_error {
   std::string file_, record_, message_;
 };
 
+// OptionError: an impossible value of an option of a library function. `option` is the option's
+// name in snake case, as the options structs and the Python module spell it ("per_shard",
+// "hidden"), never a command-line flag: the library does not know the tools' flags. tool_main
+// prints the tool's flag in its place ("--per-shard": the name with '-' for '_', where the tool has
+// that flag, or the tool's own spelling).
+class OptionError : public InputError {
+ public:
+  OptionError(const std::string& option, const std::string& what) : InputError("", option, what) {}
+  const std::string& option() const { return record(); }
+};
+
+// Throws OptionError(option, "must be positive") unless value > 0 (NaN is not).
+template <class T>
+void require_positive(const char* option, T value) {
+  if (!(value > 0)) throw OptionError(option, "must be positive");
+}
+
 // "file: record: what" with empty parts left out.
 std::string format_error(const std::string& file, const std::string& record, const std::string& what);
 

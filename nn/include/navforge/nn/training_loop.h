@@ -14,6 +14,7 @@
 //   validation; a resumed run keeps the rows up to its start (resumed_training_log).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace navforge {
 
@@ -44,6 +45,28 @@ class Trainer {
   virtual Validation validate(int64_t done) = 0;
   // After each validation: the checkpoints of `done` iterations (the best one when best).
   virtual void save(int64_t done, bool best) = 0;
+};
+
+// The trainers' batches: epoch e visits the n samples in an order drawn from (seed, e), and
+// iteration it takes the (it mod per_epoch)-th batch of its epoch's order, so a resumed run
+// draws what the straight run draws. per_epoch = max(1, n / batch). A set smaller than a batch
+// gives one batch a epoch: all n (kFewer) or n repeated to the batch's size (kWrap, EnvDrop's
+// always-full batches).
+class EpochBatches {
+ public:
+  enum class Short { kFewer, kWrap };
+  EpochBatches(size_t n, int64_t batch, uint64_t seed, Short when_short);
+  int64_t per_epoch() const { return per_epoch_; }
+  // The sample indices of iteration it's batch.
+  std::vector<size_t> batch(int64_t it);
+
+ private:
+  size_t n_;
+  int64_t batch_, per_epoch_;
+  uint64_t seed_;
+  Short short_;
+  int64_t order_epoch_ = -1;
+  std::vector<size_t> order_;
 };
 
 // x with `digits` decimals ("%.*f"): how log columns are written.
