@@ -461,6 +461,12 @@ TEST_F(PretrainCorpus, ResumeRefusesAnotherModel) {
   r = test::run(cmd + "--action-head candidates --resume " + file("rr") + " -o " + file("rr"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("action_head cls, the command line --action-head candidates"), std::string::npos) << r.output;
+  // --config names a preset: given with --resume, its sizes must be the checkpoint's too.
+  std::string base = cmd;
+  base.replace(base.find("--config tiny"), 13, "--config base");
+  r = test::run(base + "--resume " + file("rr") + " -o " + file("rr"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("hidden 64, the command line --config base (hidden 768)"), std::string::npos) << r.output;
   r = test::run(cmd + "--hidden 64 --resume " + file("rr") + " -o " + file("rr"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   PrevalentCheckpoint info;

@@ -31,7 +31,9 @@ void check_resume_options(const CLI::App& app, std::string* path, const std::vec
   for (const ResumeCheckedOption& c : checked) {
     const CLI::Option* opt = app.get_option_no_throw(c.flag);
     if (!opt || opt->count() == 0) continue;
-    const std::string given = opt->as<std::string>();
+    const std::string given = c.value.empty() ? opt->as<std::string>() : c.value;
+    const std::string given_text =
+        c.flag + " " + opt->as<std::string>() + (c.value.empty() ? "" : " (" + c.config_key + " " + c.value + ")");
     if (!config.contains(c.config_key)) continue;
     const nlohmann::json& stored = config[c.config_key];
     bool same;
@@ -49,8 +51,8 @@ void check_resume_options(const CLI::App& app, std::string* path, const std::vec
     }
     if (!same)
       throw InputError(*path, c.config_key,
-                       "the checkpoint has " + c.config_key + " " + stored_text + ", the command line " + c.flag + " " +
-                           given + ": resume without " + c.flag + " or start a new run");
+                       "the checkpoint has " + c.config_key + " " + stored_text + ", the command line " + given_text +
+                           ": resume without " + c.flag + " or start a new run");
   }
 }
 

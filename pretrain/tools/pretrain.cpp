@@ -2,6 +2,8 @@
 // feature store (docs/pretrain.md). Runs on a CUDA device with --device cuda when libtorch has one.
 #include <cstdio>
 #include <thread>
+#include <tuple>
+#include <vector>
 
 #include "navforge/common/resume_option.h"
 #include "navforge/common/options.h"
@@ -55,12 +57,25 @@ int main(int argc, char** argv) {
   add_threads_option(app, &o.threads);
   add_device_option(app, &o.device);
   return tool_main(app, argc, argv, [&] {
-    check_resume_options(app, &o.resume, {{"--hidden", "hidden"}, {"--heads", "heads"}, {"--ffn", "ffn"},
-                                          {"--language-layers", "language_layers"}, {"--cross-layers", "cross_layers"},
-                                          {"--dropout", "dropout"}, {"--action-head", "action_head"}});
     if (config == "base") o.model = PrevalentConfig::base();
     else if (config == "tiny") o.model = PrevalentConfig::tiny();
     else throw InputError("", "--config", "'" + config + "' is not base or tiny");
+    std::vector<ResumeCheckedOption> checked = {{"--hidden", "hidden"}, {"--heads", "heads"}, {"--ffn", "ffn"},
+                                                {"--language-layers", "language_layers"}, {"--cross-layers", "cross_layers"},
+                                                {"--dropout", "dropout"}, {"--action-head", "action_head"}};
+    // --config given with --resume: each size of its preset that no flag of its own overrides must
+    // be the checkpoint's too.
+    const std::vector<std::tuple<std::string, std::string, double>> preset = {
+        {"--hidden", "hidden", o.model.hidden}, {"--heads", "heads", o.model.heads}, {"--ffn", "ffn", o.model.ffn},
+        {"--language-layers", "language_layers", o.model.language_layers},
+        {"--cross-layers", "cross_layers", o.model.cross_layers}, {"--dropout", "dropout", o.model.dropout},
+        {"", "max_positions", o.model.max_positions}};
+    for (const auto& [flag, key, value] : preset) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", value);
+      if (app.count("--config") && (flag.empty() || !app.count(flag))) checked.push_back({"--config", key, text});
+    }
+    check_resume_options(app, &o.resume, checked);
     if (hidden > 0) o.model.hidden = hidden;
     if (heads > 0) o.model.heads = heads;
     if (ffn > 0) o.model.ffn = ffn;

@@ -13,9 +13,11 @@ namespace navforge {
 
 CLI::Option* add_resume_option(CLI::App& app, std::string* path);
 
-// A command-line flag and the key of the checkpoint's `config` metadata (JSON) it sets.
+// A command-line flag and the key of the checkpoint's `config` metadata (JSON) it sets. value:
+// what the flag sets that key to when that is not the flag's own text (a preset such as
+// pretrain's --config tiny sets hidden 64); "" for the flag's text.
 struct ResumeCheckedOption {
-  std::string flag, config_key;
+  std::string flag, config_key, value;
 };
 
 // After parsing, before training: with --resume given, resolves *path (a folder -> its
