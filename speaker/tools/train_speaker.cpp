@@ -28,10 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--batch", o.batch, "instructions per batch")->capture_default_str();
   app.add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
   app.add_option("--clip", o.clip, "gradient norm clip")->capture_default_str();
-  app.add_option("--hidden", o.model.hidden, "decoder state size (encoder: half per direction)")->capture_default_str();
-  app.add_option("--word-embedding", o.model.word_embedding, "word embedding size")->capture_default_str();
-  app.add_option("--dropout", o.model.dropout, "dropout")->capture_default_str();
-  app.add_option("--feature-dropout", o.model.feature_dropout, "dropout on the visual features")->capture_default_str();
+  add_lstm_model_options(app, &o.model);
   app.add_option("--val-every", o.val_every, "iterations between validations and checkpoints")->capture_default_str();
   app.add_option("--val-paths", o.val_paths, "validate on the first N paths (0: all)")->capture_default_str();
   app.add_option("--log-every", o.log_every, "iterations between progress lines")->capture_default_str();

@@ -27,4 +27,14 @@ inline CLI::Option* add_connectivity_option(CLI::App& app, std::string* folder) 
       ->required();
 }
 
+// The EnvDrop LSTM's sizes and dropouts, which train-speaker and train-follower share (their
+// model configs name the fields alike: hidden, word_embedding, dropout, feature_dropout).
+template <class LstmConfig>
+void add_lstm_model_options(CLI::App& app, LstmConfig* model) {
+  app.add_option("--hidden", model->hidden, "decoder state size (encoder: half per direction)")->capture_default_str();
+  app.add_option("--word-embedding", model->word_embedding, "word embedding size")->capture_default_str();
+  app.add_option("--dropout", model->dropout, "dropout")->capture_default_str();
+  app.add_option("--feature-dropout", model->feature_dropout, "dropout on the visual features")->capture_default_str();
+}
+
 }  // namespace navforge
