@@ -27,7 +27,10 @@ add_compile_options(-Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 # libFuzzer's coverage; only the fuzz targets are built there.
 option(NAVFORGE_FUZZ "build the libFuzzer targets of tests/fuzz (clang)" OFF)
 if(NAVFORGE_FUZZ)
-  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  # -O1 and line tables only (libFuzzer's usual flags; after the build type's -O2 -g, so they win):
+  # the fuzz build is on make test's critical path, and stack traces need no more.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -O1 -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Where the fuzz build is (the Makefile sets it): the tests then fuzz each target a few seconds.
