@@ -60,19 +60,18 @@ int main(int argc, char** argv) {
     if (config == "base") o.model = PrevalentConfig::base();
     else if (config == "tiny") o.model = PrevalentConfig::tiny();
     else throw InputError("", "--config", "'" + config + "' is not base or tiny");
-    std::vector<ResumeCheckedOption> checked = {{"--hidden", "hidden"}, {"--heads", "heads"}, {"--ffn", "ffn"},
-                                                {"--language-layers", "language_layers"}, {"--cross-layers", "cross_layers"},
-                                                {"--dropout", "dropout"}, {"--action-head", "action_head"}};
-    // --config given with --resume: each size of its preset that no flag of its own overrides must
-    // be the checkpoint's too.
-    const std::vector<std::tuple<std::string, std::string, double>> preset = {
+    // The model's sizes: each flag given with --resume must equal the checkpoint's value, and so
+    // must, with --config given, each size of the preset that no flag of its own overrides.
+    const std::vector<std::tuple<std::string, std::string, double>> sizes = {
         {"--hidden", "hidden", o.model.hidden}, {"--heads", "heads", o.model.heads}, {"--ffn", "ffn", o.model.ffn},
         {"--language-layers", "language_layers", o.model.language_layers},
         {"--cross-layers", "cross_layers", o.model.cross_layers}, {"--dropout", "dropout", o.model.dropout},
         {"", "max_positions", o.model.max_positions}};
-    for (const auto& [flag, key, value] : preset) {
+    std::vector<ResumeCheckedOption> checked = {{"--action-head", "action_head"}};
+    for (const auto& [flag, key, preset_value] : sizes) {
+      if (!flag.empty()) checked.push_back({flag, key});
       char text[32];
-      std::snprintf(text, sizeof text, "%g", value);
+      std::snprintf(text, sizeof text, "%g", preset_value);
       if (app.count("--config") && (flag.empty() || !app.count(flag))) checked.push_back({"--config", key, text});
     }
     check_resume_options(app, &o.resume, checked);

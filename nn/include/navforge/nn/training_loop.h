@@ -56,7 +56,6 @@ class EpochBatches {
  public:
   enum class Short { kFewer, kWrap };
   EpochBatches(size_t n, int64_t batch, uint64_t seed, Short when_short);
-  int64_t per_epoch() const { return per_epoch_; }
   // The sample indices of iteration it's batch.
   std::vector<size_t> batch(int64_t it);
 
