@@ -17,7 +17,7 @@ CLI::Option* add_resume_option(CLI::App& app, std::string* path);
 // what the flag sets that key to when that is not the flag's own text (a preset such as
 // pretrain's --config tiny sets hidden 64); "" for the flag's text.
 struct ResumeCheckedOption {
-  std::string flag, config_key, value;
+  std::string flag, config_key, value = {};  // a default: {flag, key} stays a whole initializer (-Wextra)
 };
 
 // After parsing, before training: with --resume given, resolves *path (a folder -> its
