@@ -109,6 +109,40 @@ TEST(FollowerDropout, IsTorchsDropoutDistribution) {
   EXPECT_TRUE(torch::equal(drop(x), x));
 }
 
+// The masks are torch::rand's, made without its passes (nn/dropout.cpp): checked against
+// torch's own `x * rand_like(x).ge_(p).mul_(1 / (1 - p))` after the same seed, bit for bit, for
+// a contiguous input, a transposed one (rand_like keeps its strides, so the draws follow memory
+// order), one that needs a gradient, and the columns form against its split-and-cat; and the
+// generator is left where torch's path leaves it (the next draw agrees).
+TEST(FollowerDropout, MasksAreTorchRandsDrawForDraw) {
+  const double p = 0.3;
+  const auto torchs = [&](const torch::Tensor& x) { return x * torch::rand_like(x).ge_(p).mul_(1.0 / (1.0 - p)); };
+  const torch::Tensor base = torch::randn({7, 36, 53});
+  const std::vector<torch::Tensor> inputs = {base, base.transpose(0, 2), base.clone().requires_grad_(true)};
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    torch::manual_seed(11);
+    const torch::Tensor want = torchs(inputs[i]);
+    const torch::Tensor want_next = torch::rand({3});
+    torch::manual_seed(11);
+    const torch::Tensor got = fast_dropout(inputs[i], p, true);
+    EXPECT_TRUE(torch::equal(got, want)) << "input " << i;
+    EXPECT_TRUE(torch::equal(torch::rand({3}), want_next)) << "input " << i;
+  }
+  for (const torch::Tensor& x : {base, base.clone().requires_grad_(true)}) {
+    torch::manual_seed(12);
+    auto parts = x.split_with_sizes({45, 8}, -1);
+    const torch::Tensor want = torch::cat({torchs(parts[0]), parts[1]}, -1);
+    const torch::Tensor want_next = torch::rand({3});
+    torch::manual_seed(12);
+    const torch::Tensor got = fast_dropout_columns(x, 45, p, true);
+    EXPECT_TRUE(torch::equal(got, want));
+    EXPECT_TRUE(torch::equal(torch::rand({3}), want_next));
+    EXPECT_EQ(got.requires_grad(), x.requires_grad());
+  }
+  EXPECT_TRUE(torch::equal(fast_dropout_columns(base, 45, p, false), base));
+  EXPECT_THROW(fast_dropout_columns(base, 54, p, true), std::invalid_argument);
+}
+
 TEST(FollowerA2c, RewardsAndReturnsAreEnvDrops) {
   EXPECT_EQ(a2c_reward(true, 5.0, 2.9), 2.0f);   // stopped within 3 m
   EXPECT_EQ(a2c_reward(true, 1.0, 3.0), -2.0f);  // 3 m is not within

@@ -89,9 +89,7 @@ FollowerImpl::FollowerImpl(const FollowerConfig& c) : c_(c) {
 torch::Tensor FollowerImpl::value(const FollowerState& state) { return critic_->forward(state.h).squeeze(1); }
 
 torch::Tensor FollowerImpl::feature_drop(torch::Tensor x) {
-  if (c_.store_dim == 0) return x;
-  auto parts = x.split_with_sizes({c_.store_dim, kOrientationDim}, -1);
-  return torch::cat({feat_drop_(parts[0]), parts[1]}, -1);
+  return fast_dropout_columns(x, c_.store_dim, feat_drop_->p, feat_drop_->is_training());
 }
 
 FollowerContext FollowerImpl::encode(torch::Tensor words, torch::Tensor lengths, FollowerState* start,

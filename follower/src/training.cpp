@@ -167,36 +167,39 @@ bool policy_from_name(const std::string& name, Policy* out) {
 }
 
 namespace {
-// One batch's observations as tensors, from reused host buffers.
+// One batch's observations as tensors. They are written straight into new CPU tensors (new each
+// step: autograd keeps a step's inputs for the backward pass) and copied once to another device.
 struct StepInputs {
-  std::vector<float> views, cands;
-  std::vector<uint8_t> valid;
   torch::Tensor views_t, cands_t, valid_t;
+  torch::Tensor host_cands;  // the candidates on the CPU, for chosen_angles
   void fill(const NavEnv& env, torch::Device device) {
     const int64_t B = int64_t(env.size()), F = env.feature_dim(), K = env.max_candidates();
-    views.resize(size_t(B * kNumViews * F));
-    cands.assign(size_t(B * (K + 1) * F), 0.0f);
-    valid.assign(size_t(B * (K + 1)), 0);
+    torch::Tensor views = torch::empty({B, kNumViews, F});
+    host_cands = torch::zeros({B, K + 1, F});  // slot 0 (STOP) and the unused slots stay 0
+    torch::Tensor valid = torch::zeros({B, K + 1}, torch::kBool);
+    float* v = views.data_ptr<float>();
+    float* c = host_cands.data_ptr<float>();
+    bool* ok = valid.data_ptr<bool>();
     for (int64_t b = 0; b < B; ++b) {
-      env.observe(size_t(b), &views[size_t(b * kNumViews * F)], &cands[size_t((b * (K + 1) + 1) * F)]);
-      valid[size_t(b * (K + 1))] = 1;  // STOP
+      env.observe(size_t(b), v + b * kNumViews * F, c + (b * (K + 1) + 1) * F);
+      ok[b * (K + 1)] = true;  // STOP
       const int n = env.done(size_t(b)) ? int(K) : env.num_candidates(size_t(b));
-      for (int k = 1; k <= n; ++k) valid[size_t(b * (K + 1) + k)] = 1;
+      for (int k = 1; k <= n; ++k) ok[b * (K + 1) + k] = true;
     }
-    // Copies: autograd keeps them for the backward pass, and the buffers are refilled next step.
-    views_t = torch::from_blob(views.data(), {B, kNumViews, F}, torch::kFloat).to(device, /*non_blocking=*/false, /*copy=*/true);
-    cands_t = torch::from_blob(cands.data(), {B, K + 1, F}, torch::kFloat).to(device, false, true);
-    valid_t = torch::from_blob(valid.data(), {B, K + 1}, torch::kUInt8).to(torch::kBool).to(device);
+    views_t = views.to(device);
+    cands_t = host_cands.to(device);
+    valid_t = valid.to(device);
   }
   // The angle feature (last 128 dims) of each environment's chosen candidate; zeros for STOP.
   torch::Tensor chosen_angles(const std::vector<int>& actions, int64_t F, int64_t K, torch::Device device) const {
     const int64_t B = int64_t(actions.size());
     torch::Tensor out = torch::zeros({B, kOrientationDim});
     float* o = out.data_ptr<float>();
+    const float* c = host_cands.data_ptr<float>();
     for (int64_t b = 0; b < B; ++b)
       if (actions[size_t(b)] > 0)
-        std::memcpy(o + b * kOrientationDim, &cands[size_t((b * (K + 1) + actions[size_t(b)]) * F + (F - kOrientationDim))],
-                  kOrientationDim * sizeof(float));
+        std::memcpy(o + b * kOrientationDim, c + (b * (K + 1) + actions[size_t(b)]) * F + (F - kOrientationDim),
+                    kOrientationDim * sizeof(float));
     return out.to(device);
   }
 };
