@@ -89,8 +89,9 @@ struct Category {
 
 double pick(std::array<double, 2> range, Rng& rng) { return mm(range[0] + (range[1] - range[0]) * rng.uniform()); }
 
-const std::vector<Category>& catalogue() {
-  static const std::vector<Category> c = {
+// The living room: seats, tables, the tv, plants and lamps, shelves.
+std::vector<Category> living_room() {
+  return {
       {"sofa", {1.8, 2.4}, {0.85, 1.0}, {0.8, 0.9}, {"grey", "blue", "green", "beige", "red", "brown", "teal"},
        [](Parts& p, double h) {
          p.box("base", 0, p.w(), 0.15, p.d(), 0.1, 0.42, p.main());
@@ -163,6 +164,12 @@ const std::vector<Category>& catalogue() {
          p.box("top", 0, p.w(), 0, p.d(), h - 0.03, h, p.main());
          p.legs(0.04, 0.02, h - 0.03, p.shade(0.8));
        }},
+  };
+}
+
+// The kitchen and the dining room.
+std::vector<Category> kitchen_and_dining() {
+  return {
       {"counter", {1.6, 2.6}, {0.6, 0.62}, {0.9, 0.92}, {"white", "grey", "brown", "blue", "green", "black"},
        [](Parts& p, double h) {
          p.box("plinth", 0, p.w(), 0, p.d() - 0.06, 0, 0.1, kBlack);
@@ -214,6 +221,12 @@ const std::vector<Category>& catalogue() {
          p.box("panel", 0, p.w(), 0, p.d(), h - 0.08, h, kBlack);
          p.box("handle", 0.15, p.w() - 0.15, p.d(), p.d() + 0.03, h - 0.14, h - 0.11, kMetal);
        }},
+  };
+}
+
+// Bedrooms and bathrooms.
+std::vector<Category> bedroom_and_bathroom() {
+  return {
       {"bed", {0.9, 1.8}, {1.95, 2.1}, {0.5, 0.6}, {"blue", "white", "green", "red", "beige", "grey", "purple", "yellow"},
        [](Parts& p, double h) {
          p.box("frame", 0, p.w(), 0, p.d(), 0.1, 0.3, kWood);
@@ -293,6 +306,12 @@ const std::vector<Category>& catalogue() {
          p.box("rail", 0, p.w(), 0.03, 0.06, h - 0.03, h, kMetal);
          p.box("towel", 0.06, p.w() - 0.06, 0.02, 0.08, h - 0.55, h, p.main());
        }},
+  };
+}
+
+// The office, the laundry, storage and the hall's racks.
+std::vector<Category> office_laundry_and_storage() {
+  return {
       {"desk", {1.2, 1.6}, {0.6, 0.75}, {0.74, 0.76}, {"brown", "white", "black", "grey"},
        [](Parts& p, double h) {
          p.box("top", 0, p.w(), 0, p.d(), h - 0.03, h, p.main());
@@ -384,6 +403,12 @@ const std::vector<Category>& catalogue() {
          p.box("hooks", 0.08, p.w() - 0.08, p.d() / 2 - 0.015, p.d() / 2 + 0.015, h - 0.12, h - 0.09, p.main());
          p.box("coat", p.w() / 2 - 0.22, p.w() / 2 + 0.02, p.d() / 2 - 0.12, p.d() / 2 + 0.12, h - 1.0, h - 0.1, kObjectColours[p.rng().below(kObjectColours.size())].rgb);
        }},
+  };
+}
+
+// The nursery and the gym.
+std::vector<Category> nursery_and_gym() {
+  return {
       {"crib", {1.2, 1.3}, {0.65, 0.7}, {0.9, 1.0}, {"white", "brown", "beige", "pink", "blue"},
        [](Parts& p, double h) {
          for (double u : {0.0, p.w() - 0.05})
@@ -463,6 +488,12 @@ const std::vector<Category>& catalogue() {
        }},
       {"yoga mat", {0.6, 0.65}, {1.7, 1.85}, {0.01, 0.01}, {"purple", "blue", "green", "pink", "teal"},
        [](Parts& p, double h) { p.box("mat", 0, p.w(), 0, p.d(), 0, h, p.main()); }},
+  };
+}
+
+// The music room, the hall's benches and consoles.
+std::vector<Category> studio_and_hall() {
+  return {
       {"globe", {0.45, 0.55}, {0.45, 0.55}, {0.9, 1.1}, {"blue", "brown", "beige"},
        [](Parts& p, double h) {
          p.box("base", 0.05, p.w() - 0.05, 0.05, p.d() - 0.05, 0, 0.05, kDarkWood);
@@ -534,6 +565,17 @@ const std::vector<Category>& catalogue() {
          p.box("vase", p.w() * 0.7, p.w() * 0.7 + 0.12, 0.1, 0.22, h, h + 0.3, kObjectColours[p.rng().below(kObjectColours.size())].rgb);
        }},
   };
+}
+
+// Every category, the groups in this order (furniture_categories() lists them so).
+const std::vector<Category>& catalogue() {
+  static const std::vector<Category> c = [] {
+    std::vector<Category> all;
+    for (auto group : {living_room, kitchen_and_dining, bedroom_and_bathroom, office_laundry_and_storage, nursery_and_gym,
+                       studio_and_hall})
+      for (Category& category : group()) all.push_back(std::move(category));
+    return all;
+  }();
   return c;
 }
 
