@@ -55,18 +55,10 @@ CORPUS_READY = $(EXP)/corpus.done
 experiment: report
 corpus: $(CORPUS_READY)
 
-# A world: houses -> graphs from the meshes -> skyboxes (face 128) under $(1); $(2) houses, make-houses arguments $(3).
-define world_rules
-$(1)/houses/scans.txt:
-	$(BIN)/make-houses --houses $(2) $(3) --threads $(BIG_THREADS) -o $$(@D)
-$(1)/graphs/scans.txt: $(1)/houses/scans.txt
-	$(BIN)/mesh-graph --meshes $(1)/houses --seed 1 --threads $(BIG_THREADS) -o $$(@D) 2> $(1)/graphs_report.txt
-$(1)/images/.complete: $(1)/graphs/scans.txt
-	$(BIN)/render-skyboxes --connectivity $(1)/graphs --meshes $(1)/houses --face-size 128 --threads $(BIG_THREADS) \
-	  -o $$(@D) && touch $$@
-endef
-$(eval $(call world_rules,$(BB),$(BACKBONE_HOUSES),$(BACKBONE_HOUSE_ARGS)))
-$(eval $(call world_rules,$(WORLD_DIR),$(shell echo $$(( $(TRAIN_HOUSES) + $(UNSEEN_HOUSES) ))),$(HOUSE_ARGS)))
+# Two worlds (pipeline/mk/world.mk), skyboxes of face 128: the backbone's houses and the experiment's.
+include $(SRC)/pipeline/mk/world.mk
+$(eval $(call world_rules,$(BB),$(BACKBONE_HOUSES),$(BACKBONE_HOUSE_ARGS),1,128,$(BIG_THREADS),$(BIN)))
+$(eval $(call world_rules,$(WORLD_DIR),$(shell echo $$(( $(TRAIN_HOUSES) + $(UNSEEN_HOUSES) ))),$(HOUSE_ARGS),1,128,$(BIG_THREADS),$(BIN)))
 
 # The backbone: all but the last 4 backbone houses train it, those 4 score it.
 $(EXP)/backbone.safetensors: $(BB)/images/.complete

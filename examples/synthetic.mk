@@ -28,16 +28,8 @@ PRETRAIN_ARGS = --config tiny --steps 50 --batch 16 --eval-every 50
 
 include $(SRC)/pipeline/mk/stages.mk
 
-$(OUT)/world/houses/scans.txt:
-	$(NAVFORGE_BIN)/make-houses --houses $(HOUSES) $(HOUSE_ARGS) --seed $(SEED) --threads $(THREADS) -o $(@D)
-
-$(CONNECTIVITY)/scans.txt: $(OUT)/world/houses/scans.txt
-	$(NAVFORGE_BIN)/mesh-graph --meshes $(OUT)/world/houses --seed $(SEED) --threads $(THREADS) -o $(@D)
-
-$(IMAGES_READY): $(CONNECTIVITY)/scans.txt
-	$(NAVFORGE_BIN)/render-skyboxes --connectivity $(CONNECTIVITY) --meshes $(OUT)/world/houses --face-size $(FACE) \
-	  --threads $(THREADS) -o $(IMAGES)
-	touch $@
+include $(SRC)/pipeline/mk/world.mk
+$(eval $(call world_rules,$(OUT)/world,$(HOUSES),$(HOUSE_ARGS) --seed $(SEED),$(SEED),$(FACE),$(THREADS),$(NAVFORGE_BIN)))
 
 $(MODEL):
 	@mkdir -p $(@D)

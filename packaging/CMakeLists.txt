@@ -16,7 +16,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/navforge_data DESTINATION ${NAVFO
         PATTERN __pycache__ EXCLUDE)
 # The stages as make rules (the installed copy finds the tools in <prefix>/bin), the BERT
 # vocabulary pretrain-shards reads, the docs and the example pipelines.
-install(FILES ${PROJECT_SOURCE_DIR}/pipeline/mk/stages.mk DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/mk)
+install(FILES ${PROJECT_SOURCE_DIR}/pipeline/mk/stages.mk ${PROJECT_SOURCE_DIR}/pipeline/mk/world.mk DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/mk)
 install(FILES ${PROJECT_SOURCE_DIR}/examples/data/bert-base-uncased-vocab.txt ${PROJECT_SOURCE_DIR}/examples/data/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/navforge/data)
 # The script that writes a torchvision ResNet's weights for featurize (run where torch is installed).

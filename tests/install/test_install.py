@@ -136,7 +136,8 @@ class Installed(unittest.TestCase):
         py = os.path.join(self.prefix, PYTHON_DIR)
         self.assertTrue(glob.glob(os.path.join(py, "navforge_sim*.so")))
         self.assertTrue(os.path.isfile(os.path.join(py, "navforge_data", "__init__.py")))
-        for f in ("share/navforge/mk/stages.mk", "share/doc/navforge/README.md", "share/doc/navforge/install.md"):
+        for f in ("share/navforge/mk/stages.mk", "share/navforge/mk/world.mk", "share/doc/navforge/README.md",
+                  "share/doc/navforge/install.md"):
             self.assertTrue(os.path.isfile(os.path.join(self.prefix, f)), f)
 
     def test_no_installed_file_names_the_source_or_build_tree(self):
