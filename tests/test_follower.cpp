@@ -143,6 +143,29 @@ TEST(FollowerDropout, MasksAreTorchRandsDrawForDraw) {
   EXPECT_THROW(fast_dropout_columns(base, 54, p, true), std::invalid_argument);
 }
 
+// torch_dropout (the speaker's and pretrain's) is torch::nn::Dropout bit for bit: after the same
+// seed, the same outputs and gradients for several p, a transposed input (Dropout's mask is
+// contiguous: the draws follow logical order), and the generator's next draw.
+TEST(FollowerDropout, TorchDropoutIsTorchsNnDropoutBitForBit) {
+  const torch::Tensor base = torch::randn({9, 31, 17});
+  for (double p : {0.1, 0.3, 0.5, 0.6}) {
+    for (const torch::Tensor& input : {base, base.transpose(0, 2)}) {
+      const torch::Tensor x1 = input.clone().requires_grad_(true), x2 = input.clone().requires_grad_(true);
+      torch::manual_seed(21);
+      const torch::Tensor want = torch::nn::functional::dropout(x1, torch::nn::functional::DropoutFuncOptions().p(p));
+      const torch::Tensor want_next = torch::rand({3});
+      torch::manual_seed(21);
+      const torch::Tensor got = torch_dropout(x2, p, true);
+      EXPECT_TRUE(torch::equal(got, want)) << "p " << p;
+      EXPECT_TRUE(torch::equal(torch::rand({3}), want_next)) << "p " << p;
+      (want * want).sum().backward();
+      (got * got).sum().backward();
+      EXPECT_TRUE(torch::equal(x1.grad(), x2.grad())) << "p " << p;
+    }
+  }
+  EXPECT_TRUE(torch::equal(torch_dropout(base, 0.3, false), base));
+}
+
 TEST(FollowerA2c, RewardsAndReturnsAreEnvDrops) {
   EXPECT_EQ(a2c_reward(true, 5.0, 2.9), 2.0f);   // stopped within 3 m
   EXPECT_EQ(a2c_reward(true, 1.0, 3.0), -2.0f);  // 3 m is not within

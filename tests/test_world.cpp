@@ -225,10 +225,14 @@ TEST(MeshGraph, NoEdgeCrossesAWallOrFurniture) {
           }
           continue;
         }
-        for (auto& w : h.walls)
-          if (w.floor == f) EXPECT_FALSE(crosses_wall(h, w, p, q)) << h.scan << " edge " << i << "-" << j;
-        for (auto& o : h.objects)
-          if (obstacle(h, o, f)) EXPECT_FALSE(crosses_box(o, p, q, floor_z(vps[i]))) << h.scan << " edge " << i << "-" << j << " through the " << o.category;
+        for (auto& w : h.walls) {
+          if (w.floor != f) continue;
+          EXPECT_FALSE(crosses_wall(h, w, p, q)) << h.scan << " edge " << i << "-" << j;
+        }
+        for (auto& o : h.objects) {
+          if (!obstacle(h, o, f)) continue;
+          EXPECT_FALSE(crosses_box(o, p, q, floor_z(vps[i]))) << h.scan << " edge " << i << "-" << j << " through the " << o.category;
+        }
       }
     }
   }

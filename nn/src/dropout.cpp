@@ -6,28 +6,24 @@
 namespace navforge {
 
 namespace {
-// torch::rand_like's draws on the CPU, without its passes over tensors. ATen's CPU uniform kernel
-// fills a float tensor one element at a time in memory order, each from one 32-bit output of the
-// default generator's mt19937 (uniform_real_distribution<float>: the low 24 bits times 2^-24).
-// This takes that engine's state, makes the same outputs in blocks (ATen/core/MT19937RNGEngine.h's
-// twist and tempering, the counters moved as its operator() moves them), turns each into the keep
-// decision `rand_like(x).ge_(p)` makes (p compared as a float), and puts the state back when it
-// goes: the generator ends where torch::rand_like would have left it, and the masks are the same.
-class KeepDraws {
+// The default CPU generator's mt19937 outputs, in the order its operator() hands them out, made in
+// blocks (ATen/core/MT19937RNGEngine.h's twist and tempering, its counters moved as operator()
+// moves them). It holds the generator's lock and puts the state back when it goes, so the
+// generator ends where the same number of torch draws would have left it.
+class TorchDraws {
  public:
-  explicit KeepDraws(double p)
+  TorchDraws()
       : generator_(at::check_generator<at::CPUGeneratorImpl>(at::detail::getDefaultCPUGenerator())),
-        lock_(generator_->mutex_), mt_(generator_->engine().data()), threshold_(float(p)) {}
-  ~KeepDraws() {
+        lock_(generator_->mutex_), mt_(generator_->engine().data()) {}
+  ~TorchDraws() {
     at::mt19937 engine;
     engine.set_data(mt_);
     generator_->set_engine(engine);
   }
-  // out[i] = in[i] * (keep ? scale : 0) for i < n, or the mask itself where in is null.
-  void apply(const float* in, float* out, int64_t n, float scale) {
+  void draw(uint32_t* out, int64_t n) {
     while (n > 0) {
-      // The engine's operator() hands out state_[next_] while --left_ stays above 0, and twists
-      // the state (then left_ = N, next_ = 0) when it reaches 0: left_ - 1 outputs are ready.
+      // operator() hands out state_[next_] while --left_ stays above 0, and twists the state
+      // (then left_ = N, next_ = 0) when it reaches 0: left_ - 1 outputs are ready.
       if (mt_.left_ == 1) {
         twist();
         mt_.left_ = kN + 1;
@@ -35,15 +31,11 @@ class KeepDraws {
       }
       const int m = int(std::min<int64_t>(n, mt_.left_ - 1));
       const uint32_t* state = mt_.state_.data() + mt_.next_;
-      for (int k = 0; k < m; ++k) {
-        const bool kept = keep(temper(state[k]));
-        out[k] = in ? in[k] * (kept ? scale : 0.0f) : (kept ? scale : 0.0f);
-      }
+      for (int k = 0; k < m; ++k) out[k] = temper(state[k]);
       mt_.left_ -= m;
       mt_.next_ += uint32_t(m);
       n -= m;
       out += m;
-      if (in) in += m;
     }
   }
 
@@ -64,32 +56,82 @@ class KeepDraws {
     for (int j = kN - kM; j < kN - 1; ++j) p[j] = p[j + kM - kN] ^ twisted(p[j], p[j + 1]);
     p[kN - 1] = p[kM - 1] ^ twisted(p[kN - 1], p[0]);
   }
-  bool keep(uint32_t draw) const { return float(draw & 0xFFFFFFu) * (1.0f / 16777216.0f) >= threshold_; }
 
   at::CPUGeneratorImpl* generator_;
   std::lock_guard<std::mutex> lock_;
   at::mt19937_data_pod mt_;
-  float threshold_;
 };
 
-bool is_cpu_float(const torch::Tensor& x) { return x.device().is_cpu() && x.scalar_type() == torch::kFloat; }
-}  // namespace
+// How a torch mask turns the draws into keep decisions.
+//   kRand: `rand_like(x).ge_(p)`. ATen's CPU uniform kernel gives a float element one 32-bit
+//     output (uniform_real_distribution<float>: the low 24 bits times 2^-24), compared as a float.
+//   kBernoulli: `empty_like(x).bernoulli_(1 - p)`, as torch::nn::Dropout draws on the CPU without
+//     MKL. The scalar Bernoulli kernel draws a double for each element: random64(), two 32-bit
+//     outputs, the first the high word; the low 53 bits times 2^-53; kept where it is below 1 - p.
+enum class Rule { kRand, kBernoulli };
 
-torch::Tensor fast_dropout(const torch::Tensor& x, double p, bool training) {
+// out[i] = in[i] * (keep ? scale : 0) for i < n, or the mask itself where in is null. The draws
+// are made a block at a time so that the arithmetic over a block vectorizes.
+void keep_or_drop(TorchDraws& draws, Rule rule, double p, const float* in, float* out, int64_t n, float scale) {
+  constexpr int kBlock = 512;
+  uint32_t block[2 * kBlock];
+  const float threshold = float(p);
+  const double keep_below = 1 - p;
+  for (int64_t first = 0; first < n; first += kBlock) {
+    const int m = int(std::min<int64_t>(kBlock, n - first));
+    float* o = out + first;
+    const float* x = in ? in + first : nullptr;
+    if (rule == Rule::kRand) {
+      draws.draw(block, m);
+      for (int k = 0; k < m; ++k) {
+        const bool kept = float(block[k] & 0xFFFFFFu) * (1.0f / 16777216.0f) >= threshold;
+        o[k] = x ? x[k] * (kept ? scale : 0.0f) : (kept ? scale : 0.0f);
+      }
+    } else {
+      draws.draw(block, 2 * m);
+      for (int k = 0; k < m; ++k) {
+        const uint64_t bits = (uint64_t(block[2 * k]) << 32 | block[2 * k + 1]) & ((uint64_t(1) << 53) - 1);
+        const bool kept = double(bits) * (1.0 / 9007199254740992.0) < keep_below;
+        o[k] = x ? x[k] * (kept ? scale : 0.0f) : (kept ? scale : 0.0f);
+      }
+    }
+  }
+}
+
+bool is_cpu_float(const torch::Tensor& x) { return x.device().is_cpu() && x.scalar_type() == torch::kFloat; }
+
+// The torch way, for other devices and types.
+torch::Tensor torch_mask(const torch::Tensor& x, Rule rule, double p) {
+  if (rule == Rule::kRand) return torch::rand_like(x).ge_(p).mul_(1.0 / (1.0 - p));
+  return torch::empty_like(x, torch::MemoryFormat::Contiguous).bernoulli_(1 - p).div_(1 - p);
+}
+
+torch::Tensor dropout_by(Rule rule, const torch::Tensor& x, double p, bool training) {
   if (!training || p == 0) return x;
   if (p >= 1) return x * 0;
-  const float scale = float(1.0 / (1.0 - p));  // what `mul_(1 / (1 - p))` multiplies a float tensor by
-  // The mask, in x's type, layout and device: 1 / (1 - p) where a uniform draw is at least p, else
-  // 0. empty_like keeps a dense x's strides as rand_like does, and the draws fill it in memory order.
+  // The kept value as torch computes it on a float mask: mul_(1 / (1 - p)) multiplies by that
+  // double cast to float; div_(1 - p) divides 1 by (1 - p) cast to float.
+  const float scale = rule == Rule::kRand ? float(1.0 / (1.0 - p)) : 1.0f / float(1 - p);
+  // The mask: its layout is torch's (rand_like's empty_like keeps a dense x's strides; Dropout's
+  // mask is contiguous), and the draws fill its memory in order, as torch's serial kernels do.
   const torch::Tensor keep = [&] {
     torch::NoGradGuard no_grad;  // a constant of the graph
-    if (!is_cpu_float(x)) return torch::rand_like(x).ge_(p).mul_(1.0 / (1.0 - p));
-    torch::Tensor k = torch::empty_like(x);
-    float* m = k.data_ptr<float>();
-    KeepDraws(p).apply(nullptr, m, k.numel(), scale);
+    if (!is_cpu_float(x)) return torch_mask(x, rule, p);
+    torch::Tensor k = rule == Rule::kRand ? torch::empty_like(x) : torch::empty_like(x, torch::MemoryFormat::Contiguous);
+    TorchDraws draws;
+    keep_or_drop(draws, rule, p, nullptr, k.data_ptr<float>(), k.numel(), scale);
     return k;
   }();
   return x * keep;
+}
+}  // namespace
+
+torch::Tensor fast_dropout(const torch::Tensor& x, double p, bool training) {
+  return dropout_by(Rule::kRand, x, p, training);
+}
+
+torch::Tensor torch_dropout(const torch::Tensor& x, double p, bool training) {
+  return dropout_by(Rule::kBernoulli, x, p, training);
 }
 
 torch::Tensor fast_dropout_columns(const torch::Tensor& x, int64_t columns, double p, bool training) {
@@ -108,9 +150,9 @@ torch::Tensor fast_dropout_columns(const torch::Tensor& x, int64_t columns, doub
   torch::Tensor out = torch::empty_like(x);
   const float* in = x.data_ptr<float>();
   float* o = out.data_ptr<float>();
-  KeepDraws draws(p);
+  TorchDraws draws;
   for (int64_t row = 0, rows = x.numel() / width; row < rows; ++row, in += width, o += width) {
-    draws.apply(in, o, columns, scale);
+    keep_or_drop(draws, Rule::kRand, p, in, o, columns, scale);
     std::memcpy(o + columns, in + columns, size_t(width - columns) * sizeof(float));
   }
   return out;

@@ -1,16 +1,23 @@
 #pragma once
 // Dropout as torch::nn::Dropout computes it (in training, each element zeroed with probability p
-// and the rest scaled by 1 / (1 - p); the identity in evaluation), with the mask drawn as
-// torch::rand draws it, from the same generator. Why not libtorch's own: on the CPU without MKL (Debian's
-// build) its Bernoulli draw runs one element at a time, 43 ns an element here against torch::rand's
-// 3.8 ns, which made dropout a fifth to a half of train-follower's time. Same distribution, other
-// draws: a model's bytes change when it moves to this module, so each one moves with its curves
-// re-measured (the follower has; the speaker and pretrain still use torch::nn::Dropout).
+// and the rest scaled by 1 / (1 - p); the identity in evaluation), with torch's own draws from the
+// default generator made without its passes over tensors (nn/src/dropout.cpp reads the generator's
+// mt19937 state, makes the outputs in blocks and puts the state back). Two draw rules, one per
+// torch mask, so that a model keeps the bytes it trained to:
+//   fast_dropout / Dropout: `rand_like(x).ge_(p)`'s mask (the follower). torch::nn::Dropout's
+//     own Bernoulli draw runs one element at a time on the CPU without MKL (Debian's build), 43 ns
+//     an element here against torch::rand's 3.8 ns, so the follower moved to this mask (its curves
+//     re-measured then); this code makes the same mask at about 2 ns.
+//   torch_dropout / TorchDropout: torch::nn::Dropout's Bernoulli mask itself, the same bits (the
+//     speaker and pretrain), at about 4 ns an element.
+// Elsewhere than a CPU float tensor both fall back to the tensor calls of those CPU masks (on
+// CUDA torch::nn::Dropout itself uses a fused kernel with other draws).
 #include <torch/torch.h>
 
 namespace navforge {
 
 torch::Tensor fast_dropout(const torch::Tensor& x, double p, bool training);
+torch::Tensor torch_dropout(const torch::Tensor& x, double p, bool training);
 
 // Dropout of the first `columns` of x's last dimension, the rest passed through: what
 // `cat({fast_dropout(x[..., :columns]), x[..., columns:]}, -1)` gives, with the same draws (a
@@ -28,5 +35,14 @@ class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
   double p;
 };
 TORCH_MODULE(Dropout);
+
+class TorchDropoutImpl : public torch::nn::Cloneable<TorchDropoutImpl> {
+ public:
+  explicit TorchDropoutImpl(double p = 0.5) : p(p) {}
+  void reset() override {}
+  torch::Tensor forward(const torch::Tensor& x) { return torch_dropout(x, p, is_training()); }
+  double p;
+};
+TORCH_MODULE(TorchDropout);
 
 }  // namespace navforge
