@@ -1,5 +1,6 @@
 #include "navforge/dist/dist.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
@@ -87,6 +88,11 @@ void add_shard_options(CLI::App& app, int* shard, int* num_shards, const std::st
   app.add_option("--shard", *shard, "this process's index I: " + share)->capture_default_str();
   app.add_option("--num-shards", *num_shards, "processes N sharing the work (under mpirun: leave out, the ranks are)")
       ->capture_default_str();
+}
+
+void print_shard_progress(const char* tool, int shard, int num_shards, int64_t written, int64_t reused, bool complete) {
+  std::fprintf(stderr, "%s: shard %d of %d: %lld shards written, %lld kept from an earlier run%s\n", tool, shard, num_shards,
+               (long long)written, (long long)reused, complete ? "; set complete" : "; waiting for the other shards");
 }
 
 void apply_ranks(const Ranks& r, int* shard, int* num_shards) {

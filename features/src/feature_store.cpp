@@ -8,6 +8,7 @@
 #include "navforge/formats/error.h"
 #include "navforge/formats/half.h"
 #include "navforge/formats/json_io.h"
+#include "navforge/formats/sharded_output.h"
 #include "navforge/formats/version.h"
 
 namespace navforge {
@@ -24,11 +25,7 @@ void check_info(const FeatureStoreInfo& info) {
 }
 }  // namespace
 
-std::string feature_shard_name(size_t i) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "features-%05zu.safetensors", i);
-  return buf;
-}
+std::string feature_shard_name(size_t i) { return numbered_shard_name("features", i); }
 
 std::string shard_key(const TensorView& keys, int64_t row) {
   const char* p = reinterpret_cast<const char*>(keys.row(row));

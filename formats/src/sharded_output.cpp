@@ -1,10 +1,17 @@
 #include "navforge/formats/sharded_output.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "navforge/formats/parallel.h"
 
 namespace navforge {
+
+std::string numbered_shard_name(const char* kind, size_t s) {
+  char name[96];
+  std::snprintf(name, sizeof name, "%s-%05zu.safetensors", kind, s);
+  return name;
+}
 
 namespace fs = std::filesystem;
 

@@ -30,11 +30,7 @@ namespace navforge {
 
 namespace {
 
-std::string pretrain_shard_name(size_t index) {
-  char name[64];
-  std::snprintf(name, sizeof name, "pretrain-%05zu.safetensors", index);
-  return name;
-}
+std::string pretrain_shard_name(size_t index) { return numbered_shard_name("pretrain", index); }
 
 // The salt of the global shuffle, which keeps it apart from the reader's draws of the same seed.
 constexpr uint64_t kShuffleSalt = 0x73687566ull;  // apart from the reader's epoch-order and masking salts

@@ -29,11 +29,7 @@ namespace fs = std::filesystem;
 namespace navforge {
 
 namespace {
-std::string triplet_shard_name(size_t index) {
-  char name[64];
-  std::snprintf(name, sizeof name, "triplets-%05zu.safetensors", index);
-  return name;
-}
+std::string triplet_shard_name(size_t index) { return numbered_shard_name("triplets", index); }
 }  // namespace
 
 // ---- make-triplets ---------------------------------------------------------------------------

@@ -49,9 +49,7 @@ int main(int argc, char** argv) {
   };
   auto report = [&] {
     const double dt = now_seconds() - t0;
-    std::fprintf(stderr, "make-triplets: shard %d of %d: %lld shards written, %lld kept from an earlier run%s\n", o.shard,
-                 o.num_shards, (long long)s.shards_written, (long long)s.shards_reused,
-                 s.complete ? "; set complete" : "; waiting for the other shards");
+    print_shard_progress("make-triplets", o.shard, o.num_shards, s.shards_written, s.shards_reused, s.complete);
     std::fprintf(stderr,
                  "make-triplets: %lld paths, %lld instructions (%lld duplicates dropped) -> %lld triplets "
                  "(%.2f per instruction, up to %d candidates) in %.2f s (%.0f triplets/s) -> %s\n",

@@ -47,9 +47,7 @@ int main(int argc, char** argv) {
   };
   auto report = [&] {
     const double dt = now_seconds() - t0;
-    std::fprintf(stderr, "pretrain-shards: shard %d of %d: %lld shards written, %lld kept from an earlier run%s\n", o.shard,
-                 o.num_shards, (long long)s.shards_written, (long long)s.shards_reused,
-                 s.complete ? "; set complete" : "; waiting for the other shards");
+    print_shard_progress("pretrain-shards", o.shard, o.num_shards, s.shards_written, s.shards_reused, s.complete);
     std::fprintf(stderr,
                  "pretrain-shards: %lld records of %lld instructions (%lld truncated to %d tokens) -> %lld shards "
                  "in %d pass(es); tokenize %.2f s, shuffle+write %.2f s, total %.2f s (%.0f records/s) -> %s\n",

@@ -40,6 +40,10 @@ int stage_main(CLI::App& app, int argc, char** argv, const std::function<void(co
 // false, then rank 0 once more with true (finding its shards made, it only joins them).
 int sharded_stage_main(CLI::App& app, int argc, char** argv, const std::function<void(const Ranks&, bool finish)>& run);
 
+// The line a sharded stage prints for this process's part, to stderr: "<tool>: shard I of N: W
+// shards written, R kept from an earlier run; set complete" (or "; waiting for the other shards").
+void print_shard_progress(const char* tool, int shard, int num_shards, int64_t written, int64_t reused, bool complete);
+
 // --shard I --num-shards N, the same partition as the ranks of an mpirun: `share` says what
 // process I does ("the shards s with s % N == I").
 void add_shard_options(CLI::App& app, int* shard, int* num_shards, const std::string& share);

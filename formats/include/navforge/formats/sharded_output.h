@@ -21,6 +21,9 @@
 
 namespace navforge {
 
+// A dataset's shard s: "<kind>-%05zu.safetensors" ("triplets-00003.safetensors").
+std::string numbered_shard_name(const char* kind, size_t s);
+
 class ShardedOutput {
  public:
   // count shards named name(0) ... name(count - 1); this process makes those with
