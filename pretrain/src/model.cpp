@@ -83,7 +83,7 @@ AttentionImpl::AttentionImpl(int hidden, int heads, double dropout) : heads_(hea
   query_ = register_module("query", torch::nn::Linear(hidden, hidden));
   key_ = register_module("key", torch::nn::Linear(hidden, hidden));
   value_ = register_module("value", torch::nn::Linear(hidden, hidden));
-  drop_ = register_module("drop", TorchDropout(dropout));
+  drop_ = register_module("drop", Dropout(dropout, DropoutMask::kBernoulli));
 }
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& ctx, const torch::Tensor& ctx_mask) {
@@ -100,7 +100,7 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor
 AddNormImpl::AddNormImpl(int in, int hidden, double dropout, double eps) {
   dense_ = register_module("dense", torch::nn::Linear(in, hidden));
   norm_ = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden}).eps(eps)));
-  drop_ = register_module("drop", TorchDropout(dropout));
+  drop_ = register_module("drop", Dropout(dropout, DropoutMask::kBernoulli));
 }
 
 torch::Tensor AddNormImpl::forward(const torch::Tensor& x, const torch::Tensor& residual) {
@@ -161,7 +161,7 @@ PrevalentImpl::PrevalentImpl(const PrevalentConfig& c) : c_(c) {
   position_ = register_module("position", torch::nn::Embedding(c.max_positions, c.hidden));
   token_type_ = register_module("token_type", torch::nn::Embedding(c.type_vocab, c.hidden));
   embed_norm_ = norm("embed_norm");
-  drop_ = register_module("drop", TorchDropout(c.dropout));
+  drop_ = register_module("drop", Dropout(c.dropout, DropoutMask::kBernoulli));
   language_ = register_module("language", torch::nn::ModuleList());
   for (int i = 0; i < c.language_layers; ++i) language_->push_back(LanguageLayer(c));
   visual_ = register_module("visual", torch::nn::Linear(c.visual_dim, c.hidden));

@@ -50,8 +50,8 @@ SpeakerImpl::SpeakerImpl(const SpeakerConfig& c) : c_(c) {
   word_in_ = register_module("word_in", torch::nn::Linear(torch::nn::LinearOptions(h, h).bias(false)));
   word_out_ = register_module("word_out", torch::nn::Linear(torch::nn::LinearOptions(2 * h, h).bias(false)));
   project_ = register_module("project", torch::nn::Linear(h, c_.vocab));
-  drop_ = register_module("drop", TorchDropout(c_.dropout));
-  feat_drop_ = register_module("feat_drop", TorchDropout(c_.feature_dropout));
+  drop_ = register_module("drop", Dropout(c_.dropout, DropoutMask::kBernoulli));
+  feat_drop_ = register_module("feat_drop", Dropout(c_.feature_dropout, DropoutMask::kBernoulli));
 }
 
 torch::Tensor SpeakerImpl::feature_drop(torch::Tensor x) {

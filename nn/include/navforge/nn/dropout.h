@@ -8,8 +8,8 @@
 //     own Bernoulli draw runs one element at a time on the CPU without MKL (Debian's build), 43 ns
 //     an element here against torch::rand's 3.8 ns, so the follower moved to this mask (its curves
 //     re-measured then); this code makes the same mask at about 2 ns.
-//   torch_dropout / TorchDropout: torch::nn::Dropout's Bernoulli mask itself, the same bits (the
-//     speaker and pretrain), at about 4 ns an element.
+//   torch_dropout / Dropout(p, DropoutMask::kBernoulli): torch::nn::Dropout's Bernoulli mask
+//     itself, the same bits (the speaker and pretrain), at about 4 ns an element.
 // Elsewhere than a CPU float tensor both fall back to the tensor calls of those CPU masks (on
 // CUDA torch::nn::Dropout itself uses a fused kernel with other draws).
 #include <torch/torch.h>
@@ -27,22 +27,20 @@ torch::Tensor torch_dropout(const torch::Tensor& x, double p, bool training);
 // masks before trains to the same bytes.
 torch::Tensor fast_dropout_columns(const torch::Tensor& x, int64_t columns, double p, bool training);
 
+// Which torch mask a Dropout module draws (above): rand_like's (the follower) or
+// torch::nn::Dropout's Bernoulli mask (the speaker, pretrain).
+enum class DropoutMask { kRand, kBernoulli };
+
 class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
  public:
-  explicit DropoutImpl(double p = 0.5) : p(p) {}
+  explicit DropoutImpl(double p = 0.5, DropoutMask mask = DropoutMask::kRand) : p(p), mask(mask) {}
   void reset() override {}
-  torch::Tensor forward(const torch::Tensor& x) { return fast_dropout(x, p, is_training()); }
+  torch::Tensor forward(const torch::Tensor& x) {
+    return mask == DropoutMask::kRand ? fast_dropout(x, p, is_training()) : torch_dropout(x, p, is_training());
+  }
   double p;
+  DropoutMask mask;
 };
 TORCH_MODULE(Dropout);
-
-class TorchDropoutImpl : public torch::nn::Cloneable<TorchDropoutImpl> {
- public:
-  explicit TorchDropoutImpl(double p = 0.5) : p(p) {}
-  void reset() override {}
-  torch::Tensor forward(const torch::Tensor& x) { return torch_dropout(x, p, is_training()); }
-  double p;
-};
-TORCH_MODULE(TorchDropout);
 
 }  // namespace navforge

@@ -56,7 +56,7 @@ class AttentionImpl : public torch::nn::Module {
  private:
   int heads_;
   torch::nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr};
-  TorchDropout drop_{nullptr};
+  Dropout drop_{nullptr};  // DropoutMask::kBernoulli: torch::nn::Dropout's draws
 };
 TORCH_MODULE(Attention);
 
@@ -69,7 +69,7 @@ class AddNormImpl : public torch::nn::Module {
  private:
   torch::nn::Linear dense_{nullptr};
   torch::nn::LayerNorm norm_{nullptr};
-  TorchDropout drop_{nullptr};
+  Dropout drop_{nullptr};  // DropoutMask::kBernoulli: torch::nn::Dropout's draws
 };
 TORCH_MODULE(AddNorm);
 
@@ -153,7 +153,7 @@ class PrevalentImpl : public torch::nn::Module {
   PrevalentConfig c_;
   torch::nn::Embedding word_{nullptr}, position_{nullptr}, token_type_{nullptr};
   torch::nn::LayerNorm embed_norm_{nullptr}, visual_norm_{nullptr}, mlm_norm_{nullptr};
-  TorchDropout drop_{nullptr};
+  Dropout drop_{nullptr};  // DropoutMask::kBernoulli: torch::nn::Dropout's draws
   torch::nn::ModuleList language_{nullptr}, cross_{nullptr};
   torch::nn::Linear visual_{nullptr}, pooler_{nullptr}, mlm_transform_{nullptr}, action_{nullptr};
   torch::nn::Linear candidate_angle_{nullptr}, action_query_{nullptr}, action_stop_{nullptr};  // "candidates"

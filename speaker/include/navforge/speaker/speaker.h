@@ -66,7 +66,7 @@ class SpeakerImpl : public torch::nn::Module {
   torch::nn::LSTM lstm1_{nullptr}, lstm2_{nullptr}, decoder_{nullptr};
   torch::nn::Linear view_in_{nullptr}, view_out_{nullptr}, word_in_{nullptr}, word_out_{nullptr}, project_{nullptr};
   torch::nn::Embedding embedding_{nullptr};
-  TorchDropout drop_{nullptr}, feat_drop_{nullptr};  // torch::nn::Dropout's draws, faster (nn/dropout.h)
+  Dropout drop_{nullptr}, feat_drop_{nullptr};  // torch::nn::Dropout's Bernoulli draws, faster (nn/dropout.h)
 };
 TORCH_MODULE(Speaker);
 
