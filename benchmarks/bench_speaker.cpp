@@ -1,6 +1,6 @@
 // Speaker synthesis at paper size: hidden 512, word embedding 256, features 2048 + 128, the R2R
 // vocabulary, R2R-length paths (R2R val_seen's 340, repeated up to --paths). Prints
-// instructions/s for argmax and beam 5 at each --batch (paths per forward pass: the default 64 and
+// instructions/s for argmax, 6 sampled draws a path and beam 5 at each --batch (paths per forward pass: the default 64 and
 // a large one), the FLOP rate achieved beside the machine's GEMM rate measured in the same run,
 // the bound the decoder's per-step products, [batch x 512] x [512 x 2048] and smaller, set, and
 // the rate the whole model's products (encoder and decoder) would allow at the GEMM rate.
@@ -120,11 +120,19 @@ int main(int argc, char** argv) {
                   "thread) -> at most %.0f argmax instructions/s on %d threads\n",
                   batch, g, g * threads / gemm, bound, threads);
     }
-    for (int batch : batches) for (int beam : {1, 5}) {
+    // argmax; 6 sampled draws a path (examples/prevalent.mk's synthesis: the path encoded once,
+    // its 6 rows decoded together); beam 5 (a batch of batch / 5 paths, 5 rows each).
+    struct Run { const char* name; SpeakerDecodeOptions::Mode mode; int rows; };
+    const Run runs[] = {{"argmax", SpeakerDecodeOptions::Mode::kArgmax, 1},
+                        {"sample 6", SpeakerDecodeOptions::Mode::kSample, 6},
+                        {"beam 5", SpeakerDecodeOptions::Mode::kBeam, 5}};
+    for (int batch : batches) for (const Run& run : runs) {
       SpeakerDecodeOptions d;
-      d.mode = beam == 1 ? SpeakerDecodeOptions::Mode::kArgmax : SpeakerDecodeOptions::Mode::kBeam;
-      d.beam = beam;
-      d.batch = beam == 1 ? batch : std::max(1, batch / beam);
+      d.mode = run.mode;
+      d.beam = 5;
+      const bool sample = run.mode == SpeakerDecodeOptions::Mode::kSample;
+      d.per_path = sample ? run.rows : 1;
+      d.batch = sample || run.rows == 1 ? batch : std::max(1, batch / run.rows);
       d.max_length = words;  // a random model rarely says EOS: every instruction runs to this length
       d.length_penalty = 0;
       d.threads = threads;
@@ -132,17 +140,18 @@ int main(int argc, char** argv) {
       const double t0 = now_seconds();
       auto gen = generate_instructions(model, world, paths, ids, vocab, d);
       const double dt = now_seconds() - t0;
-      double len = 0;
-      for (auto& g : gen) len += double(g[0].words.size()) + 1;
-      len /= double(gen.size());
-      const double per = flops(cfg, mean_t, len, beam);
-      const double rate = double(paths.size()) / dt;
+      double len = 0, count = 0;
+      for (auto& g : gen)
+        for (size_t k = 0; k < (sample ? g.size() : 1); ++k) len += double(g[k].words.size()) + 1, count += 1;
+      len /= count;
+      // FLOPs per instruction: a sampled path's encoder is shared by its draws.
+      const double per = sample ? flops(cfg, mean_t, len, run.rows) / run.rows : flops(cfg, mean_t, len, run.rows);
+      const double rate = count / dt;
       // The whole model's products (encoder and decoder) at the GEMM rate: the rate no runtime
       // that computes every product of this model can pass on these cores.
-      std::printf("  batch %4d %-7s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h;"
+      std::printf("  batch %4d %-8s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h;"
                   " at the GEMM rate %.0f/s\n",
-                  d.batch, beam == 1 ? "argmax" : "beam 5", rate, len, rate * per / 1e9, rate * per / 1e9 / gemm,
-                  1e6 / rate / 3600, gemm * 1e9 / per);
+                  d.batch, run.name, rate, len, rate * per / 1e9, rate * per / 1e9 / gemm, 1e6 / rate / 3600, gemm * 1e9 / per);
     }
     std::filesystem::remove_all(tmp);
   });

@@ -3,6 +3,7 @@
 // the shared graphs with orientation features (no images here).
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <set>
 
 #include "navforge/features/feature_store.h"
@@ -159,6 +160,59 @@ TEST(SpeakerEncoder, StreamingGivesTheBatchedNumbers) {
   EXPECT_TRUE(torch::equal(a.c0, b.c0));
   model->train();
   EXPECT_THROW(model->encode_streaming(lean.actions, lean.lengths, [](int64_t, float*) {}), std::logic_error);
+}
+
+// The sampler's word against the rule written out with a comparison sort (the code before the
+// radix sort): the same word for every draw, on peaked, flat, tied and zero-filled rows, with
+// top-k and top-p cuts.
+int draw_by_stable_sort(const std::vector<float>& probs, int top_k, double top_p, double u) {
+  std::vector<int> order(probs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return probs[size_t(a)] > probs[size_t(b)]; });
+  size_t keep = top_k > 0 ? std::min(size_t(top_k), order.size()) : order.size();
+  double mass = 0;
+  for (size_t i = 0; i < keep; ++i) {
+    mass += probs[size_t(order[i])];
+    if (mass >= top_p) { keep = i + 1; break; }
+  }
+  double total = 0;
+  for (size_t i = 0; i < keep; ++i) total += probs[size_t(order[i])];
+  double x = u * total;
+  for (size_t i = 0; i < keep; ++i) {
+    x -= probs[size_t(order[i])];
+    if (x <= 0) return order[i];
+  }
+  return order[keep - 1];
+}
+
+TEST(SpeakerSampling, RadixOrderedDrawIsTheStableSortDraw) {
+  Rng rng(11);
+  WordOrderScratch scratch;
+  int draws = 0, distinct_words = 0;
+  std::set<int> seen;
+  for (int row = 0; row < 400; ++row) {
+    const int v = row % 5 == 0 ? 7 : 991;
+    const double sharpness = std::vector<double>{0.1, 1, 4, 12}[size_t(row % 4)];
+    std::vector<float> logits(static_cast<size_t>(v));
+    for (auto& l : logits) l = float((rng.uniform() - 0.5) * 6 * sharpness);
+    if (row % 3 == 1)  // ties: a few logit values shared by many words
+      for (auto& l : logits) l = std::round(l / 2) * 2;
+    auto t = torch::softmax(torch::from_blob(logits.data(), {v}), 0).contiguous();
+    std::vector<float> probs(t.data_ptr<float>(), t.data_ptr<float>() + v);
+    if (row % 7 == 2)  // exact zeros (masked words) and an underflowed tail
+      for (int i = 0; i < v; i += 3) probs[size_t(i)] = 0;
+    for (auto [top_k, top_p] : std::vector<std::pair<int, double>>{{0, 1.0}, {0, 0.9}, {5, 1.0}, {40, 0.5}}) {
+      for (double u : {0.0, rng.uniform(), rng.uniform(), 0.999999999}) {
+        const int want = draw_by_stable_sort(probs, top_k, top_p, u);
+        ASSERT_EQ(draw_word(probs.data(), v, top_k, top_p, u, scratch), want)
+            << "row " << row << " top_k " << top_k << " top_p " << top_p << " u " << u;
+        ++draws;
+        if (seen.insert(want).second) ++distinct_words;
+      }
+    }
+  }
+  EXPECT_EQ(draws, 400 * 16);
+  EXPECT_GT(distinct_words, 100);  // the draws reach far down the order, not only the top word
 }
 
 class SpeakerTraining : public ::testing::Test {

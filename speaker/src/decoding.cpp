@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "navforge/formats/error.h"
@@ -20,32 +21,54 @@ bool speaker_decode_mode_from_name(const std::string& name, SpeakerDecodeOptions
   return true;
 }
 
+// Word ids in order of falling probability, ties in rising id: what std::stable_sort over the
+// ids with `probs[a] > probs[b]` gives. Probabilities are non-negative floats, whose bit patterns
+// order as their values, so a stable LSD radix sort of the inverted bits (4 passes of a byte) gives
+// that order in O(V): a comparison sort of a 991-word vocabulary was most of a sampled step's
+// per-row work.
+void order_by_falling_probability(const float* probs, int v, WordOrderScratch& s) {
+  const size_t n = size_t(v);
+  s.keys.resize(n);
+  s.spare.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, probs + i, sizeof bits);
+    s.keys[i] = (uint64_t(~bits) << 32) | uint64_t(i);  // the id below: ties stay in id order
+  }
+  for (int shift = 32; shift < 64; shift += 8) {
+    size_t count[257] = {0};
+    for (uint64_t k : s.keys) ++count[((k >> shift) & 0xff) + 1];
+    if (count[((s.keys[0] >> shift) & 0xff) + 1] == n) continue;  // one digit value: the pass keeps the order
+    for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+    for (uint64_t k : s.keys) s.spare[count[(k >> shift) & 0xff]++] = k;
+    s.keys.swap(s.spare);
+  }
+}
+
+int draw_word(const float* probs, int v, int top_k, double top_p, double u, WordOrderScratch& s) {
+  order_by_falling_probability(probs, v, s);
+  auto word = [&](size_t i) { return int(uint32_t(s.keys[i])); };
+  size_t keep = top_k > 0 ? std::min(size_t(top_k), s.keys.size()) : s.keys.size();
+  double mass = 0;
+  for (size_t i = 0; i < keep; ++i) {
+    mass += probs[word(i)];
+    if (mass >= top_p) { keep = i + 1; break; }
+  }
+  double total = 0;
+  for (size_t i = 0; i < keep; ++i) total += probs[word(i)];
+  double x = u * total;
+  for (size_t i = 0; i < keep; ++i) {
+    x -= probs[word(i)];
+    if (x <= 0) return word(i);
+  }
+  return word(keep - 1);
+}
+
 namespace {
 // Words never generated: padding, unknown, and BOS.
 void mask_specials(torch::Tensor& logits, const R2RVocab& vocab) {
   logits.index_fill_(1, torch::tensor({int64_t(R2RVocab::kPad), int64_t(R2RVocab::kUnk), int64_t(vocab.bos())}, torch::kLong).to(logits.device()),
                      -std::numeric_limits<float>::infinity());
-}
-
-// Draws one word from a row of probabilities with top-k / top-p filtering.
-int draw(const float* probs, int v, const SpeakerDecodeOptions& o, double u) {
-  std::vector<int> order(static_cast<size_t>(v));
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return probs[a] > probs[b]; });
-  size_t keep = o.top_k > 0 ? std::min(size_t(o.top_k), order.size()) : order.size();
-  double mass = 0;
-  for (size_t i = 0; i < keep; ++i) {
-    mass += probs[order[i]];
-    if (mass >= o.top_p) { keep = i + 1; break; }
-  }
-  double total = 0;
-  for (size_t i = 0; i < keep; ++i) total += probs[order[i]];
-  double x = u * total;
-  for (size_t i = 0; i < keep; ++i) {
-    x -= probs[order[i]];
-    if (x <= 0) return order[i];
-  }
-  return order[keep - 1];
 }
 
 // Argmax (k = 1) or k samples per path.
@@ -59,6 +82,7 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
   std::vector<GeneratedInstruction> out(static_cast<size_t>(rows));
   std::vector<char> done(static_cast<size_t>(rows), 0);
   int64_t remaining = rows;
+  WordOrderScratch scratch;
   for (int t = 0; t <= o.max_length && remaining > 0; ++t) {
     auto logits = model->step(e, words, h, c);
     mask_specials(logits, vocab);
@@ -74,10 +98,12 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
       auto probs = torch::softmax(logits.to(torch::kCPU) / o.temperature, -1).contiguous();
       chosen = torch::empty({rows}, torch::kLong);
       const int v = int(probs.size(1));
+      const float* p = probs.data_ptr<float>();
+      int64_t* c = chosen.data_ptr<int64_t>();
       for (int64_t r = 0; r < rows; ++r) {
-        if (done[size_t(r)]) { chosen[r] = int64_t(R2RVocab::kPad); continue; }
+        if (done[size_t(r)]) { c[r] = int64_t(R2RVocab::kPad); continue; }
         const uint64_t hsh = hash_combine(hash_combine(hash_combine(o.seed, uint64_t(ids[size_t(r / k)])), uint64_t(r % k)), uint64_t(t));
-        chosen[r] = int64_t(draw(probs[r].data_ptr<float>(), v, o, unit_double(hsh)));
+        c[r] = int64_t(draw_word(p + r * v, v, o.top_k, o.top_p, unit_double(hsh), scratch));
       }
     }
     auto acc = chosen.accessor<int64_t, 1>();

@@ -24,6 +24,14 @@ struct SpeakerDecodeOptions {
   int batch = 64;         // paths per forward pass
   int threads = 1;        // workers, each decoding whole batches with a single-threaded BLAS
 };
+// Sampling one word: u in [0, 1) walks the words in order of falling probability (ties: the
+// lower id first), cut to top_k (0: all) and then to the shortest prefix whose mass reaches
+// top_p, scaled by that prefix's mass. `scratch` holds the order between calls (one per thread).
+struct WordOrderScratch {
+  std::vector<uint64_t> keys, spare;  // inverted probability bits << 32 | word id
+};
+int draw_word(const float* probs, int v, int top_k, double top_p, double u, WordOrderScratch& scratch);
+
 bool speaker_decode_mode_from_name(const std::string& name, SpeakerDecodeOptions::Mode* out);
 
 struct GeneratedInstruction {
