@@ -112,7 +112,8 @@ TEST(FollowerDropout, IsTorchsDropoutDistribution) {
 // The masks are torch::rand's, made without its passes (nn/dropout.cpp): checked against
 // torch's own `x * rand_like(x).ge_(p).mul_(1 / (1 - p))` after the same seed, bit for bit, for
 // a contiguous input, a transposed one (rand_like keeps its strides, so the draws follow memory
-// order), one that needs a gradient, and the columns form against its split-and-cat; and the
+// order), one that needs a gradient, and the columns form against its split-and-cat (with either
+// mask: torch::nn::Dropout on the slice for the Bernoulli one); and the
 // generator is left where torch's path leaves it (the next draw agrees).
 TEST(FollowerDropout, MasksAreTorchRandsDrawForDraw) {
   const double p = 0.3;
@@ -135,6 +136,19 @@ TEST(FollowerDropout, MasksAreTorchRandsDrawForDraw) {
     const torch::Tensor want_next = torch::rand({3});
     torch::manual_seed(12);
     const torch::Tensor got = fast_dropout_columns(x, 45, p, true);
+    EXPECT_TRUE(torch::equal(got, want));
+    EXPECT_TRUE(torch::equal(torch::rand({3}), want_next));
+    EXPECT_EQ(got.requires_grad(), x.requires_grad());
+  }
+  // The Bernoulli mask's columns form (the speaker's feature dropout): torch::nn::Dropout on the
+  // slice, then cat.
+  for (const torch::Tensor& x : {base, base.clone().requires_grad_(true)}) {
+    torch::manual_seed(13);
+    auto parts = x.split_with_sizes({45, 8}, -1);
+    const torch::Tensor want = torch::cat({torch::nn::functional::dropout(parts[0], torch::nn::functional::DropoutFuncOptions().p(p).training(true)), parts[1]}, -1);
+    const torch::Tensor want_next = torch::rand({3});
+    torch::manual_seed(13);
+    const torch::Tensor got = fast_dropout_columns(x, 45, p, true, DropoutMask::kBernoulli);
     EXPECT_TRUE(torch::equal(got, want));
     EXPECT_TRUE(torch::equal(torch::rand({3}), want_next));
     EXPECT_EQ(got.requires_grad(), x.requires_grad());

@@ -8,7 +8,6 @@
 
 namespace navforge {
 namespace F = torch::nn::functional;
-using torch::indexing::Slice;
 
 nlohmann::ordered_json SpeakerConfig::to_json() const {
   return {{"architecture", "envdrop"}, {"feature_dim", feature_dim}, {"store_dim", store_dim},
@@ -56,8 +55,7 @@ SpeakerImpl::SpeakerImpl(const SpeakerConfig& c) : c_(c) {
 
 torch::Tensor SpeakerImpl::feature_drop(torch::Tensor x) {
   if (c_.store_dim == 0 || !is_training()) return x;
-  const int64_t d = c_.store_dim;
-  return torch::cat({feat_drop_(x.index({"...", Slice(0, d)})), x.index({"...", Slice(d, torch::indexing::None)})}, -1);
+  return fast_dropout_columns(x, c_.store_dim, feat_drop_->p, /*training=*/true, feat_drop_->mask);
 }
 
 std::pair<torch::Tensor, torch::Tensor> SpeakerImpl::encode_actions(torch::Tensor actions, torch::Tensor lengths) {

@@ -19,17 +19,18 @@ namespace navforge {
 torch::Tensor fast_dropout(const torch::Tensor& x, double p, bool training);
 torch::Tensor torch_dropout(const torch::Tensor& x, double p, bool training);
 
-// Dropout of the first `columns` of x's last dimension, the rest passed through: what
-// `cat({fast_dropout(x[..., :columns]), x[..., columns:]}, -1)` gives, with the same draws (a
-// feature vector's image part dropped, its orientation part kept). For a constant CPU input it is
-// one pass over x. The draws are torch::rand's, from the default generator, made in the order its
-// CPU kernel makes them, without its passes over tensors: a model trained through the torch::rand
-// masks before trains to the same bytes.
-torch::Tensor fast_dropout_columns(const torch::Tensor& x, int64_t columns, double p, bool training);
-
-// Which torch mask a Dropout module draws (above): rand_like's (the follower) or
-// torch::nn::Dropout's Bernoulli mask (the speaker, pretrain).
+// Which torch mask a dropout draws (above): rand_like's (the follower) or torch::nn::Dropout's
+// Bernoulli mask (the speaker, pretrain).
 enum class DropoutMask { kRand, kBernoulli };
+
+// Dropout of the first `columns` of x's last dimension, the rest passed through: what
+// `cat({dropout(x[..., :columns]), x[..., columns:]}, -1)` gives with the mask's draws (a feature
+// vector's image part dropped, its orientation part kept). For a constant CPU input it is one pass
+// over x. The draws are the mask's torch draws, from the default generator, made in the order its
+// CPU kernel makes them over the (contiguous) slice, without its passes over tensors: a model
+// trained through the torch masks before trains to the same bytes.
+torch::Tensor fast_dropout_columns(const torch::Tensor& x, int64_t columns, double p, bool training,
+                                   DropoutMask mask = DropoutMask::kRand);
 
 class DropoutImpl : public torch::nn::Cloneable<DropoutImpl> {
  public:
