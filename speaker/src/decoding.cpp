@@ -71,7 +71,13 @@ void mask_specials(torch::Tensor& logits, const R2RVocab& vocab) {
                      -std::numeric_limits<float>::infinity());
 }
 
-// Argmax (k = 1) or k samples per path.
+// Argmax (k = 1) or k samples per path. Rows that have said EOS leave the batch at once: a batch
+// runs as many steps as its longest instruction, and with sampling nearly every batch of 384 rows
+// has one that runs to --max-length (80 words against a mean of 29), so computing finished rows
+// to the end was most of synthesis' work. The products' row count then falls as rows finish.
+// Here that left every number as it was (prevalent.mk's first shard, 66,816 sampled instructions:
+// the same bytes as decoding every row to the end); where a GEMM's rounding depends on its row
+// count, the numbers still depend only on the batch, not on --threads.
 std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, const SpeakerContext& enc, const R2RVocab& vocab,
                                                      const std::vector<int64_t>& ids, const SpeakerDecodeOptions& o, int k) {
   const int64_t n = int64_t(ids.size()), rows = n * k;
@@ -80,10 +86,11 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
   torch::Tensor h = e.h0, c = e.c0;
   auto words = torch::full({rows}, int64_t(vocab.bos()), torch::kLong).to(e.ctx.device());
   std::vector<GeneratedInstruction> out(static_cast<size_t>(rows));
-  std::vector<char> done(static_cast<size_t>(rows), 0);
-  int64_t remaining = rows;
+  std::vector<int64_t> live(static_cast<size_t>(rows));  // the row (path i * k + draw) at each batch position
+  std::iota(live.begin(), live.end(), 0);
   WordOrderScratch scratch;
-  for (int t = 0; t <= o.max_length && remaining > 0; ++t) {
+  for (int t = 0; t <= o.max_length && !live.empty(); ++t) {
+    const int64_t m = int64_t(live.size());
     auto logits = model->step(e, words, h, c);
     mask_specials(logits, vocab);
     if (t == o.max_length) {  // only EOS is left to say
@@ -96,30 +103,38 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
       chosen = logp.argmax(-1);
     } else {
       auto probs = torch::softmax(logits.to(torch::kCPU) / o.temperature, -1).contiguous();
-      chosen = torch::empty({rows}, torch::kLong);
+      chosen = torch::empty({m}, torch::kLong);
       const int v = int(probs.size(1));
       const float* p = probs.data_ptr<float>();
-      int64_t* c = chosen.data_ptr<int64_t>();
-      for (int64_t r = 0; r < rows; ++r) {
-        if (done[size_t(r)]) { c[r] = int64_t(R2RVocab::kPad); continue; }
+      int64_t* w = chosen.data_ptr<int64_t>();
+      for (int64_t j = 0; j < m; ++j) {
+        const int64_t r = live[size_t(j)];
         const uint64_t hsh = hash_combine(hash_combine(hash_combine(o.seed, uint64_t(ids[size_t(r / k)])), uint64_t(r % k)), uint64_t(t));
-        c[r] = int64_t(draw_word(p + r * v, v, o.top_k, o.top_p, unit_double(hsh), scratch));
+        w[j] = int64_t(draw_word(p + j * v, v, o.top_k, o.top_p, unit_double(hsh), scratch));
       }
     }
     auto acc = chosen.accessor<int64_t, 1>();
     auto lp = logp.accessor<float, 2>();
-    for (int64_t r = 0; r < rows; ++r) {
-      if (done[size_t(r)]) continue;
-      const int64_t w = acc[r];
-      out[size_t(r)].logprob += lp[r][w];
-      if (w == R2RVocab::kEos) {
-        done[size_t(r)] = 1;
-        --remaining;
-      } else {
-        out[size_t(r)].words.push_back(int32_t(w));
-      }
+    std::vector<int64_t> staying;  // batch positions still speaking
+    for (int64_t j = 0; j < m; ++j) {
+      GeneratedInstruction& g = out[size_t(live[size_t(j)])];
+      const int64_t w = acc[j];
+      g.logprob += lp[j][w];
+      if (w == R2RVocab::kEos) continue;
+      g.words.push_back(int32_t(w));
+      staying.push_back(j);
     }
-    words = chosen.clamp_min(0).to(e.ctx.device());
+    if (int64_t(staying.size()) < m && !staying.empty()) {
+      auto sel = torch::tensor(staying, torch::kLong).to(e.ctx.device());
+      e.ctx = e.ctx.index_select(0, sel);
+      e.mask = e.mask.index_select(0, sel);
+      h = h.index_select(1, sel);
+      c = c.index_select(1, sel);
+      chosen = chosen.index_select(0, sel.to(chosen.device()));
+      for (size_t q = 0; q < staying.size(); ++q) live[q] = live[size_t(staying[q])];
+    }
+    live.resize(staying.size());
+    words = chosen.to(e.ctx.device());
   }
   std::vector<std::vector<GeneratedInstruction>> res(static_cast<size_t>(n));
   for (int64_t r = 0; r < rows; ++r) res[size_t(r / k)].push_back(std::move(out[size_t(r)]));
