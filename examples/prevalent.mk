@@ -16,7 +16,7 @@
 #
 # Without FEATURES the speaker sees orientation features only, and the triplets reference a
 # stand-in store: float16 [36, 2048] rows of a fixed sparse pattern in [0, 1) for the 10,567
-# panoramas (bench-feature-store, from `make build`), because make-triplets and the pre-training reader need a store's rows. Such a
+# panoramas (bench-feature-store, which the makefile builds), because make-triplets and the pre-training reader need a store's rows. Such a
 # corpus measures the pipeline (its counts and speed), not what pre-training on it would learn:
 # for that, give FEATURES a store of real ResNet features (featurize, or `feature-store
 # import-tsv` of the R2R release's ResNet-152 TSV).
@@ -60,7 +60,12 @@ $(OUT)/paths.json: $(OUT)/train_scans.txt
 	$(call timed,sample-paths,$(nf)/sample-paths --connectivity $(CONNECTIVITY) --scans-file $< $(PATHS) --seed $(SEED) \
 	  --threads $(THREADS) -o $@)
 
-$(OUT)/standin-features/manifest.json:
+# The stand-in store's writer is a benchmark, outside `make build`'s default targets: built here
+# when the tools are the source tree's own (NAVFORGE_BIN left as build/bin).
+$(SRC)/build/bin/bench-feature-store:
+	cmake --build $(SRC)/build --target bench-feature-store
+
+$(OUT)/standin-features/manifest.json: | $(nf)/bench-feature-store
 	$(call timed,stand-in store,$(nf)/bench-feature-store --connectivity $(CONNECTIVITY) --keep --dir $(@D))
 
 $(OUT)/speaker/best.safetensors: $(R2R)/R2R_train.json $(R2R)/R2R_val_seen.json
