@@ -12,8 +12,16 @@
    torch; and each one's FLOP rate (the convolutions' and linear layers' multiply-adds, counted
    on the torch model) beside torch's 1024^2 GEMM rate measured in the same run, the limit every
    runtime works against.
+3. featurize end to end (JPEG skyboxes -> 36 views -> features on disk, panoramas/s) on a painted
+   grid world of 1024^2 faces, for ResNet-18 and ResNet-152: the featurize command, timed whole
+   (start-up and model loading included), vs the same work in Python in the same run: PIL decoding
+   of the six faces, the torch renderer above, torch's anti-aliased resize to 224x224, the
+   torchvision trunk in batches of 12, float16 features saved with numpy. (That the features are
+   torchvision's to 1e-6 relative is tests/test_featurize.cpp's check, on navforge's own views.)
 """
 import argparse
+import glob
+import json
 import math
 import os
 import re
@@ -157,6 +165,50 @@ def bench_cnn(args, tmp, arch, views, batch):
               % ("", name, v, v / peer, gflop * v, gflop * v / gemm))
 
 
+def peer_featurize(world, scan, model, out):
+    """The torchvision pipeline: every included viewpoint's faces -> 36 views -> trunk features."""
+    mean = torch.tensor(export_resnet.MEAN).view(1, 3, 1, 1)
+    std = torch.tensor(export_resnet.STD).view(1, 3, 1, 1)
+    feats = {}
+    for v in json.load(open(os.path.join(world, scan + "_connectivity.json"))):
+        if not v["included"]:
+            continue
+        sky = os.path.join(world, "images", scan, "matterport_skybox_images", v["image_id"] + "_skybox%d_sami.jpg")
+        faces = torch.from_numpy(np.stack([np.asarray(Image.open(sky % i).convert("RGB")) for i in range(6)]))
+        x = torch_render(faces, v["pose"], 640, 480).permute(0, 3, 1, 2).float() / 255
+        x = (torch.nn.functional.interpolate(x, size=(224, 224), mode="bilinear", antialias=True) - mean) / std
+        with torch.no_grad():
+            feats[scan + "_" + v["image_id"]] = torch.cat([model(x[i:i + 12]) for i in range(0, 36, 12)]).half().numpy()
+    np.savez(out, **feats)
+    return len(feats)
+
+
+def bench_end_to_end(args, tmp, arch):
+    world = os.path.join(tmp, "world")
+    if not os.path.isdir(world):
+        run([args.bin + "/make-grid-world", "--houses", "1", "--min-side", str(args.grid), "--max-side", str(args.grid),
+             "--skyboxes", "1024", "--skybox-layout", "faces", "--seed", "3", "--threads", str(args.threads), "-o", world])
+    scan = os.path.basename(glob.glob(os.path.join(world, "*_connectivity.json"))[0]).split("_")[0]
+    weights = os.path.join(tmp, arch + ".safetensors")
+    if not os.path.exists(weights):  # bench_cnn writes it when it runs
+        subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
+                        arch, "--safetensors", weights], check=True, capture_output=True)
+    model = export_resnet.make_model(arch, 0)[0]
+    best_nav, best_peer, panos = 0.0, 0.0, 0
+    for r in range(args.rounds):  # interleaved, the best of each
+        store = os.path.join(tmp, "store-%s-%d" % (arch, r))
+        t0 = time.perf_counter()
+        run([args.bin + "/featurize", "--connectivity", world, "--images", os.path.join(world, "images"), "--scans", scan,
+             "--model", weights, "--threads", str(args.threads), "-o", store])
+        nav_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        panos = peer_featurize(world, scan, model, os.path.join(tmp, "peer-%s-%d.npz" % (arch, r)))
+        peer_s = time.perf_counter() - t0
+        best_nav, best_peer = max(best_nav, panos / nav_s), max(best_peer, panos / peer_s)
+    print("  %-10s featurize %6.3f panoramas/s   torchvision pipeline %6.3f   ratio %.2fx   (%d panoramas, %d threads)"
+          % (arch, best_nav, best_peer, best_nav / best_peer, panos, args.threads))
+
+
 def conv_gflop(model):
     """GFLOP (2 per multiply-add) of one 224x224 view through the convolutions and linear layers."""
     total = [0]
@@ -193,14 +245,23 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--panos", type=int, default=4)
     ap.add_argument("--rounds", type=int, default=2, help="interleaved CNN rounds; the best of each is kept")
+    ap.add_argument("--grid", type=int, default=2, help="end to end: a grid house of N x N panoramas")
+    ap.add_argument("--sections", default="render,cnn,end-to-end", help="which of the three to run")
     ap.add_argument("--quick", action="store_true", help="fewer views (a smoke run)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     with tempfile.TemporaryDirectory() as tmp:
-        bench_render(args, tmp)
-        print("CNN features at 224x224, %d threads:" % args.threads)
-        bench_cnn(args, tmp, "resnet18", 12 if args.quick else 72, 12)
-        bench_cnn(args, tmp, "resnet152", 4 if args.quick else 24, 4 if args.quick else 12)
+        sections = args.sections.split(",")
+        if "render" in sections:
+            bench_render(args, tmp)
+        if "cnn" in sections:
+            print("CNN features at 224x224, %d threads:" % args.threads)
+            bench_cnn(args, tmp, "resnet18", 12 if args.quick else 72, 12)
+            bench_cnn(args, tmp, "resnet152", 4 if args.quick else 24, 4 if args.quick else 12)
+        if "end-to-end" in sections:
+            print("featurize end to end (JPEG skyboxes -> 36 views of 640x480 -> 224x224 features on disk):")
+            for arch in ("resnet18", "resnet152"):
+                bench_end_to_end(args, tmp, arch)
         print("(the store's random-lookup rate and read bandwidth: bench-feature-store)")
 
 

@@ -11,8 +11,8 @@
 #
 # Why PER_PATH = 6 sampled draws: PREVALENT's 1,020K instructions on 178K paths are 5.7 a path;
 # 6 draws a path (sampling, as its speaker's augmentation did, not argmax, which would say the
-# same words 6 times) give 1.07M, and make-triplets --unique drops a draw that repeats an earlier
-# one of the same path, which brings the count near the paper's.
+# same words 6 times) give 1.07M; make-triplets --unique drops a draw that repeats an earlier one
+# of the same path (rare at temperature 1: 1 in the full run, docs/pipelines.md).
 #
 # Without FEATURES the speaker sees orientation features only, and the triplets reference a
 # stand-in store: float16 [36, 2048] rows of a fixed sparse pattern in [0, 1) for the 10,567
