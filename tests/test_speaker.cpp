@@ -188,8 +188,8 @@ int draw_by_stable_sort(const std::vector<float>& probs, int top_k, double top_p
 TEST(SpeakerSampling, RadixOrderedDrawIsTheStableSortDraw) {
   Rng rng(11);
   WordOrderScratch scratch;
-  int draws = 0, distinct_words = 0;
-  std::set<int> seen;
+  int draws = 0;
+  std::set<int> seen;  // the words drawn
   for (int row = 0; row < 400; ++row) {
     const int v = row % 5 == 0 ? 7 : 991;
     const double sharpness = std::vector<double>{0.1, 1, 4, 12}[size_t(row % 4)];
@@ -207,12 +207,12 @@ TEST(SpeakerSampling, RadixOrderedDrawIsTheStableSortDraw) {
         ASSERT_EQ(draw_word(probs.data(), v, top_k, top_p, u, scratch), want)
             << "row " << row << " top_k " << top_k << " top_p " << top_p << " u " << u;
         ++draws;
-        if (seen.insert(want).second) ++distinct_words;
+        seen.insert(want);
       }
     }
   }
   EXPECT_EQ(draws, 400 * 16);
-  EXPECT_GT(distinct_words, 100);  // the draws reach far down the order, not only the top word
+  EXPECT_GT(seen.size(), 100u);  // the draws reach far down the order, not only the top word
 }
 
 class SpeakerTraining : public ::testing::Test {

@@ -21,6 +21,7 @@ bool speaker_decode_mode_from_name(const std::string& name, SpeakerDecodeOptions
   return true;
 }
 
+namespace {
 // Word ids in order of falling probability, ties in rising id: what std::stable_sort over the
 // ids with `probs[a] > probs[b]` gives. Probabilities are non-negative floats, whose bit patterns
 // order as their values, so a stable LSD radix sort of the inverted bits (4 passes of a byte) gives
@@ -44,6 +45,8 @@ void order_by_falling_probability(const float* probs, int v, WordOrderScratch& s
     s.keys.swap(s.spare);
   }
 }
+
+}  // namespace
 
 int draw_word(const float* probs, int v, int top_k, double top_p, double u, WordOrderScratch& s) {
   order_by_falling_probability(probs, v, s);

@@ -54,8 +54,7 @@ SpeakerImpl::SpeakerImpl(const SpeakerConfig& c) : c_(c) {
 }
 
 torch::Tensor SpeakerImpl::feature_drop(torch::Tensor x) {
-  if (c_.store_dim == 0 || !is_training()) return x;
-  return fast_dropout_columns(x, c_.store_dim, feat_drop_->p, /*training=*/true, feat_drop_->mask);
+  return fast_dropout_columns(x, c_.store_dim, feat_drop_->p, is_training(), feat_drop_->mask);  // x itself when store_dim is 0 or in eval
 }
 
 std::pair<torch::Tensor, torch::Tensor> SpeakerImpl::encode_actions(torch::Tensor actions, torch::Tensor lengths) {
