@@ -427,6 +427,43 @@ TEST_F(PretrainCorpus, BatchCandidatesAreTheTripletsAndHoldTheTeachersView) {
   EXPECT_GT(moves, 20);
 }
 
+// Row r of a batch column against the triplet's field: the value, or the K candidate slots (the
+// column's padding past num_candidates). Returns the padded slots seen.
+template <bool per_candidate, class T, class Field>
+int expect_batch_column(const char* name, const std::vector<T>& got, size_t r, size_t K, const Field& want,
+                        int num_candidates, T padding) {
+  if constexpr (per_candidate) {
+    for (size_t k = 0; k < K; ++k)
+      EXPECT_EQ(got[r * K + k], int(k) < num_candidates ? want[k] : padding) << name << " row " << r << " slot " << k;
+    return int(K) - std::min(int(K), num_candidates);
+  } else {
+    EXPECT_EQ(got[r], want) << name << " row " << r;
+    return 0;
+  }
+}
+
+// PretrainBatch::triplets holds every column of the table for the batch's records, as the
+// reader's triplet() reads them, so a column added to the table reaches a model with no edit of
+// the reader.
+TEST_F(PretrainCorpus, BatchCarriesEveryTripletColumnAsStored) {
+  const PretrainReader reader(file("val"), "", ReaderOptions{});
+  const std::vector<int64_t> order = reader.epoch_order(0);
+  PretrainBatch b;
+  reader.batch(order, 0, 1, 48, &b);
+  const size_t K = size_t(reader.max_candidates());
+  ASSERT_EQ(b.triplets.rows(), b.size);
+  ASSERT_EQ(size_t(b.triplets.k()), K);
+  int padded = 0;
+  for (size_t r = 0; r < size_t(b.size); ++r) {
+    const Triplet t = reader.triplet(b.sample[r]);
+#define NAVFORGE_CHECK_COLUMN(name, type, per_candidate, padding) \
+  padded += expect_batch_column<per_candidate>(#name, b.triplets.name, r, K, t.name, t.num_candidates, type(padding));
+    NAVFORGE_TRIPLET_COLUMNS(NAVFORGE_CHECK_COLUMN)
+#undef NAVFORGE_CHECK_COLUMN
+  }
+  EXPECT_GT(padded, 0);  // some steps have fewer than K candidates, so the padding is checked
+}
+
 // The candidates head's checkpoint says so (that it learns actions the release's head cannot is
 // checked on the demo's pre-training, tests/scaleout/pretrain_demo.py); a version-1 checkpoint
 // (before action_head) still loads, as the cls head.

@@ -207,6 +207,7 @@ void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, Pretr
   out->candidate_view.resize(n * K);
   out->candidate_angles.resize(n * K * 4);
   out->visual.resize(n * size_t(kNumViews) * F);
+  out->triplets = TripletColumns(int64_t(n), int(K));
   const uint64_t mask_seed = hash_combine(hash_combine(options_.masking.seed, kMaskSalt), uint64_t(epoch));
   parallel_for(n, options_.threads, [&](size_t b) {
     const int64_t i = samples[b];
@@ -228,7 +229,10 @@ void PretrainReader::assemble(const int64_t* samples, size_t n, int epoch, Pretr
       out->mlm_labels[b * L + j] = label;
       out->attention_mask[b * L + j] = int(j) < len ? 1 : 0;
     }
-    const Triplet t = triplet(i);
+    const auto [shard, row] = locate(i);
+    const TripletColumnsView& columns = *shards_[shard]->view;
+    columns.copy_to(row, out->triplets, int64_t(b));
+    const Triplet t = columns.get(row);
     out->teacher_action[b] = t.teacher_action;
     out->teacher_view[b] = t.teacher_view;
     for (size_t k = 0; k < K; ++k) {

@@ -27,8 +27,11 @@ constexpr const char* kSchema = "navforge.prevalent";
 // are read as they were.
 constexpr int kSchemaVersion = 2;
 
-torch::Tensor long_tensor(const std::vector<int64_t>& v, std::vector<int64_t> shape, torch::Device d) {
-  return torch::from_blob(const_cast<int64_t*>(v.data()), shape, torch::kLong).clone().to(d);
+// A batch vector as a tensor on the device (a copy) in its own dtype: the int64 inputs, and any
+// column of PretrainBatch::triplets ([B] or [B, K]) a model is given.
+template <class T>
+torch::Tensor to_tensor(const std::vector<T>& v, std::vector<int64_t> shape, torch::Device d) {
+  return torch::from_blob(const_cast<T*>(v.data()), shape, c10::CppTypeToScalarType<T>::value).clone().to(d);
 }
 
 // What one batch contributes to the losses and accuracies.
@@ -41,10 +44,10 @@ struct BatchResult {
 
 BatchResult run_batch(Prevalent& model, const PretrainBatch& b, torch::Device device, PretrainLoss loss) {
   const int64_t B = b.size, L = b.length;
-  const torch::Tensor ids = long_tensor(b.input_ids, {B, L}, device);
-  const torch::Tensor mask = long_tensor(b.attention_mask, {B, L}, device);
-  const torch::Tensor labels = long_tensor(b.mlm_labels, {B * L}, device);
-  const torch::Tensor action = long_tensor(b.teacher_action, {B}, device);
+  const torch::Tensor ids = to_tensor(b.input_ids, {B, L}, device);
+  const torch::Tensor mask = to_tensor(b.attention_mask, {B, L}, device);
+  const torch::Tensor labels = to_tensor(b.mlm_labels, {B * L}, device);
+  const torch::Tensor action = to_tensor(b.teacher_action, {B}, device);
   const torch::Tensor visual =
       torch::from_blob(const_cast<float*>(b.visual.data()), {B, b.views, b.feature_dim}, torch::kFloat).to(device);
   const PrevalentOutput out = model->forward(ids, mask, visual);
@@ -69,7 +72,7 @@ BatchResult run_batch(Prevalent& model, const PretrainBatch& b, torch::Device de
     logits = model->action_logits(out.pooled);
   } else {
     const int64_t K = b.max_candidates;
-    const torch::Tensor view = long_tensor(b.candidate_view, {B, K}, device);
+    const torch::Tensor view = to_tensor(b.candidate_view, {B, K}, device);
     const torch::Tensor angles =
         torch::from_blob(const_cast<float*>(b.candidate_angles.data()), {B, K, 4}, torch::kFloat).to(device);
     logits = model->candidate_logits(out, view, angles);
@@ -397,7 +400,7 @@ int64_t encode_instructions(const std::string& checkpoint, const std::vector<std
       for (int64_t i = 0; i < m; ++i)
         for (int j = 0; j < L; ++j) mask[size_t(i * L + j)] = j < lengths[size_t(b + i)];
       const torch::Tensor out =
-          model->language_features(long_tensor(tok, {m, L}, device), long_tensor(mask, {m, L}, device))
+          model->language_features(to_tensor(tok, {m, L}, device), to_tensor(mask, {m, L}, device))
               .to(torch::kCPU).to(torch::kFloat).contiguous();
       std::memcpy(&features[size_t(b * L * H)], out.data_ptr<float>(), size_t(m * L * H) * 4);
     });

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "navforge/corpus/columns.h"
 #include "navforge/corpus/triplet_set.h"
 #include "navforge/features/feature_store.h"
 #include "navforge/features/orientation.h"
@@ -21,9 +22,12 @@
 
 namespace navforge {
 
-// Version 2: the triplets' agent model (manifest "agent"; triplet sets version 2) sets each
+// The shards carry the triplet columns, so their version is the column table's
+// (navforge/corpus/triplet_columns.h) plus the revisions of their own tensors (input_ids,
+// num_tokens) and of the masking rule: none yet. Version 2: the triplets' agent model sets each
 // step's heading, view index and candidates, and so the orientation features read from them.
-constexpr int kPretrainSchemaVersion = 2;
+constexpr int kPretrainOwnRevisions = 0;
+constexpr int kPretrainSchemaVersion = kTripletColumnsVersion + kPretrainOwnRevisions;
 constexpr const char* kPretrainSchema = "navforge.pretrain";
 
 // "Walk past the bed. Turn left!" -> {"Walk past the bed.", "Turn left!"}: a sentence ends at a
@@ -49,6 +53,9 @@ struct PretrainBatch {
   int64_t max_candidates = 0;                                 // K, the set's
   std::vector<int64_t> candidate_view;                        // [B, K]: cand_view_index, -1 past the last
   std::vector<float> candidate_angles;                        // [B, K, 4]: sin, cos of cand_rel_heading, _elevation
+  // Every triplet column of the batch's records as stored, [B] or [B, K] (padding past
+  // num_candidates): a column added to the table arrives here with no edit.
+  TripletColumns triplets{0, 0};
 };
 
 struct ReaderOptions {

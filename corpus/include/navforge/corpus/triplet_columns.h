@@ -3,7 +3,8 @@
 // pre-training shards hold the same columns; the writer (TripletColumns), the shard views, the
 // Triplet a reader returns and the step record make-triplets fills are all generated from this
 // table, and a test checks docs/formats.md against it. A new column is one line here (plus the
-// value make-triplets computes for it).
+// value make-triplets computes for it, and a bump of kTripletColumnsVersion below); it reaches
+// the pre-training batch (PretrainBatch::triplets) with no further edit.
 //
 // X(name, C++ type, per_candidate, padding): per_candidate columns are [n, K] (candidate k is
 // PREVALENT's candidate k + 1, `padding` past num_candidates), the others [n].
@@ -29,6 +30,12 @@
   X(teacher_rel_elevation, float, false, 0)
 
 namespace navforge {
+
+// The table's version. Triplet sets and pre-training shards both hold these columns, so both
+// schemas' versions follow it (kTripletSchemaVersion, kPretrainSchemaVersion): bump it with any
+// change to the table or to what a column means. Version 2: the agent model named in the
+// manifest's "agent" sets each step's heading, view index and candidates.
+constexpr int kTripletColumnsVersion = 2;
 
 // One triplet as stored: a value per row column, a pointer to the K values of a candidate column.
 // (What the columns mean: docs/formats.md; instruction is a row of the instruction table,

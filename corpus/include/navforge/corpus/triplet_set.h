@@ -28,10 +28,11 @@ namespace navforge {
 
 class TripletColumns;  // navforge/corpus/columns.h: rows being assembled into shards
 
-// Version 2: steps follow the agent model named in the manifest's "agent" (MatterSim's
-// discretized agent by default: headings, elevations and view indices are those of a view);
-// version 1 sets were made with the continuous agent and are no longer read.
-constexpr int kTripletSchemaVersion = 2;
+// The column table's version (navforge/corpus/triplet_columns.h). Version 2: steps follow the
+// agent model named in the manifest's "agent" (MatterSim's discretized agent by default:
+// headings, elevations and view indices are those of a view); version 1 sets were made with the
+// continuous agent and are no longer read.
+constexpr int kTripletSchemaVersion = kTripletColumnsVersion;
 constexpr const char* kTripletSchema = "navforge.triplets";
 
 // The instruction table and the viewpoint key table of a triplet or pre-training set.
