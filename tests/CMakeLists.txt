@@ -24,7 +24,7 @@ add_executable(navforge_tests
   test_follower.cpp
   test_hostile_input.cpp
 )
-target_link_libraries(navforge_tests PRIVATE navforge_featurize navforge_nn navforge_features_hdf5 navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
+target_link_libraries(navforge_tests PRIVATE navforge_common navforge_featurize navforge_nn navforge_features_hdf5 navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE
   NAVFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   NAVFORGE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

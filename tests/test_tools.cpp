@@ -1,4 +1,7 @@
-// The executables as users call them: exit codes, messages, outputs, nothing left on failure.
+// The executables as users call them: exit codes, messages, outputs, nothing left on failure; and
+// the option helpers they share.
+#include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/manifest.h"
 #include "navforge/formats/r2r.h"
@@ -244,4 +247,32 @@ TEST(ToolErrors, LibraryOptionErrorsNameTheToolsFlags) {
   expect_flag("--houses 1 --min-side 4 --max-side 3", "--max-side: is below the minimum side");
   expect_flag("--houses 1 --skyboxes 1", "--skyboxes: a face is at least 2 texels");
   expect_flag("--houses 1 --skyboxes 8 --skybox-layout cube", "--skybox-layout: 'cube' is unknown");
+}
+
+// A stage's provenance is its recorded options: named by their long names ('-' as '_'), in the
+// order declared, with the values parsed (or the defaults), derived arguments computed when the
+// provenance is taken, and execution-only options (here --threads) left out.
+TEST(ProvenanceOptions, RecordsTheDeclaredOptionsByNameInOrder) {
+  CLI::App app{"a stage", "some-stage"};
+  std::vector<std::string> inputs;
+  std::string conn;
+  int threads = 1, per_path = 7;
+  bool unique = false, recorded_path = false;
+  double lr = 0.5;
+  ProvenanceOptions recorded(app);
+  recorded.add_option("--inputs", inputs, "files")->expected(1, -1);
+  recorded.record(add_connectivity_option(app, &conn), conn);
+  add_threads_option(app, &threads);
+  app.add_flag("--recorded-path", recorded_path, "walk the records' paths");
+  recorded.derived("trajectory", [&] { return recorded_path ? "recorded" : "shortest"; });
+  recorded.add_flag("--unique", unique, "one instruction a path");
+  recorded.add_option("-k,--per-path", per_path, "instructions a path");
+  recorded.add_option("--lr", lr, "learning rate");
+  const char* argv[] = {"some-stage", "-k", "9", "--inputs", "a", "b", "--connectivity", "g", "--threads", "4", "--recorded-path"};
+  app.parse(int(std::size(argv)), argv);
+  const Provenance p = recorded.provenance();
+  EXPECT_EQ(p.tool, "some-stage");
+  EXPECT_EQ(p.arguments.dump(),
+            R"({"inputs":["a","b"],"connectivity":"g","trajectory":"recorded","unique":false,"per_path":9,"lr":0.5})");
+  EXPECT_THROW(recorded.derived("unique", [] { return true; }), std::logic_error);
 }

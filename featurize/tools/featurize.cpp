@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/featurize/featurize.h"
@@ -74,24 +75,29 @@ int main(int argc, char** argv) {
   bool rgb = false, bgr = false, logits = false;
   double scale = 0;
   int sheet_cell = 160;
-  add_connectivity_option(app, &o.connectivity_dir);
-  app.add_option("--images", o.images_dir, "folder holding <scan>/matterport_skybox_images/")->required();
+  ProvenanceOptions recorded(app);
+  recorded.record(add_connectivity_option(app, &o.connectivity_dir), o.connectivity_dir);
+  recorded.add_option("--images", o.images_dir, "folder holding <scan>/matterport_skybox_images/")->required();
   app.add_option("--scans", scans_csv, "comma-separated scans (default: all of the folder)");
   app.add_option("--scans-file", scans_file, "file of scan ids, one per line");
   app.add_option("--exclude-scans", exclude_csv, "comma-separated scans to leave out");
   app.add_option("--exclude-scans-file", exclude_file, "file of scan ids to leave out");
-  app.add_option("--skybox-layout", layout, "auto, faces (<pano>_skybox<i>_sami.jpg) or strip (<pano>_skybox_small.jpg)")
+  recorded.derived("scans", [&] { return o.scans; });  // the four options' selection
+  recorded.add_option("--skybox-layout", layout, "auto, faces (<pano>_skybox<i>_sami.jpg) or strip (<pano>_skybox_small.jpg)")
       ->capture_default_str();
   app.add_option("--width", o.view.width, "view width")->capture_default_str();
   app.add_option("--height", o.view.height, "view height")->capture_default_str();
   app.add_option("--vfov", o.view.vfov_deg, "vertical field of view, degrees")->capture_default_str();
-  app.add_option("--model", o.backbone.model, "network: .safetensors (a torchvision ResNet's state dict: libtorch), "
+  recorded.derived("view", [&] {
+    return nlohmann::ordered_json{{"width", o.view.width}, {"height", o.view.height}, {"vfov", o.view.vfov_deg}};
+  });
+  recorded.add_option("--model", o.backbone.model, "network: .safetensors (a torchvision ResNet's state dict: libtorch), "
                                               ".onnx, or .caffemodel with --model-config (OpenCV DNN)");
   add_device_option(app, &o.backbone.device);
   app.add_option("--precision", o.backbone.precision, "a .safetensors ResNet's convolutions: float32, or bf16 (a GPU, or a CPU with AVX512-BF16)")
       ->capture_default_str();
   app.add_option("--model-config", o.backbone.config, "the .prototxt of a Caffe model");
-  app.add_option("--preset", preset, "preprocessing and output: caffe-resnet152, torchvision or none")->capture_default_str();
+  recorded.add_option("--preset", preset, "preprocessing and output: caffe-resnet152, torchvision or none")->capture_default_str();
   app.add_option("--output-layer", o.backbone.output_layer, "layer whose output is the feature (default: the preset's)");
   app.add_flag("--logits", logits, "also keep the classifier's output per view (HAMT/DUET's MRC targets), from the "
                                   "preset's logits layer (caffe-resnet152: fc1000; torchvision: an export with outputs "
@@ -106,9 +112,11 @@ int main(int argc, char** argv) {
   app.add_option("--crop", crop, "centre crop WxH after resizing (default none)");
   app.add_option("--resize", resize, "area (anti-aliased) or linear")->capture_default_str();
   app.add_option("--batch", o.backbone.batch, "views per forward pass")->capture_default_str();
-  app.add_option("--dtype", dtype, "store dtype: f16 or f32")->capture_default_str();
-  app.add_option("--per-shard", o.per_shard, "viewpoints per store shard (the unit of resuming)")->capture_default_str();
-  app.add_flag("--skip-missing", o.skip_missing, "leave out viewpoints whose images are missing or corrupt, listed in the manifest");
+  // The preset with the options above applied (and the device, where not the CPU).
+  recorded.derived("preprocessing", [&] { return describe_backbone(o.backbone); });
+  recorded.add_option("--dtype", dtype, "store dtype: f16 or f32")->capture_default_str();
+  recorded.add_option("--per-shard", o.per_shard, "viewpoints per store shard (the unit of resuming)")->capture_default_str();
+  recorded.add_flag("--skip-missing", o.skip_missing, "leave out viewpoints whose images are missing or corrupt, listed in the manifest");
   app.add_option("-o,--output", o.output, "output store folder (with --dump-views: the PNG)")->required();
   add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the store shards c with c % N == I");
@@ -116,11 +124,10 @@ int main(int argc, char** argv) {
                                        "(-o DIR/: as DIR/0.png .. DIR/35.png)");
   app.add_option("--sheet-cell", sheet_cell, "width of one view on the contact sheet")->capture_default_str();
 
-  Provenance p;
   auto run = [&](const Ranks& ranks, bool finish) {
     apply_ranks(ranks, &o.shard, &o.num_shards);
     o.finish = finish;
-    FeaturizeReport r = run_featurize(o, p);
+    FeaturizeReport r = run_featurize(o, recorded.provenance());
     const double views = double(r.computed) * 36;
     std::fprintf(stderr,
                  "featurize: %lld viewpoints in %d shards: %d written now, %d kept from before; %lld featurized, "
@@ -152,19 +159,6 @@ int main(int argc, char** argv) {
     else throw InputError("", "--dtype", "'" + dtype + "' is not f16 or f32");
     o.scans = select_scans(o.connectivity_dir, scans_csv, scans_file, exclude_csv, exclude_file);
     o.model_name = preset + ":" + std::filesystem::path(o.backbone.model).filename().string();
-
-    p.tool = "featurize";
-    p.arguments["connectivity"] = o.connectivity_dir;
-    p.arguments["images"] = o.images_dir;
-    p.arguments["scans"] = o.scans;
-    p.arguments["skybox_layout"] = layout;
-    p.arguments["view"] = {{"width", o.view.width}, {"height", o.view.height}, {"vfov", o.view.vfov_deg}};
-    p.arguments["model"] = o.backbone.model;
-    p.arguments["preset"] = preset;
-    p.arguments["preprocessing"] = describe_backbone(o.backbone);  // and the device, where not the CPU
-    p.arguments["dtype"] = dtype;
-    p.arguments["per_shard"] = o.per_shard;
-    p.arguments["skip_missing"] = o.skip_missing;
     run(ranks, finish);
   });
 }

@@ -6,6 +6,7 @@
 
 #include "navforge/common/agent_option.h"
 #include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/pipeline/triplets.h"
@@ -18,34 +19,28 @@ int main(int argc, char** argv) {
   std::string conn, features, out;
   TripletOptions o;
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--instructions", instructions, "R2R-format files; records sharing a path_id are merged")
+  ProvenanceOptions recorded(app);
+  recorded.add_option("--instructions", instructions, "R2R-format files; records sharing a path_id are merged")
       ->required()->expected(1, -1);
-  add_connectivity_option(app, &conn);
-  app.add_option("--features", features, "feature store folder (its rows are referenced, not copied)")->required();
+  recorded.record(add_connectivity_option(app, &conn), conn);
+  recorded.add_option("--features", features, "feature store folder (its rows are referenced, not copied)")->required();
   app.add_option("-o,--output", out, "output folder (must not exist)")->required();
   app.add_flag("--recorded-path", o.recorded_path, "walk each record's path instead of the shortest start-goal path");
+  recorded.derived("trajectory", [&] { return o.recorded_path ? "recorded" : "shortest"; });
+  recorded.add_flag("--unique", o.unique, "drop an instruction already given for the same path_id");
   add_agent_option(app, &o.agent);
-  app.add_flag("--unique", o.unique, "drop an instruction already given for the same path_id");
-  app.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
+  recorded.derived("agent", [&] { return agent_model_name(o.agent); });
+  recorded.add_option("--per-shard", o.per_shard, "triplets per shard")->capture_default_str();
   app.add_option("--max-listed", o.max_listed, "offending records named in an error")->capture_default_str();
   add_threads_option(app, &o.threads);
   add_shard_options(app, &o.shard, &o.num_shards, "the shards s with s % N == I");
   TripletStats s;
   double t0 = 0;
   auto run = [&](const Ranks& ranks, bool finish) {
-    Provenance p;
-    p.tool = "make-triplets";
-    p.arguments["instructions"] = instructions;
-    p.arguments["connectivity"] = conn;
-    p.arguments["features"] = features;
-    p.arguments["trajectory"] = o.recorded_path ? "recorded" : "shortest";
-    p.arguments["unique"] = o.unique;
-    p.arguments["agent"] = agent_model_name(o.agent);
-    p.arguments["per_shard"] = o.per_shard;
     apply_ranks(ranks, &o.shard, &o.num_shards);
     o.finish = finish;
     t0 = now_seconds();
-    s = make_triplets(instructions, conn, features, out, o, p);
+    s = make_triplets(instructions, conn, features, out, o, recorded.provenance());
   };
   auto report = [&] {
     const double dt = now_seconds() - t0;

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/pipeline/pretrain.h"
@@ -17,12 +18,14 @@ int main(int argc, char** argv) {
   o.threads = int(std::max(1u, std::thread::hardware_concurrency()));
   bool no_split = false;
   double memory_mb = double(o.memory_bytes >> 20);
-  app.add_option("--triplets", triplets, "triplet set folder (make-triplets)")->required();
-  app.add_option("--bert-vocab", vocab, "bert-base-uncased vocab.txt")->required();
+  ProvenanceOptions recorded(app);
+  recorded.add_option("--triplets", triplets, "triplet set folder (make-triplets)")->required();
+  recorded.add_option("--bert-vocab", vocab, "bert-base-uncased vocab.txt")->required();
   app.add_option("-o,--output", out, "output folder (must not exist)")->required();
-  app.add_option("--max-length", o.max_length, "tokens per instruction, [CLS] and [SEP]s included")->capture_default_str();
+  recorded.add_option("--max-length", o.max_length, "tokens per instruction, [CLS] and [SEP]s included")->capture_default_str();
   app.add_flag("--no-split-sentences", no_split, "[CLS] text [SEP] instead of one [SEP] per sentence");
-  app.add_option("--per-shard", o.per_shard, "records per shard")->capture_default_str();
+  recorded.derived("split_sentences", [&] { return !no_split; });
+  recorded.add_option("--per-shard", o.per_shard, "records per shard")->capture_default_str();
   app.add_option("--seed", o.seed, "seed of the global shuffle")->capture_default_str();
   app.add_option("--memory-mb", memory_mb, "records held in memory at once by the shuffle (MB); more passes below")
       ->capture_default_str();
@@ -33,17 +36,10 @@ int main(int argc, char** argv) {
   auto run = [&](const Ranks& ranks, bool finish) {
     o.split_sentences = !no_split;
     o.memory_bytes = int64_t(memory_mb * 1048576.0);
-    Provenance p;
-    p.tool = "pretrain-shards";
-    p.arguments["triplets"] = triplets;
-    p.arguments["bert_vocab"] = vocab;
-    p.arguments["max_length"] = o.max_length;
-    p.arguments["split_sentences"] = o.split_sentences;
-    p.arguments["per_shard"] = o.per_shard;
     apply_ranks(ranks, &o.shard, &o.num_shards);
     o.finish = finish;
     t0 = now_seconds();
-    s = make_pretrain_shards(triplets, vocab, out, o, p);
+    s = make_pretrain_shards(triplets, vocab, out, o, recorded.provenance());
   };
   auto report = [&] {
     const double dt = now_seconds() - t0;

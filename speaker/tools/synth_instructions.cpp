@@ -2,6 +2,7 @@
 #include <thread>
 
 #include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
 #include "navforge/common/tool.h"
 #include "navforge/dist/dist.h"
 #include "navforge/formats/error.h"
@@ -19,21 +20,23 @@ int main(int argc, char** argv) {
   SpeakerDecodeOptions d;
   int threads = int(std::max(1u, std::thread::hardware_concurrency())), shard = 0, num_shards = 1;
   app.add_option("--speaker", ckpt, "speaker checkpoint (train-speaker's best.safetensors)")->required();
-  add_connectivity_option(app, &conn);
+  // The run's provenance (what a rank's part is kept by: the inputs are added as their sha256s).
+  ProvenanceOptions recorded(app);
+  recorded.record(add_connectivity_option(app, &conn), conn);
   app.add_option("--features", store, "the feature store the speaker was trained with (if any)");
   app.add_option("--paths", in, "R2R-format paths (sample-paths output)")->required();
   app.add_option("-o,--output", out, "output R2R JSON")->required();
   app.add_option("--vocab", vocab_file, "check that the checkpoint's vocabulary is this file's");
-  app.add_option("--mode", mode, "argmax, sample or beam")->capture_default_str();
-  app.add_option("-k,--per-path", d.per_path, "instructions per path (sample: draws; beam: best of the beam)")->capture_default_str();
-  app.add_option("--beam", d.beam, "beam width")->capture_default_str();
-  app.add_option("--length-penalty", d.length_penalty, "beam ranks by logprob / length^alpha")->capture_default_str();
-  app.add_option("--temperature", d.temperature, "sampling temperature")->capture_default_str();
-  app.add_option("--top-k", d.top_k, "sample from the k likeliest words (0: all)")->capture_default_str();
-  app.add_option("--top-p", d.top_p, "sample from the smallest set of words with this much probability")->capture_default_str();
-  app.add_option("--max-length", d.max_length, "most words of an instruction")->capture_default_str();
-  app.add_option("--seed", d.seed, "sampling seed")->capture_default_str();
-  app.add_option("--batch", d.batch, "paths per forward pass")->capture_default_str();
+  recorded.add_option("--mode", mode, "argmax, sample or beam")->capture_default_str();
+  recorded.add_option("-k,--per-path", d.per_path, "instructions per path (sample: draws; beam: best of the beam)")->capture_default_str();
+  recorded.add_option("--beam", d.beam, "beam width")->capture_default_str();
+  recorded.add_option("--length-penalty", d.length_penalty, "beam ranks by logprob / length^alpha")->capture_default_str();
+  recorded.add_option("--temperature", d.temperature, "sampling temperature")->capture_default_str();
+  recorded.add_option("--top-k", d.top_k, "sample from the k likeliest words (0: all)")->capture_default_str();
+  recorded.add_option("--top-p", d.top_p, "sample from the smallest set of words with this much probability")->capture_default_str();
+  recorded.add_option("--max-length", d.max_length, "most words of an instruction")->capture_default_str();
+  app.add_option("--seed", d.seed, "sampling seed")->capture_default_str();  // the provenance's own field
+  recorded.add_option("--batch", d.batch, "paths per forward pass")->capture_default_str();
   add_threads_option(app, &threads);
   add_shard_options(app, &shard, &num_shards, "the I-th of N contiguous runs of whole batches");
   add_device_option(app, &device);
@@ -42,11 +45,7 @@ int main(int argc, char** argv) {
     if (!speaker_decode_mode_from_name(mode, &d.mode)) throw InputError("", "--mode", "'" + mode + "' is not argmax, sample or beam");
     if (num_shards < 1 || shard < 0 || shard >= num_shards) throw InputError("", "--shard", "need 0 <= shard < num-shards");
     // Under mpirun each rank writes its batches as a part, kept by a rerun of the same run.
-    Provenance run_of;
-    run_of.tool = "synth-instructions";
-    run_of.arguments = {{"connectivity", conn}, {"mode", mode}, {"per_path", d.per_path}, {"beam", d.beam},
-                        {"length_penalty", d.length_penalty}, {"temperature", d.temperature}, {"top_k", d.top_k},
-                        {"top_p", d.top_p}, {"max_length", d.max_length}, {"batch", d.batch}};
+    Provenance run_of = recorded.provenance();
     run_of.seed = d.seed;
     if (ranks.size > 1) {
       run_of.inputs = {describe_input(ckpt), describe_input(in)};
