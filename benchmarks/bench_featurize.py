@@ -9,7 +9,8 @@
 2. CNN features (views/s) at 224x224 for ResNet-18 and ResNet-152: navforge's two runtimes (libtorch
    on the safetensors state dict, in float32 and, where the CPU has AVX512-BF16, --precision bf16;
    OpenCV DNN on an ONNX export) vs torchvision's own model in
-   torch; and each one's FLOP rate (the convolutions' and linear layers' multiply-adds, counted
+   torch, as torchvision gives it (NCHW) and converted to channels-last (the faster peer on the CPU);
+   and each one's FLOP rate (the convolutions' and linear layers' multiply-adds, counted
    on the torch model) beside torch's 1024^2 GEMM rate measured in the same run, the limit every
    runtime works against.
 3. featurize end to end (JPEG skyboxes -> 36 views -> features on disk, panoramas/s) on a painted
@@ -139,7 +140,9 @@ def bench_cnn(args, tmp, arch, views, batch):
     if BF16:  # --precision bf16 where the CPU multiplies bfloat16
         runtimes.insert(1, ("libtorch bf16", weights, 6, "bf16"))
     best = {name: 0.0 for name, _, _, _ in runtimes}
-    best["torchvision"] = 0.0
+    best["torchvision"] = best["torchvision CL"] = 0.0  # as torchvision gives it (NCHW), and channels-last
+    model_cl = export_resnet.make_model(arch, 0)[0].to(memory_format=torch.channels_last)
+    x_cl = x.contiguous(memory_format=torch.channels_last)
     # Interleaved rounds, best of each: this machine is shared and its speed drifts.
     for _ in range(args.rounds):
         # libtorch at featurize's default batch (6: one pass per thread, 36 = 6 x 6 views balances 2 and 3 threads).
@@ -147,12 +150,13 @@ def bench_cnn(args, tmp, arch, views, batch):
             best[name] = max(best[name], rate(run([args.bin + "/bench-featurize", "cnn", "--model", path, "--input", "224",
                                                    "--views", str(views), "--batch", str(b), "--threads",
                                                    str(args.threads), "--precision", precision]), "views/s"))
-        with torch.no_grad():
-            model(x[:batch])  # warm-up
-            t0 = time.perf_counter()
-            for i in range(0, views, batch):
-                model(x[i:i + batch])
-            best["torchvision"] = max(best["torchvision"], views / (time.perf_counter() - t0))
+        for name, m, xs in (("torchvision", model, x), ("torchvision CL", model_cl, x_cl)):
+            with torch.no_grad():
+                m(xs[:batch])  # warm-up
+                t0 = time.perf_counter()
+                for i in range(0, views, batch):
+                    m(xs[i:i + batch])
+                best[name] = max(best[name], views / (time.perf_counter() - t0))
     # The limit: each runtime's FLOP rate on this network beside the GEMM rate, in the same run.
     gflop = conv_gflop(model)
     gemm = gemm_gflops()
@@ -161,8 +165,8 @@ def bench_cnn(args, tmp, arch, views, batch):
           % (arch, peer, views, batch, gflop, gemm))
     for name in best:
         v = best[name]
-        print("  %-10s %-12s %7.2f views/s   ratio to torchvision %.2fx   %.1f GFLOP/s = %.2f of GEMM"
-              % ("", name, v, v / peer, gflop * v, gflop * v / gemm))
+        print("  %-10s %-14s %7.2f views/s   ratio to torchvision %.2fx (channels-last %.2fx)   %.1f GFLOP/s = %.2f of GEMM"
+              % ("", name, v, v / peer, v / best["torchvision CL"], gflop * v, gflop * v / gemm))
 
 
 def peer_featurize(world, scan, model, out):

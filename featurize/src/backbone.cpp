@@ -177,9 +177,12 @@ std::string describe_backbone(const BackboneOptions& o) {
     << " input=" << o.input_w << "x" << o.input_h << " crop=" << o.crop_w << "x" << o.crop_h
     << " resize=" << (o.resize_area ? "area" : "linear");
   if (!o.logits_layer.empty()) s << " logits_layer=" << o.logits_layer;
-  // libtorch's features depend on the batch size (TorchNet) and may on the device; OpenCV's on
-  // neither. Absent for OpenCV DNN on the CPU, so that older runs' descriptions stand.
-  if (is_torch_model(o.model)) s << " runtime=libtorch batch=" << o.batch;
+  // libtorch's features depend on the batch size (TorchNet), the layout and may on the device;
+  // OpenCV's on neither. Absent for OpenCV DNN on the CPU, so that older runs' descriptions stand.
+  if (is_torch_model(o.model)) {
+    s << " runtime=libtorch batch=" << o.batch;
+    if (TorchResNet::layout_on(parse_device(o.device)) == torch::MemoryFormat::ChannelsLast) s << " layout=channels_last";
+  }
   if (o.device != "cpu") s << " device=" << o.device;
   if (o.precision != "float32") s << " precision=" << o.precision;
   return s.str();

@@ -65,13 +65,22 @@ TorchResNet::Conv fold(const StateDict& sd, const std::string& conv, const std::
   return c;
 }
 
+// On the CPU every convolution goes to oneDNN. torch::conv2d would send the 1x1 convolutions of
+// fewer than 16 images on one thread (half a bottleneck ResNet's work at featurize's batch 6)
+// to its im2col + BLAS path instead, which is slower and calls OpenBLAS, whose own threads make
+// the concurrent passes of TorchNet wait on one another (ResNet-152 ran no faster on 2 passes
+// than on 1).
 torch::Tensor apply(const TorchResNet::Conv& c, const torch::Tensor& x) {
+  if (x.device().is_cpu() && at::hasMKLDNN())
+    return at::mkldnn_convolution(x, c.w, c.b, {c.padding, c.padding}, {c.stride, c.stride}, {1, 1}, c.groups);
   return torch::conv2d(x, c.w, c.b, c.stride, c.padding, 1, c.groups);
 }
 }  // namespace
 
 TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::ScalarType dtype)
-    : device_(device), dtype_(dtype) {
+    : device_(device),
+      dtype_(dtype),
+      layout_(layout_on(device)) {
   const StateDict sd(path);
   stem_ = fold(sd, "conv1", "bn1", 3, 2, 3);
   bottleneck_ = sd.has("layer1.0.conv3.weight");
@@ -110,7 +119,7 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::S
   }
   auto move = [&](Conv& c) {
     if (!c.w.defined()) return;
-    c.w = c.w.to(device_, dtype_);
+    c.w = c.w.to(device_, dtype_).contiguous(layout_);
     c.b = c.b.to(device_, dtype_);
   };
   move(stem_);
@@ -128,7 +137,7 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::S
 
 std::pair<torch::Tensor, torch::Tensor> TorchResNet::forward(const torch::Tensor& input, bool logits) const {
   torch::InferenceMode inference;
-  torch::Tensor x = apply(stem_, input.to(device_, dtype_)).relu_();
+  torch::Tensor x = apply(stem_, input.to(device_, dtype_).contiguous(layout_)).relu_();
   x = torch::max_pool2d(x, 3, 2, 1);
   for (const Block& b : blocks_) {
     const torch::Tensor identity = b.down.w.defined() ? apply(b.down, x) : x;

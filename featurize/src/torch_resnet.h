@@ -5,7 +5,10 @@
 // fc.weight), which scripts/resnet_to_safetensors.py writes from torchvision or any checkpoint.
 // The architecture is read from the names and shapes (bottleneck blocks when layerN.0.conv3
 // exists, blocks per stage, groups from conv2's shape); each batch norm is folded into the
-// convolution before it, as inference allows. Private to featurize (backbone.cpp).
+// convolution before it, as inference allows. On the CPU the activations and weights are kept
+// channels-last (NHWC), the layout oneDNN's convolutions run natively (ResNet-152: 1.2-1.3x
+// NCHW's views/s, docs/featurize.md); the features differ from NCHW's in the last bits only. On a
+// GPU the layout stays NCHW. Private to featurize (backbone.cpp).
 #include <string>
 
 #include <torch/torch.h>
@@ -25,6 +28,10 @@ class TorchResNet {
   int64_t feature_dim() const { return feature_dim_; }
   int64_t classes() const { return fc_w_.defined() ? fc_w_.size(0) : 0; }
   std::string describe() const;  // "resnet-50 (bottleneck 3,4,6,3; groups 1)", for messages
+  // The activations' and weights' layout on a device: channels-last on the CPU, NCHW elsewhere.
+  static torch::MemoryFormat layout_on(torch::Device device) {
+    return device.is_cpu() ? torch::MemoryFormat::ChannelsLast : torch::MemoryFormat::Contiguous;
+  }
 
   struct Conv {  // a convolution with its batch norm folded in
     torch::Tensor w, b;
@@ -37,6 +44,7 @@ class TorchResNet {
  private:
   torch::Device device_;
   torch::ScalarType dtype_;
+  torch::MemoryFormat layout_;  // of the activations and convolution weights
   Conv stem_;
   std::vector<Block> blocks_;
   bool bottleneck_ = false;
