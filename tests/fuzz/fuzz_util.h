@@ -10,18 +10,32 @@
 #include <fstream>
 #include <cstring>
 #include <string>
+#include <system_error>
 
 #include "navforge/formats/error.h"
 
 namespace navforge::fuzz {
 
+// The process's scratch folder, removed when it exits normally (libFuzzer ends its runs with
+// exit(0)); a crash leaves it, with the input that crashed, for a look.
+class ScratchDir {
+ public:
+  ScratchDir() : path_((std::filesystem::temp_directory_path() / ("navforge-fuzz-" + std::to_string(::getpid()))).string()) {
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 inline const std::string& scratch_dir() {
-  static const std::string dir = [] {
-    const auto d = std::filesystem::temp_directory_path() / ("navforge-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d.string();
-  }();
-  return dir;
+  static const ScratchDir dir;
+  return dir.path();
 }
 
 // Writes bytes to scratch_dir()/name (replacing it) and returns the path.
