@@ -130,10 +130,17 @@ def bench_render(args, tmp):
 BF16 = "avx512_bf16" in open("/proc/cpuinfo").read()
 
 
-def bench_cnn(args, tmp, arch, views, batch):
+def export_weights(tmp, arch):
+    """The random (seed 0) torchvision network as tmp/<arch>.safetensors and .onnx, written once."""
     onnx, weights = os.path.join(tmp, arch + ".onnx"), os.path.join(tmp, arch + ".safetensors")
-    subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
-                    arch, "--onnx", onnx, "--safetensors", weights], check=True, capture_output=True)
+    if not os.path.exists(weights):
+        subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
+                        arch, "--onnx", onnx, "--safetensors", weights], check=True, capture_output=True)
+    return onnx, weights
+
+
+def bench_cnn(args, tmp, arch, views, batch):
+    onnx, weights = export_weights(tmp, arch)
     model = export_resnet.make_model(arch, 0)[0]  # the trunk: what featurize runs
     x = torch.rand(views, 3, 224, 224)
     runtimes = [("libtorch", weights, 6, "float32"), ("OpenCV DNN", onnx, batch, "float32")]
@@ -193,10 +200,7 @@ def bench_end_to_end(args, tmp, arch):
         run([args.bin + "/make-grid-world", "--houses", "1", "--min-side", str(args.grid), "--max-side", str(args.grid),
              "--skyboxes", "1024", "--skybox-layout", "faces", "--seed", "3", "--threads", str(args.threads), "-o", world])
     scan = os.path.basename(glob.glob(os.path.join(world, "*_connectivity.json"))[0]).split("_")[0]
-    weights = os.path.join(tmp, arch + ".safetensors")
-    if not os.path.exists(weights):  # bench_cnn writes it when it runs
-        subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "tests", "reference", "export_resnet.py"), "--arch",
-                        arch, "--safetensors", weights], check=True, capture_output=True)
+    weights = export_weights(tmp, arch)[1]
     model = export_resnet.make_model(arch, 0)[0]
     best_nav, best_peer, panos = 0.0, 0.0, 0
     for r in range(args.rounds):  # interleaved, the best of each

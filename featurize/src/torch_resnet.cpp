@@ -78,9 +78,7 @@ torch::Tensor apply(const TorchResNet::Conv& c, const torch::Tensor& x) {
 }  // namespace
 
 TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::ScalarType dtype)
-    : device_(device),
-      dtype_(dtype),
-      layout_(layout_on(device)) {
+    : device_(device), dtype_(dtype) {
   const StateDict sd(path);
   stem_ = fold(sd, "conv1", "bn1", 3, 2, 3);
   bottleneck_ = sd.has("layer1.0.conv3.weight");
@@ -119,7 +117,7 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::S
   }
   auto move = [&](Conv& c) {
     if (!c.w.defined()) return;
-    c.w = c.w.to(device_, dtype_).contiguous(layout_);
+    c.w = c.w.to(device_, dtype_).contiguous(layout_on(device_));
     c.b = c.b.to(device_, dtype_);
   };
   move(stem_);
@@ -137,7 +135,7 @@ TorchResNet::TorchResNet(const std::string& path, torch::Device device, torch::S
 
 std::pair<torch::Tensor, torch::Tensor> TorchResNet::forward(const torch::Tensor& input, bool logits) const {
   torch::InferenceMode inference;
-  torch::Tensor x = apply(stem_, input.to(device_, dtype_).contiguous(layout_)).relu_();
+  torch::Tensor x = apply(stem_, input.to(device_, dtype_).contiguous(layout_on(device_))).relu_();
   x = torch::max_pool2d(x, 3, 2, 1);
   for (const Block& b : blocks_) {
     const torch::Tensor identity = b.down.w.defined() ? apply(b.down, x) : x;

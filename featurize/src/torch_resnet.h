@@ -44,7 +44,6 @@ class TorchResNet {
  private:
   torch::Device device_;
   torch::ScalarType dtype_;
-  torch::MemoryFormat layout_;  // of the activations and convolution weights
   Conv stem_;
   std::vector<Block> blocks_;
   bool bottleneck_ = false;
