@@ -4,10 +4,11 @@
 // a large one), the FLOP rate achieved beside the machine's GEMM rate measured in the same run,
 // the bound the decoder's per-step products, [batch x 512] x [512 x 2048] and smaller, set, and
 // the rate the whole model's products (encoder and decoder) would allow at the GEMM rate.
-//   bench-speaker --shared ../shared [--threads 2] [--batch 64,512] [--paths 2048]
+//   bench-speaker --shared ../shared [--threads 2] [--batch 64,512] [--modes argmax,sample,beam] [--paths 2048]
 // The model is randomly initialised and the features are random (a store is written to a
 // temporary folder): throughput does not depend on the weights, only on the lengths decoded,
 // which are fixed here by capping every instruction at R2R's mean length (29 words).
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -23,14 +24,17 @@
 using namespace navforge;
 
 namespace {
-// Multiply-adds x 2 of the model for one path of T steps and one instruction of L words decoded
-// `rows` times (beam width, or 1).
+// Multiply-adds x 2 that synthesis performs (docs/speaker.md, "Decoding") for one path of T steps
+// and one instruction of L words decoded `rows` times (beam width, or 1): the encoder without the
+// first bi-LSTM's visual products (computed once per (viewpoint, view): visual_flops), the keys and
+// values the decoder's attention reads, and the decoder's steps as step() regroups them.
 double flops(const SpeakerConfig& c, double t, double l, double rows) {
-  const double h = c.hidden, f = c.feature_dim, e = c.word_embedding, v = c.vocab, hh = h / 2;
-  const double enc = t * (2 * 4 * hh * (f + hh) + h * f + 2 * 36 * f + (f + h) * h + 2 * 4 * hh * (h + hh));
-  const double dec_word = 4 * h * (e + h) + h * h + 2 * t * h + 2 * h * h + h * v;
+  const double h = c.hidden, f = c.feature_dim, d = c.store_dim, v = c.vocab, hh = h / 2;
+  const double enc = t * (2 * 4 * hh * (f - d + hh) + h * f + 2 * 36 * f + (f + h) * h + 2 * 4 * hh * (h + hh)) + 2 * t * h * h;
+  const double dec_word = 4 * h * h + 2 * t * h + h * h + h * v;
   return 2 * (enc + rows * l * dec_word);
 }
+double visual_flops(const SpeakerConfig& c) { return 2.0 * 4 * c.hidden * c.store_dim; }  // one (viewpoint, view)
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,9 +42,12 @@ int main(int argc, char** argv) {
   std::string shared = "../shared", tmp = "/tmp/navforge-bench-speaker";
   int threads = 2, limit = 2048, words = 29;
   std::vector<int> batches{64, 512};
+  std::vector<std::string> modes{"argmax", "sample", "beam"};
   app.add_option("--shared", shared)->capture_default_str();
   app.add_option("--threads", threads)->capture_default_str();
   app.add_option("--batch", batches, "paths per forward pass (one run per value)")->delimiter(',')->capture_default_str();
+  app.add_option("--modes", modes, "decoding modes to time (argmax, sample: 6 draws a path, beam: width 5)")
+      ->delimiter(',')->check(CLI::IsMember({"argmax", "sample", "beam"}))->capture_default_str();
   app.add_option("--paths", limit, "paths (R2R val_seen's, repeated to N)")->capture_default_str();
   app.add_option("--words", words, "words per instruction (R2R's mean is 29)")->capture_default_str();
   app.add_option("--tmp", tmp)->capture_default_str();
@@ -86,18 +93,25 @@ int main(int argc, char** argv) {
       steps += double(paths.back().steps.size());
     }
     const double mean_t = steps / double(paths.size());
+    std::set<std::pair<int64_t, int>> action_views;  // the (viewpoint, view) pairs of the paths' actions
+    for (const SpeakerPath& p : paths)
+      for (size_t t = 0; t < p.steps.size(); ++t) {
+        const SpeakerWorld::ActionView a = world.action_view(p, t);
+        if (a.record >= 0) action_views.insert({a.record, a.view});
+      }
     const double gemm = measured_gemm_gflops();
-    std::printf("speaker synthesis: %zu R2R val_seen paths (%.2f steps each), hidden %d, embedding %d, F = %d, vocab %d, "
-                "%d words per instruction, %d threads\n",
-                paths.size(), mean_t, cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, threads);
+    std::printf("speaker synthesis: %zu R2R val_seen paths (%.2f steps each, actions towards %zu (viewpoint, view) pairs), "
+                "hidden %d, embedding %d, F = %d, vocab %d, %d words per instruction, %d threads\n",
+                paths.size(), mean_t, action_views.size(), cfg.hidden, cfg.word_embedding, cfg.feature_dim, cfg.vocab, words, threads);
     std::printf("  GEMM (1024^2 float32, torch): %.1f GFLOP/s\n", gemm);
-    // The decoder's five products per word at a batch's shape, one after another as a step runs
-    // them (their 11 MB of weights do not stay in cache), with one BLAS thread (as each synthesis
-    // worker runs): the bound they put on argmax, the encoder and every other op not counted.
+    // The decoder's three products per word at a batch's shape (step(): the recurrence, the output
+    // layer's half that reads the state, the vocabulary), one after another as a step runs them
+    // (their 7 MB of weights do not stay in cache), with one BLAS thread (as each synthesis worker
+    // runs): the bound they put on argmax, the encoder and every other op not counted.
     auto decoder_bound = [&](int64_t rows, double* gflops) {
       torch::NoGradGuard no_grad;
-      const int64_t h = cfg.hidden, e = cfg.word_embedding, v = cfg.vocab;
-      const std::vector<std::array<int64_t, 2>> shapes{{e, 4 * h}, {h, 4 * h}, {h, h}, {2 * h, h}, {h, v}};
+      const int64_t h = cfg.hidden, v = cfg.vocab;
+      const std::vector<std::array<int64_t, 2>> shapes{{h, 4 * h}, {h, h}, {h, v}};
       std::vector<torch::Tensor> x, w, b;
       double flop = 0;
       for (auto [k, n] : shapes) {
@@ -122,11 +136,12 @@ int main(int argc, char** argv) {
     }
     // argmax; 6 sampled draws a path (examples/prevalent.mk's synthesis: the path encoded once,
     // its 6 rows decoded together); beam 5 (a batch of batch / 5 paths, 5 rows each).
-    struct Run { const char* name; SpeakerDecodeOptions::Mode mode; int rows; };
-    const Run runs[] = {{"argmax", SpeakerDecodeOptions::Mode::kArgmax, 1},
-                        {"sample 6", SpeakerDecodeOptions::Mode::kSample, 6},
-                        {"beam 5", SpeakerDecodeOptions::Mode::kBeam, 5}};
+    struct Run { const char* mode_name; const char* name; SpeakerDecodeOptions::Mode mode; int rows; };
+    const Run runs[] = {{"argmax", "argmax", SpeakerDecodeOptions::Mode::kArgmax, 1},
+                        {"sample", "sample 6", SpeakerDecodeOptions::Mode::kSample, 6},
+                        {"beam", "beam 5", SpeakerDecodeOptions::Mode::kBeam, 5}};
     for (int batch : batches) for (const Run& run : runs) {
+      if (std::find(modes.begin(), modes.end(), run.mode_name) == modes.end()) continue;
       SpeakerDecodeOptions d;
       d.mode = run.mode;
       d.beam = 5;
@@ -145,10 +160,11 @@ int main(int argc, char** argv) {
         for (size_t k = 0; k < (sample ? g.size() : 1); ++k) len += double(g[k].words.size()) + 1, count += 1;
       len /= count;
       // FLOPs per instruction: a sampled path's encoder is shared by its draws.
-      const double per = sample ? flops(cfg, mean_t, len, run.rows) / run.rows : flops(cfg, mean_t, len, run.rows);
+      const double per = (sample ? flops(cfg, mean_t, len, run.rows) / run.rows : flops(cfg, mean_t, len, run.rows)) +
+                         visual_flops(cfg) * double(action_views.size()) / count;
       const double rate = count / dt;
-      // The whole model's products (encoder and decoder) at the GEMM rate: the rate no runtime
-      // that computes every product of this model can pass on these cores.
+      // Those products at the GEMM rate: the rate no runtime that computes them can pass on these
+      // cores.
       std::printf("  batch %4d %-8s %8.1f instructions/s  (%.1f tokens each)  %.1f GFLOP/s = %.2f of GEMM  -> 1M instructions in %.1f h;"
                   " at the GEMM rate %.0f/s\n",
                   d.batch, run.name, rate, len, rate * per / 1e9, rate * per / 1e9 / gemm, 1e6 / rate / 3600, gemm * 1e9 / per);

@@ -23,6 +23,7 @@ add_executable(navforge_tests
   test_nav_env.cpp
   test_follower.cpp
   test_hostile_input.cpp
+  test_nn.cpp
 )
 target_link_libraries(navforge_tests PRIVATE navforge_common navforge_featurize navforge_nn navforge_features_hdf5 navforge_speaker navforge_pipeline navforge_pretrain navforge_world navforge_nav navforge_follower assimp::assimp GTest::gtest_main)
 target_compile_definitions(navforge_tests PRIVATE

@@ -106,9 +106,12 @@ TEST(SpeakerMetrics, EvalToolScoresTheMostCommonInstructionBaseline) {
 }
 
 TEST(SpeakerEncoder, StreamingGivesTheBatchedNumbers) {
-  // Synthesis encodes with each path's views filled on demand (encode_streaming), training with
-  // the batch's views tensor (encode): the same context to the bit, on paths of unequal length
+  // Synthesis encodes with each path's views filled on demand and the first bi-LSTM's visual
+  // products computed apart (encode_streaming), training with the batch's views tensor and
+  // torch's packed LSTM (encode): the same context to float rounding, on paths of unequal length
   // and features from a store (F16, so the action's single view is read on its own path too).
+  // Synthesis computes those visual products once per (viewpoint, view) for all the paths: the
+  // instructions do not depend on which paths are decoded together (as shards are).
   NAVFORGE_NEED_SHARED();
   test::TempDir dir;
   std::vector<R2RPath> records = read_r2r(test::r2r_file("train"));
@@ -151,15 +154,83 @@ TEST(SpeakerEncoder, StreamingGivesTheBatchedNumbers) {
   EXPECT_FALSE(lean.views.defined());
   EXPECT_TRUE(torch::equal(full.actions, lean.actions));
   const SpeakerContext a = model->encode(full.actions, full.views, full.lengths);
-  const SpeakerContext b = model->encode_streaming(lean.actions, lean.lengths, [&](int64_t i, float* views) {
+  const SpeakerDecodingWeights w = model->decoding_weights();
+  const int64_t b = lean.actions.size(0), t = lean.actions.size(1);
+  auto visual = model->action_visual_products(w, lean.actions.narrow(2, 0, c.store_dim).reshape({b * t, c.store_dim})).view({b, t, -1});
+  const SpeakerContext s = model->encode_streaming(w, lean.actions, visual, lean.lengths, [&](int64_t i, float* views) {
     world.fill(*ptrs[size_t(i)], views, nullptr);
   });
-  EXPECT_TRUE(torch::equal(a.ctx, b.ctx));
-  EXPECT_TRUE(torch::equal(a.mask, b.mask));
-  EXPECT_TRUE(torch::equal(a.h0, b.h0));
-  EXPECT_TRUE(torch::equal(a.c0, b.c0));
+  auto close = [](const torch::Tensor& x, const torch::Tensor& y) { return torch::allclose(x, y, 1e-4, 1e-5); };
+  EXPECT_TRUE(close(a.ctx, s.ctx)) << (a.ctx - s.ctx).abs().max().item<float>();
+  EXPECT_TRUE(torch::equal(a.mask, s.mask));
+  EXPECT_TRUE(close(a.h0, s.h0)) << (a.h0 - s.h0).abs().max().item<float>();
+  EXPECT_TRUE(close(a.c0, s.c0)) << (a.c0 - s.c0).abs().max().item<float>();
+
+  R2RVocab vocab([&] {
+    std::vector<std::string> words{"<PAD>", "<UNK>", "<EOS>"};
+    while (int(words.size()) < c.vocab - 1) words.push_back("w" + std::to_string(words.size()));
+    return words;  // <BOS> appended: c.vocab words
+  }());
+  ASSERT_EQ(int(vocab.size()), c.vocab);
+  SpeakerDecodeOptions o;
+  o.batch = 3;
+  o.max_length = 12;
+  std::vector<int64_t> ids(paths.size());
+  std::iota(ids.begin(), ids.end(), 0);
+  auto all = generate_instructions(model, world, paths, ids, vocab, o);
+  for (size_t at = 0; at < paths.size(); at += 3) {  // as three shards of whole batches
+    const size_t end = std::min(paths.size(), at + 3);
+    auto part = generate_instructions(model, world, {paths.begin() + long(at), paths.begin() + long(end)},
+                                      {ids.begin() + long(at), ids.begin() + long(end)}, vocab, o);
+    for (size_t i = at; i < end; ++i) {
+      EXPECT_EQ(all[i][0].words, part[i - at][0].words) << "path " << i;
+      EXPECT_EQ(all[i][0].logprob, part[i - at][0].logprob) << "path " << i;
+    }
+  }
   model->train();
-  EXPECT_THROW(model->encode_streaming(lean.actions, lean.lengths, [](int64_t, float*) {}), std::logic_error);
+  EXPECT_THROW(model->encode_streaming(w, lean.actions, visual, lean.lengths, [](int64_t, float*) {}), std::logic_error);
+}
+
+TEST(SpeakerDecoder, StepIsTeacherForcedDecodeOneWordAtATime) {
+  // step() regroups decode()'s products (a word table for the LSTM's input product; the
+  // attention's query and output products applied to the encoder states once): stepping through
+  // the words from the encoder's state gives decode()'s logits (torch's LSTM over the whole
+  // sequence) at every position, to float rounding, with a masked step in the shorter paths.
+  SpeakerConfig c;
+  c.feature_dim = 24;
+  c.store_dim = 16;
+  c.vocab = 40;
+  c.hidden = 32;
+  c.word_embedding = 12;
+  torch::manual_seed(7);
+  Speaker model(c);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  const int64_t b = 5, t = 4, l = 9;
+  SpeakerContext e;
+  e.ctx = torch::randn({b, t, c.hidden});
+  auto lengths = torch::tensor({4, 2, 3, 1, 4}, torch::kLong);
+  e.mask = torch::arange(t).unsqueeze(0) < lengths.unsqueeze(1);
+  e.ctx = e.ctx * e.mask.unsqueeze(2);  // the encoder's states are zero past a path's length
+  e.h0 = torch::randn({1, b, c.hidden});
+  e.c0 = torch::randn({1, b, c.hidden});
+  auto words = torch::randint(3, c.vocab, {b, l}, torch::kLong);
+  const torch::Tensor teacher = model->decode(e, words);  // [B, L, V]
+  const SpeakerDecodingWeights w = model->decoding_weights();
+  const SpeakerContext d = model->for_decoding(e);
+  torch::Tensor h = e.h0[0], cell = e.c0[0];
+  for (int64_t i = 0; i < l; ++i) {
+    const torch::Tensor stepped = model->step(w, d, words.select(1, i), h, cell);
+    EXPECT_TRUE(torch::allclose(stepped, teacher.select(1, i), 1e-4, 1e-5)) << "word " << i << ": max difference "
+        << (stepped - teacher.select(1, i)).abs().max().item<float>();
+  }
+  // select() and repeat() keep the rows' prepared states with them.
+  const SpeakerContext r = d.repeat(2).select(torch::tensor({3, 8}, torch::kLong));  // items 1 and 4
+  EXPECT_TRUE(torch::equal(r.keys, d.keys.index_select(0, torch::tensor({1, 4}, torch::kLong))));
+  EXPECT_TRUE(torch::equal(r.values[1], d.values[4]));
+  EXPECT_TRUE(torch::equal(r.h0[0][0], e.h0[0][1]));
+  model->train();
+  EXPECT_THROW(model->decoding_weights(), std::logic_error);
 }
 
 // The sampler's word against the rule written out with a comparison sort (the code before the

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <unordered_map>
 
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
@@ -74,6 +75,17 @@ void mask_specials(torch::Tensor& logits, const R2RVocab& vocab) {
                      -std::numeric_limits<float>::infinity());
 }
 
+// Each row's first largest entry ([N, V] CPU float): torch's argmax, a loop (torch's took 0.1 ms
+// for 64 rows of 992).
+torch::Tensor first_argmax(const torch::Tensor& x) {
+  const int64_t n = x.size(0), v = x.size(1);
+  auto out = torch::empty({n}, torch::kLong);
+  const float* p = x.data_ptr<float>();
+  int64_t* o = out.data_ptr<int64_t>();
+  for (int64_t r = 0; r < n; ++r, p += v) o[r] = std::max_element(p, p + v) - p;
+  return out;
+}
+
 // Argmax (k = 1) or k samples per path. Rows that have said EOS leave the batch at once: a batch
 // runs as many steps as its longest instruction, and with sampling nearly every batch of 384 rows
 // has one that runs to --max-length (80 words against a mean of 29), so computing finished rows
@@ -81,12 +93,13 @@ void mask_specials(torch::Tensor& logits, const R2RVocab& vocab) {
 // Here that left every number as it was (prevalent.mk's first shard, 66,816 sampled instructions:
 // the same bytes as decoding every row to the end); where a GEMM's rounding depends on its row
 // count, the numbers still depend only on the batch, not on --threads.
-std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, const SpeakerContext& enc, const R2RVocab& vocab,
+std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, const SpeakerDecodingWeights& dw,
+                                                     const SpeakerContext& enc, const R2RVocab& vocab,
                                                      const std::vector<int64_t>& ids, const SpeakerDecodeOptions& o, int k) {
   const int64_t n = int64_t(ids.size()), rows = n * k;
   const bool sample = o.mode == SpeakerDecodeOptions::Mode::kSample;
   SpeakerContext e = enc.repeat(k);
-  torch::Tensor h = e.h0, c = e.c0;
+  torch::Tensor h = e.h0[0], c = e.c0[0];
   auto words = torch::full({rows}, int64_t(vocab.bos()), torch::kLong).to(e.ctx.device());
   std::vector<GeneratedInstruction> out(static_cast<size_t>(rows));
   std::vector<int64_t> live(static_cast<size_t>(rows));  // the row (path i * k + draw) at each batch position
@@ -94,7 +107,7 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
   WordOrderScratch scratch;
   for (int t = 0; t <= o.max_length && !live.empty(); ++t) {
     const int64_t m = int64_t(live.size());
-    auto logits = model->step(e, words, h, c);
+    auto logits = model->step(dw, e, words, h, c);
     mask_specials(logits, vocab);
     if (t == o.max_length) {  // only EOS is left to say
       logits.fill_(-std::numeric_limits<float>::infinity());
@@ -103,7 +116,7 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
     auto logp = torch::log_softmax(logits, -1).to(torch::kCPU).contiguous();
     torch::Tensor chosen;
     if (!sample) {
-      chosen = logp.argmax(-1);
+      chosen = first_argmax(logp);
     } else {
       auto probs = torch::softmax(logits.to(torch::kCPU) / o.temperature, -1).contiguous();
       chosen = torch::empty({m}, torch::kLong);
@@ -129,10 +142,9 @@ std::vector<std::vector<GeneratedInstruction>> greedy_or_sample(Speaker& model, 
     }
     if (int64_t(staying.size()) < m && !staying.empty()) {
       auto sel = torch::tensor(staying, torch::kLong).to(e.ctx.device());
-      e.ctx = e.ctx.index_select(0, sel);
-      e.mask = e.mask.index_select(0, sel);
-      h = h.index_select(1, sel);
-      c = c.index_select(1, sel);
+      e = e.select(sel);
+      h = h.index_select(0, sel);
+      c = c.index_select(0, sel);
       chosen = chosen.index_select(0, sel.to(chosen.device()));
       for (size_t q = 0; q < staying.size(); ++q) live[q] = live[size_t(staying[q])];
     }
@@ -150,12 +162,13 @@ struct Hypothesis {
   double rank;  // logprob / (length + 1)^alpha
 };
 
-std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const SpeakerContext& enc, const R2RVocab& vocab,
-                                                int64_t n, const SpeakerDecodeOptions& o) {
+std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const SpeakerDecodingWeights& dw,
+                                                const SpeakerContext& enc, const R2RVocab& vocab, int64_t n,
+                                                const SpeakerDecodeOptions& o) {
   const int64_t b = o.beam;
   const double ninf = -std::numeric_limits<double>::infinity();
   SpeakerContext e = enc.repeat(b);
-  torch::Tensor h = e.h0, c = e.c0;
+  torch::Tensor h = e.h0[0], c = e.c0[0];
   const auto device = e.ctx.device();
   auto words = torch::full({n * b}, int64_t(vocab.bos()), torch::kLong).to(device);
   std::vector<double> score(static_cast<size_t>(n * b), ninf);
@@ -165,7 +178,7 @@ std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const
   std::vector<char> done(static_cast<size_t>(n), 0);
   auto rank = [&](double lp, size_t len) { return o.length_penalty == 0 ? lp : lp / std::pow(double(len + 1), o.length_penalty); };
   for (int t = 0; t <= o.max_length; ++t) {
-    auto logits = model->step(e, words, h, c);
+    auto logits = model->step(dw, e, words, h, c);
     mask_specials(logits, vocab);
     if (t == o.max_length) {
       logits.fill_(-std::numeric_limits<float>::infinity());
@@ -212,8 +225,8 @@ std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const
     }
     if (std::all_of(done.begin(), done.end(), [](char d) { return d != 0; })) break;
     auto sel = torch::tensor(src, torch::kLong).to(device);
-    h = h.index_select(1, sel);
-    c = c.index_select(1, sel);
+    h = h.index_select(0, sel);
+    c = c.index_select(0, sel);
     words = torch::tensor(next, torch::kLong).to(device);
     score = std::move(nscore);
     hist = std::move(nhist);
@@ -226,6 +239,59 @@ std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const
   }
   return res;
 }
+// The first bi-LSTM's visual products (SpeakerImpl::action_visual_products) of every (viewpoint,
+// view) the paths take an action towards, computed once for a decoding run: PREVALENT's 178,300
+// paths take about a million actions towards some 30,000 (viewpoint, view) pairs. Rows are
+// computed 64 at a time, the last group padded with zeros, so every product has the same shape,
+// [64, D] x [D, 4H], on a single-threaded BLAS: a row's numbers do not depend on which rows
+// share its product, and so neither on the paths decoded beside it nor on the sharding (tested).
+class ActionVisualTable {
+ public:
+  ActionVisualTable(Speaker& model, const SpeakerDecodingWeights& w, const SpeakerWorld& world,
+                    const std::vector<SpeakerPath>& paths, int threads, torch::Device device)
+      : world_(world) {
+    const int64_t d = world.store_dim();
+    if (d == 0) return;
+    std::vector<SpeakerWorld::ActionView> order;
+    for (const SpeakerPath& p : paths)
+      for (size_t t = 0; t < p.steps.size(); ++t) {
+        const SpeakerWorld::ActionView a = world.action_view(p, t);
+        if (a.record >= 0 && row_of_.emplace(key(a), int64_t(order.size())).second) order.push_back(a);
+      }
+    const int64_t n = int64_t(order.size()), groups = (n + kGroup - 1) / kGroup;
+    std::vector<torch::Tensor> parts(static_cast<size_t>(groups));
+    parallel_for(size_t(groups), device.is_cpu() ? std::max(1, threads) : 1, [&](size_t gi) {
+      torch::NoGradGuard no_grad;
+      auto visual = torch::zeros({kGroup, d});
+      for (int64_t r = 0; r < kGroup && int64_t(gi) * kGroup + r < n; ++r)
+        world.read_view(order[gi * size_t(kGroup) + size_t(r)], visual[r].data_ptr<float>());
+      parts[gi] = model->action_visual_products(w, visual.to(device));
+    });
+    parts.push_back(torch::zeros({1, 4 * int64_t(model->config().hidden)}, device));  // for STOP and padding
+    zero_row_ = groups * kGroup;
+    rows_ = torch::cat(parts, 0);
+  }
+  // [B, T, 4H] for a batch of paths padded to T steps; undefined without a store.
+  torch::Tensor batch(const std::vector<const SpeakerPath*>& paths, int64_t t) const {
+    if (!rows_.defined()) return {};
+    std::vector<int64_t> idx(paths.size() * size_t(t), zero_row_);
+    for (size_t i = 0; i < paths.size(); ++i)
+      for (size_t s = 0; s < paths[i]->steps.size(); ++s) {
+        const SpeakerWorld::ActionView a = world_.action_view(*paths[i], s);
+        if (a.record >= 0) idx[i * size_t(t) + s] = row_of_.at(key(a));
+      }
+    return rows_.index_select(0, torch::tensor(idx, torch::kLong).to(rows_.device())).view({int64_t(paths.size()), t, -1});
+  }
+
+ private:
+  static constexpr int64_t kGroup = 64;
+  static uint64_t key(const SpeakerWorld::ActionView& a) { return uint64_t(a.record) * kNumViews + uint64_t(a.view); }
+  const SpeakerWorld& world_;
+  std::unordered_map<uint64_t, int64_t> row_of_;
+  torch::Tensor rows_;
+  int64_t zero_row_ = 0;
+};
+
 }  // namespace
 
 std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& model, const SpeakerWorld& world,
@@ -237,6 +303,10 @@ std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& mo
   if (o.mode == SpeakerDecodeOptions::Mode::kBeam && o.per_path > o.beam)
     throw OptionError("per_path", "beam search gives at most beam instructions per path");
   model->eval();
+  const SpeakerDecodingWeights dw = [&] {
+    torch::NoGradGuard no_grad;
+    return model->decoding_weights();
+  }();
   // Workers decode whole batches, each with a single-threaded BLAS: a batch's numbers then do
   // not depend on --threads (a multi-threaded GEMM rounds differently with its thread count),
   // and small per-step products run without synchronisation.
@@ -244,19 +314,21 @@ std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& mo
   std::vector<std::vector<std::vector<GeneratedInstruction>>> parts(batches);
   {
     ScopedBlasThreads single(1);
+    const ActionVisualTable visual(model, dw, world, paths, o.threads, device);
     parallel_for(batches, device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
       torch::NoGradGuard no_grad;
       const size_t at = bi * size_t(o.batch), end = std::min(paths.size(), at + size_t(o.batch));
       std::vector<const SpeakerPath*> ptrs;
       for (size_t i = at; i < end; ++i) ptrs.push_back(&paths[i]);
       SpeakerBatch b = make_speaker_batch(world, ptrs, device, /*with_views=*/false);
-      SpeakerContext e = model->encode_streaming(b.actions, b.lengths, [&](int64_t i, float* views) {
+      auto visual_products = visual.batch(ptrs, b.actions.size(1));
+      SpeakerContext e = model->for_decoding(model->encode_streaming(dw, b.actions, visual_products, b.lengths, [&](int64_t i, float* views) {
         world.fill(*ptrs[size_t(i)], views, nullptr);
-      });
+      }));
       std::vector<int64_t> ids(path_ids.begin() + long(at), path_ids.begin() + long(end));
       parts[bi] = o.mode == SpeakerDecodeOptions::Mode::kBeam
-                      ? beam_search(model, e, vocab, int64_t(end - at), o)
-                      : greedy_or_sample(model, e, vocab, ids, o, o.mode == SpeakerDecodeOptions::Mode::kArgmax ? 1 : o.per_path);
+                      ? beam_search(model, dw, e, vocab, int64_t(end - at), o)
+                      : greedy_or_sample(model, dw, e, vocab, ids, o, o.mode == SpeakerDecodeOptions::Mode::kArgmax ? 1 : o.per_path);
     });
   }
   std::vector<std::vector<GeneratedInstruction>> out;

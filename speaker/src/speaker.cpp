@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "navforge/formats/json_io.h"
+#include "navforge/nn/inference_ops.h"
 #include "navforge/nn/torch_io.h"
 #include "navforge/sampler/geometry.h"
 
@@ -29,10 +30,22 @@ SpeakerConfig SpeakerConfig::from_json(const nlohmann::json& j) {
   return c;
 }
 
+namespace {
+// [B, T] bool: true at the steps of each path (lengths [B] on the CPU).
+torch::Tensor steps_within(const torch::Tensor& lengths, int64_t t) {
+  return torch::arange(t).unsqueeze(0) < lengths.to(torch::kLong).unsqueeze(1);
+}
+}  // namespace
+
 SpeakerContext SpeakerContext::repeat(int64_t k) const {
   if (k == 1) return *this;
-  return {ctx.repeat_interleave(k, 0), mask.repeat_interleave(k, 0), h0.repeat_interleave(k, 1),
-          c0.repeat_interleave(k, 1)};
+  auto rep = [k](const torch::Tensor& x, int64_t dim) { return x.defined() ? x.repeat_interleave(k, dim) : x; };
+  return {rep(ctx, 0), rep(mask, 0), rep(h0, 1), rep(c0, 1), rep(keys, 0), rep(values, 0)};
+}
+
+SpeakerContext SpeakerContext::select(torch::Tensor rows) const {
+  auto sel = [&rows](const torch::Tensor& x, int64_t dim) { return x.defined() ? x.index_select(dim, rows) : x; };
+  return {sel(ctx, 0), sel(mask, 0), sel(h0, 1), sel(c0, 1), sel(keys, 0), sel(values, 0)};
 }
 
 SpeakerImpl::SpeakerImpl(const SpeakerConfig& c) : c_(c) {
@@ -74,7 +87,7 @@ torch::Tensor SpeakerImpl::attend_views(torch::Tensor v, torch::Tensor q) {
 }
 
 SpeakerContext SpeakerImpl::encode_rest(torch::Tensor ctx, torch::Tensor seen, torch::Tensor lengths) {
-  const int64_t b = ctx.size(0), t = ctx.size(1);
+  const int64_t t = ctx.size(1);
   namespace rnn = torch::nn::utils::rnn;
   auto x = drop_(torch::tanh(view_out_(torch::cat({seen, ctx}, -1))));
   auto out2 = lstm2_->forward_with_packed_input(rnn::pack_padded_sequence(x, lengths, true, false));
@@ -82,8 +95,7 @@ SpeakerContext SpeakerImpl::encode_rest(torch::Tensor ctx, torch::Tensor seen, t
   auto hn = std::get<0>(std::get<1>(out2)), cn = std::get<1>(std::get<1>(out2));  // [2, B, H/2]
   SpeakerContext e;
   e.ctx = drop_(enc);
-  e.mask = torch::arange(t).unsqueeze(0).expand({b, t}) < lengths.to(torch::kLong).unsqueeze(1);
-  e.mask = e.mask.to(ctx.device());
+  e.mask = steps_within(lengths, t).to(ctx.device());
   e.h0 = torch::cat({hn[0], hn[1]}, -1).unsqueeze(0);
   e.c0 = torch::cat({cn[0], cn[1]}, -1).unsqueeze(0);
   return e;
@@ -98,10 +110,44 @@ SpeakerContext SpeakerImpl::encode(torch::Tensor actions, torch::Tensor views, t
   return encode_rest(ctx, seen, lengths);
 }
 
-SpeakerContext SpeakerImpl::encode_streaming(torch::Tensor actions, torch::Tensor lengths, const ViewFiller& fill_views) {
+torch::Tensor SpeakerImpl::action_visual_products(const SpeakerDecodingWeights& w, torch::Tensor visual) {
+  return torch::mm(visual, w.lstm1_visual.t());
+}
+
+SpeakerImpl::BiLstmOutput SpeakerImpl::bilstm_from_input_products(torch::Tensor x, const torch::Tensor (&w_hh)[2],
+                                                                  torch::Tensor lengths) {
+  const int64_t b = x.size(0), t = x.size(1), hh = w_hh[0].size(1);
+  auto valid = torch::arange(t).unsqueeze(0) < lengths.unsqueeze(1);  // [B, T]
+  BiLstmOutput r;
+  r.out = torch::zeros({b, t, 2 * hh}, x.options());
+  for (int dir = 0; dir < 2; ++dir) {
+    auto w = w_hh[dir].t();
+    auto gx = x.narrow(2, dir * 4 * hh, 4 * hh);
+    auto h = torch::zeros({b, hh}, x.options()), c = torch::zeros({b, hh}, x.options());
+    for (int64_t s = 0; s < t; ++s) {
+      const int64_t at = dir ? t - 1 - s : s;
+      auto g = torch::addmm(gx.select(1, at), h, w).chunk(4, 1);  // torch's order: i, f, g, o
+      auto c_next = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * tanh_by_sigmoid(g[2]);
+      auto h_next = torch::sigmoid(g[3]) * tanh_by_sigmoid(c_next);
+      auto m = valid.select(1, at).unsqueeze(1);  // a path's state stays as it is past its length
+      c = torch::where(m, c_next, c);
+      h = torch::where(m, h_next, h);
+      r.out.select(1, at).narrow(1, dir * hh, hh).copy_(h_next * m);
+    }
+    r.h[dir] = h;
+    r.c[dir] = c;
+  }
+  return r;
+}
+
+SpeakerContext SpeakerImpl::encode_streaming(const SpeakerDecodingWeights& w, torch::Tensor actions,
+                                             torch::Tensor visual_products, torch::Tensor lengths, const ViewFiller& fill_views) {
   if (is_training()) throw std::logic_error("encode_streaming is for inference (eval mode)");
-  const int64_t b = actions.size(0), t = actions.size(1), f = actions.size(2);
-  auto [ctx, q] = encode_actions(actions, lengths);
+  const int64_t b = actions.size(0), t = actions.size(1), f = actions.size(2), d = c_.store_dim;
+  auto x = torch::addmm(w.lstm1_bias, actions.narrow(2, d, f - d).reshape({b * t, f - d}), w.lstm1_orientation.t()).view({b, t, -1});
+  if (d > 0) x += visual_products;
+  auto ctx = bilstm_from_input_products(x, w.lstm1_hh, lengths.to(x.device())).out;
+  auto q = view_in_(ctx);
   // Steps past a path's length attend over zero views in encode(), which gives zero.
   auto seen = torch::zeros({b, t, f}, q.options());
   auto buffer = torch::empty({t, kNumViews, f});
@@ -109,9 +155,19 @@ SpeakerContext SpeakerImpl::encode_streaming(torch::Tensor actions, torch::Tenso
   for (int64_t i = 0; i < b; ++i) {
     fill_views(i, buffer.data_ptr<float>());
     auto v = buffer.narrow(0, 0, len[i]).to(q.device());
-    seen[i].narrow(0, 0, len[i]).copy_(attend_views(v, q[i].narrow(0, 0, len[i])));
+    auto attn = torch::softmax(batched_dot(v, q[i].narrow(0, 0, len[i]).contiguous()), -1);  // [T_i, 36]
+    seen[i].narrow(0, 0, len[i]).copy_(batched_weighted_sum(attn, v));
   }
-  return encode_rest(ctx, seen, lengths);
+  // encode_rest()'s function.
+  auto x2 = tanh_by_sigmoid(view_out_(torch::cat({seen, ctx}, -1)));
+  auto g2 = torch::addmm(w.lstm2_bias, x2.reshape({b * t, x2.size(2)}), w.lstm2_input.t()).view({b, t, -1});
+  BiLstmOutput r = bilstm_from_input_products(g2, w.lstm2_hh, lengths.to(x.device()));
+  SpeakerContext e;
+  e.ctx = r.out;
+  e.mask = steps_within(lengths, t).to(x.device());
+  e.h0 = torch::cat({r.h[0], r.h[1]}, -1).unsqueeze(0);
+  e.c0 = torch::cat({r.c[0], r.c[1]}, -1).unsqueeze(0);
+  return e;
 }
 
 torch::Tensor SpeakerImpl::attend_words(torch::Tensor q, const SpeakerContext& e) {
@@ -129,12 +185,46 @@ torch::Tensor SpeakerImpl::decode(const SpeakerContext& e, torch::Tensor words) 
   return project_(drop_(attend_words(out, e)));
 }
 
-torch::Tensor SpeakerImpl::step(const SpeakerContext& e, torch::Tensor words, torch::Tensor& h, torch::Tensor& c) {
-  auto emb = drop_(embedding_(words.unsqueeze(1)));            // [N, 1, E]
-  auto r = decoder_->forward(emb, std::make_tuple(h, c));
-  h = std::get<0>(std::get<1>(r));
-  c = std::get<1>(std::get<1>(r));
-  return project_(drop_(attend_words(std::get<0>(r), e))).squeeze(1);  // [N, V]
+SpeakerDecodingWeights SpeakerImpl::decoding_weights() {
+  if (is_training()) throw std::logic_error("decoding_weights is for inference (eval mode)");
+  torch::NoGradGuard no_grad;
+  SpeakerDecodingWeights w;
+  auto p1 = lstm1_->named_parameters();
+  auto input = torch::cat({p1["weight_ih_l0"], p1["weight_ih_l0_reverse"]}, 0);  // [4H, F]
+  w.lstm1_visual = input.narrow(1, 0, c_.store_dim).contiguous();
+  w.lstm1_orientation = input.narrow(1, c_.store_dim, c_.feature_dim - c_.store_dim).contiguous();
+  w.lstm1_bias = torch::cat({p1["bias_ih_l0"] + p1["bias_hh_l0"], p1["bias_ih_l0_reverse"] + p1["bias_hh_l0_reverse"]});
+  w.lstm1_hh[0] = p1["weight_hh_l0"];
+  w.lstm1_hh[1] = p1["weight_hh_l0_reverse"];
+  auto p2 = lstm2_->named_parameters();
+  w.lstm2_input = torch::cat({p2["weight_ih_l0"], p2["weight_ih_l0_reverse"]}, 0);
+  w.lstm2_bias = torch::cat({p2["bias_ih_l0"] + p2["bias_hh_l0"], p2["bias_ih_l0_reverse"] + p2["bias_hh_l0_reverse"]});
+  w.lstm2_hh[0] = p2["weight_hh_l0"];
+  w.lstm2_hh[1] = p2["weight_hh_l0_reverse"];
+  auto param = [&](const char* name) { return decoder_->named_parameters()[name]; };
+  w.word_gates = torch::addmm(param("bias_ih_l0") + param("bias_hh_l0"), embedding_->weight, param("weight_ih_l0").t());
+  w.w_hh = param("weight_hh_l0");
+  w.w_out_state = word_out_->weight.narrow(1, c_.hidden, c_.hidden);  // word_out reads [weighted; state]
+  return w;
+}
+
+SpeakerContext SpeakerImpl::for_decoding(const SpeakerContext& e) {
+  if (is_training()) throw std::logic_error("for_decoding is for inference (eval mode)");
+  SpeakerContext d = e;
+  d.keys = torch::matmul(e.ctx, word_in_->weight);                                     // ctx_t W_in
+  d.values = torch::matmul(e.ctx, word_out_->weight.narrow(1, 0, c_.hidden).t());  // W_a ctx_t
+  return d;
+}
+
+torch::Tensor SpeakerImpl::step(const SpeakerDecodingWeights& w, const SpeakerContext& e, torch::Tensor words,
+                                torch::Tensor& h, torch::Tensor& c) {
+  auto gates = torch::addmm(w.word_gates.index_select(0, words), h, w.w_hh.t()).chunk(4, 1);  // torch's order: i, f, g, o
+  c = torch::sigmoid(gates[1]) * c + torch::sigmoid(gates[0]) * tanh_by_sigmoid(gates[2]);
+  h = torch::sigmoid(gates[3]) * tanh_by_sigmoid(c);
+  auto scores = batched_dot(e.keys, h);  // [N, T]
+  auto attn = torch::softmax(scores.masked_fill(~e.mask, -std::numeric_limits<float>::infinity()), -1);
+  auto attended = batched_weighted_sum(attn, e.values);  // [N, H]
+  return project_(tanh_by_sigmoid(torch::addmm(attended, h, w.w_out_state.t())));
 }
 
 }  // namespace navforge

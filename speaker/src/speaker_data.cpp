@@ -72,4 +72,12 @@ void SpeakerWorld::fill(const SpeakerPath& p, float* views, float* actions) cons
   }
 }
 
+SpeakerWorld::ActionView SpeakerWorld::action_view(const SpeakerPath& p, size_t t) const {
+  const StepAction& s = p.steps.at(t);
+  if (!store_ || s.action == 0) return {};
+  return {int64_t(store_->index_of(feature_key(p.scan, graphs_.at(p.scan).id(s.viewpoint)))), s.action_view};
+}
+
+void SpeakerWorld::read_view(const ActionView& a, float* out) const { store_->get_view(size_t(a.record), a.view, out); }
+
 }  // namespace navforge

@@ -39,6 +39,14 @@ class SpeakerWorld {
   // rows past T are left as they are. Either may be null: without views only each step's action
   // view is read from the store.
   void fill(const SpeakerPath& p, float* views, float* actions) const;
+  // What step t's action feature reads from the store: the record of the step's viewpoint and
+  // the view the action goes towards; record -1 for STOP and without a store.
+  struct ActionView {
+    int64_t record = -1;
+    int view = 0;
+  };
+  ActionView action_view(const SpeakerPath& p, size_t t) const;
+  void read_view(const ActionView& a, float* out) const;  // the view's D stored features
 
  private:
   std::map<std::string, HouseGraph> graphs_;
