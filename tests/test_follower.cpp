@@ -5,6 +5,7 @@
 // training deterministic and resumable. PREVALENT's two language inputs: the follower's BERT
 // tokens give, through the pre-trained encoder, exactly the word features `encode` wrote; the
 // fine-tuned follower starts from the checkpoint's encoder; both train and decode.
+#include <algorithm>
 #include <filesystem>
 
 #include "navforge/follower/training.h"
@@ -85,6 +86,38 @@ TEST_F(FollowerTraining, BadInputsAreNamed) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("train24.json"), std::string::npos) << r.output;  // not a checkpoint at all: named
   EXPECT_FALSE(fs::exists(dir_.file("never.json")));
+  r = test::run(train_cmd(dir_.file("z"), 5, "--aug-mixing alternate"));  // nothing to alternate with
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--aug"), std::string::npos) << r.output;
+}
+
+// --aug-mixing: pool is the one seeded order over human + aug episodes that training always drew;
+// alternate gives human batches at even iterations and aug batches at odd ones, each pool visited
+// once per its own epoch.
+TEST(FollowerBatches, PoolIsOneOrderAlternateTakesTurns) {
+  const size_t human = 40, aug = 100;
+  const int64_t batch = 8;
+  FollowerBatches pool(human, aug, batch, 3, "pool");
+  EpochBatches one(human + aug, batch, 3, EpochBatches::Short::kWrap);
+  for (int64_t it = 0; it < 40; ++it) EXPECT_EQ(pool.batch(it), one.batch(it)) << it;
+  FollowerBatches alt(human, aug, batch, 3, "alternate");
+  std::vector<int> seen_human(human, 0), seen_aug(aug, 0);
+  for (int64_t it = 0; it < 2 * int64_t(aug / batch); ++it) {  // 12 aug batches, 12 human ones (1.2 human epochs)
+    const std::vector<size_t> b = alt.batch(it);
+    ASSERT_EQ(b.size(), size_t(batch));
+    for (size_t i : b) {
+      if (it % 2 == 0) {
+        ASSERT_LT(i, human) << it;
+        if (it / 2 < int64_t(human / batch)) ++seen_human[i];  // the first human epoch
+      } else {
+        ASSERT_GE(i, human) << it;
+        ++seen_aug[i - human];
+      }
+    }
+  }
+  EXPECT_EQ(std::count(seen_human.begin(), seen_human.end(), 1), int64_t(human));
+  EXPECT_EQ(std::count(seen_aug.begin(), seen_aug.end(), 1), int64_t(12 * batch));  // 96 of 100: no wrap yet
+  EXPECT_EQ(alt.batch(5), FollowerBatches(human, aug, batch, 3, "alternate").batch(5));  // resumable: a function of it
 }
 
 // The follower's dropout (nn/dropout.h) is torch::nn::Dropout's distribution: in training about p

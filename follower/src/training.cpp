@@ -444,13 +444,13 @@ torch::Tensor a2c_loss(Follower& model, NavEnv& env, const Batch& part, const Fo
 // EnvDrop's feedback), its validation (greedy rollouts: SR, then SPL, pick the best) and
 // checkpoints, for run_training.
 struct FollowerTrainer : Trainer {
-  FollowerTrainer(const FollowerTrainOptions& o, NavEnv& env, const std::vector<FollowerEpisode>& train,
+  FollowerTrainer(const FollowerTrainOptions& o, NavEnv& env, const std::vector<FollowerEpisode>& train, size_t human,
                   const std::vector<FollowerEpisode>& val, const FollowerConfig& cfg, const std::vector<std::string>& words,
                   Follower& model, torch::optim::Adam& opt, const nlohmann::ordered_json& extra, bool teacher_forcing,
                   bool with_a2c, torch::Device device)
       : o(o), env(env), train(train), val(val), cfg(cfg), words(words), model(model), opt(opt), extra(extra),
         teacher_forcing(teacher_forcing), with_a2c(with_a2c), device(device),
-        batches(train.size(), o.batch, o.seed, EpochBatches::Short::kWrap) {}
+        batches(human, train.size() - human, o.batch, o.seed, o.aug_mixing) {}
 
   double step(int64_t it) override {
     Batch part;
@@ -494,7 +494,7 @@ struct FollowerTrainer : Trainer {
   const nlohmann::ordered_json& extra;
   const bool teacher_forcing, with_a2c;
   const torch::Device device;
-  EpochBatches batches;  // epoch orders drawn from (seed, epoch): a resumed run draws the same
+  FollowerBatches batches;  // epoch orders drawn from (seed, epoch): a resumed run draws the same
   StepInputs in;
   double best_sr = -1, best_spl = -1;
 };
@@ -509,6 +509,9 @@ void check_follower_options(const FollowerTrainOptions& o) {
   require_positive("log_every", o.log_every);
   require_positive("lr", o.lr);
   require_positive("max_steps", o.max_steps);
+  if (o.aug_mixing != "pool" && o.aug_mixing != "alternate")
+    throw OptionError("aug_mixing", "'" + o.aug_mixing + "' is not pool or alternate");
+  if (o.aug_mixing == "alternate" && o.aug_files.empty()) throw OptionError("aug_mixing", "alternate needs --aug");
   if (o.feedback != "teacher" && o.feedback != "sample" && o.feedback != "student")
     throw OptionError("feedback", "'" + o.feedback + "' is not sample, teacher or student");
   if (o.model.hidden < 2 || o.model.hidden % 2) throw OptionError("hidden", "must be an even number of at least 2");
@@ -535,6 +538,7 @@ struct FollowerData {
   std::vector<std::string> words;
   std::vector<std::unique_ptr<WordFeatures>> word_features;
   std::vector<FollowerEpisode> train, val;
+  size_t human = 0;  // train's first `human` episodes are --train's, the rest --aug's
 };
 
 FollowerData load_follower_data(const FollowerTrainOptions& o) {
@@ -557,6 +561,7 @@ FollowerData load_follower_data(const FollowerTrainOptions& o) {
   };
   d.train = load(o.train_file);
   if (featured) attach(d.train, 0, o.train_features);
+  d.human = d.train.size();
   for (size_t i = 0; i < o.aug_files.size(); ++i) {
     const size_t first = d.train.size();
     for (auto& e : load(o.aug_files[i])) d.train.push_back(std::move(e));
@@ -571,6 +576,20 @@ FollowerData load_follower_data(const FollowerTrainOptions& o) {
 }
 
 }  // namespace
+
+FollowerBatches::FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing)
+    : human_(human), alternate_(mixing == "alternate" && aug > 0),
+      all_(human + aug, batch, seed, EpochBatches::Short::kWrap),
+      human_batches_(human, batch, seed, EpochBatches::Short::kWrap),
+      aug_batches_(aug, batch, hash_combine(seed, 0x617567 /* "aug" */), EpochBatches::Short::kWrap) {}
+
+std::vector<size_t> FollowerBatches::batch(int64_t it) {
+  if (!alternate_) return all_.batch(it);
+  if (it % 2 == 0) return human_batches_.batch(it / 2);
+  std::vector<size_t> b = aug_batches_.batch(it / 2);
+  for (size_t& i : b) i += human_;
+  return b;
+}
 
 double train_follower(const FollowerTrainOptions& o) {
   set_torch_threads(o.threads);
@@ -640,7 +659,7 @@ double train_follower(const FollowerTrainOptions& o) {
   }
   fs::create_directories(o.output_dir);
   if (vocab) write_file_atomic(o.output_dir + "/vocab.txt", vocab->to_text());
-  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"val", o.val_file},
+  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"aug_mixing", o.aug_mixing}, {"val", o.val_file},
                                   {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", with_a2c},
                                   {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps},
@@ -649,7 +668,7 @@ double train_follower(const FollowerTrainOptions& o) {
   if (bert) extra["prevalent"] = {{"checkpoint", o.prevalent_checkpoint}, {"sha256", prevalent_sha}};
   if (bert && !o.resume.empty()) extra["prevalent"] = info.extra.value("prevalent", nlohmann::ordered_json());
 
-  FollowerTrainer trainer{o, env, train, val, cfg, words, model, opt, extra, teacher_forcing, with_a2c, device};
+  FollowerTrainer trainer{o, env, train, data.human, val, cfg, words, model, opt, extra, teacher_forcing, with_a2c, device};
   trainer.best_sr = best_sr;
   trainer.best_spl = best_spl;
   run_training("train-follower", "iteration", o.output_dir + "/train_log.tsv",

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   add_connectivity_option(app, &o.connectivity);
   app.add_option("--train", o.train_file, "R2R-format training instructions")->required();
   app.add_option("--aug", o.aug_files, "R2R-format augmentation instructions (e.g. synth-instructions output)");
+  app.add_option("--aug-mixing", o.aug_mixing,
+                 "pool (--train and --aug episodes drawn as one pool) or alternate (EnvDrop's: a --train batch, then an "
+                 "--aug batch)")->capture_default_str();
   app.add_option("--val", o.val_file, "R2R-format validation file (SR/SPL every --val-every)");
   app.add_option("--val-episodes", o.val_episodes, "validate on the first N instructions (0: all)")->capture_default_str();
   app.add_option("--features", o.store, "feature store (default: orientation features only)");

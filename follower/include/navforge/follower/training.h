@@ -15,6 +15,7 @@
 #include "navforge/formats/tokenizer.h"
 #include "navforge/nav/env.h"
 #include "navforge/nav/metrics.h"
+#include "navforge/nn/training_loop.h"
 #include "navforge/formats/shard.h"
 
 namespace navforge {
@@ -77,6 +78,8 @@ std::vector<FollowerEpisode> episodes_for(const FollowerCheckpoint& info, const 
 struct FollowerTrainOptions {
   std::string connectivity, store, train_file, val_file, vocab_file, output_dir, resume;
   std::vector<std::string> aug_files;  // speaker-synthesized instructions mixed into training
+  // How the aug episodes join the human ones (FollowerBatches): pool or alternate.
+  std::string aug_mixing = "pool";
   FollowerConfig model;                // vocab and feature sizes are filled from the data
   // The language input (FollowerConfig::language): `features` reads train_features (and one
   // aug_features per aug file, val_features for val); `prevalent` starts from the encoder of
@@ -101,6 +104,25 @@ struct FollowerTrainOptions {
   int threads = 1;
   std::string device = "cpu";
 };
+// The episodes of each training iteration's batch, from the `human` episodes of --train followed
+// by the `aug` episodes of --aug (docs/follower.md, "Training"):
+//   pool:      one pool of both, each epoch a seeded order of all of it (Speaker-Follower's and
+//              R2R's simple mixing; with 4x more aug episodes than human, 4 batch rows in 5 are aug);
+//   alternate: EnvDrop's: a batch of human episodes at even iterations and one of aug episodes at
+//              odd ones, each pool with its own epoch orders, so half the batches are human
+//              whatever the files' sizes.
+// Orders are drawn from (seed, epoch): a resumed run draws the same batches.
+class FollowerBatches {
+ public:
+  FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing);
+  std::vector<size_t> batch(int64_t it);  // indices into human + aug
+
+ private:
+  size_t human_;
+  bool alternate_;
+  EpochBatches all_, human_batches_, aug_batches_;
+};
+
 // Writes output_dir/{best,last}.safetensors, vocab.txt and train_log.tsv (iteration, train loss,
 // validation SR and SPL, seconds). Returns the best validation SR.
 double train_follower(const FollowerTrainOptions& o);
