@@ -239,6 +239,7 @@ std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const
   }
   return res;
 }
+
 // The first bi-LSTM's visual products (SpeakerImpl::action_visual_products) of every (viewpoint,
 // view) the paths take an action towards, computed once for a decoding run: PREVALENT's 178,300
 // paths take about a million actions towards some 30,000 (viewpoint, view) pairs. Rows are
