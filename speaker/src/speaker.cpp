@@ -35,6 +35,16 @@ namespace {
 torch::Tensor steps_within(const torch::Tensor& lengths, int64_t t) {
   return torch::arange(t).unsqueeze(0) < lengths.to(torch::kLong).unsqueeze(1);
 }
+
+StackedBiLstm stacked(torch::nn::LSTM& lstm) {
+  auto p = lstm->named_parameters();
+  StackedBiLstm w;
+  w.input = torch::cat({p["weight_ih_l0"], p["weight_ih_l0_reverse"]}, 0);
+  w.bias = torch::cat({p["bias_ih_l0"] + p["bias_hh_l0"], p["bias_ih_l0_reverse"] + p["bias_hh_l0_reverse"]});
+  w.hh[0] = p["weight_hh_l0"];
+  w.hh[1] = p["weight_hh_l0_reverse"];
+  return w;
+}
 }  // namespace
 
 SpeakerContext SpeakerContext::repeat(int64_t k) const {
@@ -114,19 +124,18 @@ torch::Tensor SpeakerImpl::action_visual_products(const SpeakerDecodingWeights& 
   return torch::mm(visual, w.lstm1_visual.t());
 }
 
-SpeakerImpl::BiLstmOutput SpeakerImpl::bilstm_from_input_products(torch::Tensor x, const torch::Tensor (&w_hh)[2],
-                                                                  torch::Tensor lengths) {
-  const int64_t b = x.size(0), t = x.size(1), hh = w_hh[0].size(1);
-  auto valid = torch::arange(t).unsqueeze(0) < lengths.unsqueeze(1);  // [B, T]
+SpeakerImpl::BiLstmOutput SpeakerImpl::bilstm_from_input_products(torch::Tensor x, const StackedBiLstm& w,
+                                                                  torch::Tensor valid) {
+  const int64_t b = x.size(0), t = x.size(1), hh = w.hh[0].size(1);
   BiLstmOutput r;
   r.out = torch::zeros({b, t, 2 * hh}, x.options());
   for (int dir = 0; dir < 2; ++dir) {
-    auto w = w_hh[dir].t();
+    auto w_hh = w.hh[dir].t();
     auto gx = x.narrow(2, dir * 4 * hh, 4 * hh);
     auto h = torch::zeros({b, hh}, x.options()), c = torch::zeros({b, hh}, x.options());
     for (int64_t s = 0; s < t; ++s) {
       const int64_t at = dir ? t - 1 - s : s;
-      auto g = torch::addmm(gx.select(1, at), h, w).chunk(4, 1);  // torch's order: i, f, g, o
+      auto g = torch::addmm(gx.select(1, at), h, w_hh).chunk(4, 1);  // torch's order: i, f, g, o
       auto c_next = torch::sigmoid(g[1]) * c + torch::sigmoid(g[0]) * tanh_by_sigmoid(g[2]);
       auto h_next = torch::sigmoid(g[3]) * tanh_by_sigmoid(c_next);
       auto m = valid.select(1, at).unsqueeze(1);  // a path's state stays as it is past its length
@@ -144,9 +153,10 @@ SpeakerContext SpeakerImpl::encode_streaming(const SpeakerDecodingWeights& w, to
                                              torch::Tensor visual_products, torch::Tensor lengths, const ViewFiller& fill_views) {
   if (is_training()) throw std::logic_error("encode_streaming is for inference (eval mode)");
   const int64_t b = actions.size(0), t = actions.size(1), f = actions.size(2), d = c_.store_dim;
-  auto x = torch::addmm(w.lstm1_bias, actions.narrow(2, d, f - d).reshape({b * t, f - d}), w.lstm1_orientation.t()).view({b, t, -1});
+  auto x = torch::addmm(w.lstm1.bias, actions.narrow(2, d, f - d).reshape({b * t, f - d}), w.lstm1_orientation.t()).view({b, t, -1});
   if (d > 0) x += visual_products;
-  auto ctx = bilstm_from_input_products(x, w.lstm1_hh, lengths.to(x.device())).out;
+  const torch::Tensor valid = steps_within(lengths, t).to(x.device());
+  auto ctx = bilstm_from_input_products(x, w.lstm1, valid).out;
   auto q = view_in_(ctx);
   // Steps past a path's length attend over zero views in encode(), which gives zero.
   auto seen = torch::zeros({b, t, f}, q.options());
@@ -160,11 +170,11 @@ SpeakerContext SpeakerImpl::encode_streaming(const SpeakerDecodingWeights& w, to
   }
   // encode_rest()'s function.
   auto x2 = tanh_by_sigmoid(view_out_(torch::cat({seen, ctx}, -1)));
-  auto g2 = torch::addmm(w.lstm2_bias, x2.reshape({b * t, x2.size(2)}), w.lstm2_input.t()).view({b, t, -1});
-  BiLstmOutput r = bilstm_from_input_products(g2, w.lstm2_hh, lengths.to(x.device()));
+  auto g2 = torch::addmm(w.lstm2.bias, x2.reshape({b * t, x2.size(2)}), w.lstm2.input.t()).view({b, t, -1});
+  BiLstmOutput r = bilstm_from_input_products(g2, w.lstm2, valid);
   SpeakerContext e;
   e.ctx = r.out;
-  e.mask = steps_within(lengths, t).to(x.device());
+  e.mask = valid;
   e.h0 = torch::cat({r.h[0], r.h[1]}, -1).unsqueeze(0);
   e.c0 = torch::cat({r.c[0], r.c[1]}, -1).unsqueeze(0);
   return e;
@@ -189,18 +199,11 @@ SpeakerDecodingWeights SpeakerImpl::decoding_weights() {
   if (is_training()) throw std::logic_error("decoding_weights is for inference (eval mode)");
   torch::NoGradGuard no_grad;
   SpeakerDecodingWeights w;
-  auto p1 = lstm1_->named_parameters();
-  auto input = torch::cat({p1["weight_ih_l0"], p1["weight_ih_l0_reverse"]}, 0);  // [4H, F]
-  w.lstm1_visual = input.narrow(1, 0, c_.store_dim).contiguous();
-  w.lstm1_orientation = input.narrow(1, c_.store_dim, c_.feature_dim - c_.store_dim).contiguous();
-  w.lstm1_bias = torch::cat({p1["bias_ih_l0"] + p1["bias_hh_l0"], p1["bias_ih_l0_reverse"] + p1["bias_hh_l0_reverse"]});
-  w.lstm1_hh[0] = p1["weight_hh_l0"];
-  w.lstm1_hh[1] = p1["weight_hh_l0_reverse"];
-  auto p2 = lstm2_->named_parameters();
-  w.lstm2_input = torch::cat({p2["weight_ih_l0"], p2["weight_ih_l0_reverse"]}, 0);
-  w.lstm2_bias = torch::cat({p2["bias_ih_l0"] + p2["bias_hh_l0"], p2["bias_ih_l0_reverse"] + p2["bias_hh_l0_reverse"]});
-  w.lstm2_hh[0] = p2["weight_hh_l0"];
-  w.lstm2_hh[1] = p2["weight_hh_l0_reverse"];
+  w.lstm1 = stacked(lstm1_);
+  w.lstm1_visual = w.lstm1.input.narrow(1, 0, c_.store_dim).contiguous();
+  w.lstm1_orientation = w.lstm1.input.narrow(1, c_.store_dim, c_.feature_dim - c_.store_dim).contiguous();
+  w.lstm1.input = torch::Tensor();
+  w.lstm2 = stacked(lstm2_);
   auto param = [&](const char* name) { return decoder_->named_parameters()[name]; };
   w.word_gates = torch::addmm(param("bias_ih_l0") + param("bias_hh_l0"), embedding_->weight, param("weight_ih_l0").t());
   w.w_hh = param("weight_hh_l0");

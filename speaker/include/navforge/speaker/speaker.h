@@ -41,18 +41,21 @@ struct SpeakerContext {
   SpeakerContext select(torch::Tensor rows) const;
 };
 
+// A bi-LSTM layer's weights with both directions' gates stacked (forward, then reverse).
+struct StackedBiLstm {
+  torch::Tensor input;  // [2 · 4 · hh, in]: W_ih
+  torch::Tensor bias;   // [2 · 4 · hh]: b_ih + b_hh
+  torch::Tensor hh[2];  // [4 · hh, hh]: each direction's W_hh
+};
+
 // The weights in the form synthesis multiplies them (built by SpeakerImpl::decoding_weights()
 // from the trained weights, once for a decoding run).
 struct SpeakerDecodingWeights {
-  // The encoder's first bi-LSTM, both directions' gates stacked (forward, then reverse).
-  torch::Tensor lstm1_visual;       // [4H, D]: the input weights' columns that read the stored features
+  // The encoder's bi-LSTMs. lstm1's input weights are kept split at the store's D columns instead
+  // (lstm1.input undefined):
+  StackedBiLstm lstm1, lstm2;
+  torch::Tensor lstm1_visual;       // [4H, D]: the columns that read the stored features
   torch::Tensor lstm1_orientation;  // [4H, F - D]: those that read the orientation
-  torch::Tensor lstm1_bias;         // [4H]: b_ih + b_hh
-  torch::Tensor lstm1_hh[2];        // [4 · H/2, H/2]: each direction's recurrent weights
-  // The second bi-LSTM, alike.
-  torch::Tensor lstm2_input;  // [4H, H]
-  torch::Tensor lstm2_bias;   // [4H]
-  torch::Tensor lstm2_hh[2];
   // The decoder.
   torch::Tensor word_gates;   // [V, 4H]: each word's LSTM input product, embedding · W_ih^T + b_ih + b_hh
   torch::Tensor w_hh;         // [4H, H]: the LSTM's recurrent weights
@@ -102,14 +105,15 @@ class SpeakerImpl : public torch::nn::Module {
   // and the rest, from ctx and the attended views [B, T, F].
   std::pair<torch::Tensor, torch::Tensor> encode_actions(torch::Tensor actions, torch::Tensor lengths);
   // A bi-LSTM layer from its input products x [B, T, 2 · 4 · hh] (the forward direction's gates,
-  // then the reverse's) and recurrent weights [4 · hh, hh], as torch's packed bi-LSTM computes it:
-  // the reverse direction starts at each path's last step, outputs past a path's length are zero,
-  // and the final states are the forward direction's at the last step and the reverse's at the first.
+  // then the reverse's) and its recurrent weights, as torch's packed bi-LSTM computes it over the
+  // steps marked in `valid` ([B, T] bool, each path's first steps): the reverse direction starts
+  // at each path's last step, outputs past a path's length are zero, and the final states are the
+  // forward direction's at the last step and the reverse's at the first.
   struct BiLstmOutput {
     torch::Tensor out;         // [B, T, 2 · hh]
     torch::Tensor h[2], c[2];  // [B, hh]: forward, reverse
   };
-  static BiLstmOutput bilstm_from_input_products(torch::Tensor x, const torch::Tensor (&w_hh)[2], torch::Tensor lengths);
+  static BiLstmOutput bilstm_from_input_products(torch::Tensor x, const StackedBiLstm& w, torch::Tensor valid);
   static torch::Tensor attend_views(torch::Tensor v, torch::Tensor q);
   SpeakerContext encode_rest(torch::Tensor ctx, torch::Tensor seen, torch::Tensor lengths);
   torch::Tensor attend_words(torch::Tensor q, const SpeakerContext& e);  // [B, L, H] -> [B, L, H]
