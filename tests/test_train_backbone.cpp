@@ -4,12 +4,18 @@
 // batch-norm-folded one), and bad input is named.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <regex>
 
 #include <torch/torch.h>
 
 #include "navforge/featurize/backbone.h"
+#include "navforge/featurize/train_backbone.h"
+#include "navforge/features/feature_store.h"
+#include "navforge/mesh/mesh.h"
+#include "navforge/world/house.h"
+#include "navforge/world/view_labels.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/shard.h"
@@ -74,6 +80,32 @@ TEST(TrainBackbone, LearnsAndIsReproducible) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
+// --lr-schedule cosine and --hflip: still learning, the same bytes from the same seed, other bytes
+// than the constant schedule's without flips, and both recorded in the file's backbone record.
+TEST(TrainBackbone, CosineScheduleAndFlipsAreReproducibleAndRecorded) {
+  const World& w = world();
+  const std::string plain = w.dir.file("plain.safetensors"), a = w.dir.file("cos_a.safetensors"), b = w.dir.file("cos_b.safetensors");
+  auto r = run(w.command(plain));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(w.command(a, "--lr-schedule cosine --hflip"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_LT(epoch_loss(r.output, 2), epoch_loss(r.output, 1)) << r.output;
+  r = run(w.command(b, "--lr-schedule cosine --hflip"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string bytes = read_file(a);
+  EXPECT_EQ(bytes, read_file(b));
+  EXPECT_NE(bytes, read_file(plain));
+  uint64_t header_bytes = 0;  // safetensors: a little-endian u64, then that many bytes of JSON
+  std::memcpy(&header_bytes, bytes.data(), 8);
+  const std::string header = bytes.substr(8, size_t(header_bytes));
+  EXPECT_NE(header.find(R"(\"lr_schedule\":\"cosine\")"), std::string::npos) << header;
+  EXPECT_NE(header.find(R"(\"hflip\":true)"), std::string::npos) << header;
+  r = run(w.command(w.dir.file("z.safetensors"), "--lr-schedule step"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("lr-schedule"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(w.dir.file("z.safetensors")));
+}
+
 TEST(TrainBackbone, FeaturizeRunsTheTrainedTrunkAsTheTrainerDoes) {
   const World& w = world();
   const std::string model = w.dir.file("model.safetensors");
@@ -124,24 +156,35 @@ TEST(TrainBackbone, BadInputIsNamed) {
 // features: both run, the same seed prints the same scores, the 512-d features fit the training
 // house's room types better than the 36 orientations can (they see what each view shows; the
 // orientations are the same at every viewpoint), and a missing store is named.
+// A store of every viewpoint of the world by a random ResNet-18 (a probe's heads on its random trunk).
+const std::string& random_store() {
+  static const std::string store = [] {
+    const World& w = world();
+    const std::string model = w.dir.file("random18.safetensors"), out = w.dir.file("probe_store");
+    auto r = run(test::tool("train-backbone") + " --connectivity " + w.graphs + " --images " + w.images + " --houses " +
+                 w.houses + " --scans-file " + w.train + " --width 64 --height 48 --input-size 32x24 --views 1 --epochs 1 " +
+                 "--freeze-trunk --seed 3 -o " + model);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = run(test::tool("featurize") + " --connectivity " + w.graphs + " --images " + w.images + " --model " + model +
+            " --preset torchvision --width 64 --height 48 --input-size 32x24 --threads 2 -o " + out);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return out;
+  }();
+  return store;
+}
+double room_rate(const std::string& out, const std::string& split) {
+  const std::regex re(split + " [0-9]+ views: room type ([0-9.]+)");
+  std::smatch m;
+  return std::regex_search(out, m, re) ? std::stod(m[1]) : -1;
+}
+
 TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
   const World& w = world();
-  const std::string model = w.dir.file("random18.safetensors"), store = w.dir.file("probe_store");
-  auto r = run(test::tool("train-backbone") + " --connectivity " + w.graphs + " --images " + w.images + " --houses " +
-               w.houses + " --scans-file " + w.train + " --width 64 --height 48 --input-size 32x24 --views 1 --epochs 1 " +
-               "--freeze-trunk --seed 3 -o " + model);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = run(test::tool("featurize") + " --connectivity " + w.graphs + " --images " + w.images + " --model " + model +
-          " --preset torchvision --width 64 --height 48 --input-size 32x24 --threads 2 -o " + store);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string store = random_store();
+  test::RunResult r;
   const std::string probe = test::tool("probe-features") + " --connectivity " + w.graphs + " --houses " + w.houses +
                             " --features " + store + " --scans-file " + w.train + " --val-scans-file " + w.val +
                             " --epochs 40 --batch 64 --seed 1 --threads 2";
-  auto room_rate = [](const std::string& out, const std::string& split) {
-    const std::regex re(split + " [0-9]+ views: room type ([0-9.]+)");
-    std::smatch m;
-    return std::regex_search(out, m, re) ? std::stod(m[1]) : -1;
-  };
   const auto seeing = run(probe), again = run(probe), blind = run(probe + " --orientation-only");
   ASSERT_EQ(seeing.exit_code, 0) << seeing.output;
   ASSERT_EQ(blind.exit_code, 0) << blind.output;
@@ -155,4 +198,59 @@ TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
           w.dir.file("no_store") + " --scans-file " + w.train);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("no_store"), std::string::npos) << r.output;
+}
+
+// label-features writes, for each of the store's viewpoints in its order, the labeller's labels of
+// each view at the store's geometry as one-hot room type and wall pattern and multi-hot categories;
+// the same bytes whatever the threads; a linear probe reads the room types back;
+// a missing store is named and nothing is written.
+TEST(LabelFeatures, AreEachViewsLabelsInTheStoresOrder) {
+  const World& w = world();
+  const std::string like = random_store(), out1 = w.dir.file("labels1"), out2 = w.dir.file("labels2");
+  const std::string cmd = test::tool("label-features") + " --connectivity " + w.graphs + " --houses " + w.houses + " --like " + like;
+  auto r = run(cmd + " --threads 1 -o " + out1);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(cmd + " --threads 2 -o " + out2);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const auto& f : std::filesystem::directory_iterator(out1))
+    EXPECT_EQ(read_file(f.path().string()), read_file(out2 + "/" + f.path().filename().string())) << f.path();
+
+  const FeatureStore from(like), labels(out1);
+  const int n_room = int(view_room_types().size()), n_wall = int(view_wall_patterns().size());
+  ASSERT_EQ(labels.info().dim, n_room + n_wall + int(view_categories().size()));
+  EXPECT_EQ(labels.info().image_w, from.info().image_w);
+  EXPECT_EQ(labels.info().vfov, from.info().vfov);
+  ASSERT_EQ(labels.keys(), from.keys());
+  std::vector<float> row(size_t(36 * labels.info().dim));
+  int rooms_seen = 0;
+  for (const std::string scan : {"house000", "house001"}) {
+    const House house = read_house(house_file(w.houses, scan));
+    const TriangleMesh mesh = load_mesh(find_scan_mesh(w.houses, scan));
+    const ViewLabeller labeller(house, mesh);
+    for (const Viewpoint& v : read_connectivity(connectivity_file(w.graphs, scan), scan).viewpoints) {
+      if (!v.included) continue;
+      labels.get(feature_key(scan, v.image_id), row.data());
+      const auto expected = labeller.label(v.pose, from.info().vfov, double(from.info().image_w) / from.info().image_h);
+      for (int view = 0; view < 36; ++view) {
+        const float* f = &row[size_t(view * labels.info().dim)];
+        const ViewLabels& l = expected[size_t(view)];
+        for (int k = 0; k < n_room; ++k) EXPECT_EQ(f[k], k == l.room_type ? 1.f : 0.f) << v.image_id << " view " << view;
+        for (int k = 0; k < n_wall; ++k) EXPECT_EQ(f[n_room + k], k == l.wall_pattern ? 1.f : 0.f);
+        for (size_t k = 0; k < l.categories.size(); ++k) EXPECT_EQ(f[n_room + n_wall + int(k)], float(l.categories[k]));
+        rooms_seen += l.room_type >= 0;
+      }
+    }
+  }
+  EXPECT_GT(rooms_seen, 100);
+  r = run(test::tool("probe-features") + " --connectivity " + w.graphs + " --houses " + w.houses + " --features " + out1 +
+          " --scans-file " + w.train + " --val-scans-file " + w.val + " --epochs 40 --batch 64 --seed 1 --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // On the training house (the held-out one has room types the single training house lacks).
+  EXPECT_GT(room_rate(r.output, "train"), 0.95) << r.output;
+
+  r = run(test::tool("label-features") + " --connectivity " + w.graphs + " --houses " + w.houses + " --like " +
+          w.dir.file("no_store") + " -o " + w.dir.file("labels3"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no_store"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(w.dir.file("labels3")));
 }

@@ -1,6 +1,7 @@
 #include "navforge/featurize/train_backbone.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
@@ -8,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "navforge/formats/connectivity.h"
+#include "navforge/formats/conventions.h"
 #include "navforge/formats/error.h"
 #include "navforge/formats/parallel.h"
 #include "navforge/formats/random.h"
@@ -39,7 +41,10 @@ void add_labels(ViewSet& s, const ViewLabels& l) {
 }
 
 // The checks train-backbone and probe-features share.
-void check_training_options(const std::vector<std::string>& train_scans, int epochs, int batch, double lr) {
+void check_training_options(const std::vector<std::string>& train_scans, int epochs, int batch, double lr,
+                            const std::string& lr_schedule = "constant") {
+  if (lr_schedule != "constant" && lr_schedule != "cosine")
+    throw OptionError("lr-schedule", "'" + lr_schedule + "' is not constant or cosine");
   if (train_scans.empty()) throw OptionError("train_scans", "no training scans");
   require_positive("epochs", epochs);
   require_positive("batch", batch);
@@ -228,7 +233,7 @@ std::string describe_scores(const LabelScores& s) {
 
 BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   const double t0 = now_seconds();
-  check_training_options(o.train_scans, o.epochs, o.batch, o.lr);
+  check_training_options(o.train_scans, o.epochs, o.batch, o.lr, o.lr_schedule);
   set_torch_threads(o.threads);
   const torch::Device device = parse_device(o.device);
   torch::manual_seed(o.seed);
@@ -251,7 +256,11 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
   // A frozen trunk's features are computed once (eval mode); a trained one sees every batch.
   const torch::Tensor frozen = o.freeze_trunk ? features_of(trunk, o.preprocessing, train, o.batch, device) : torch::Tensor();
   Rng rng(hash_string("train-backbone", o.seed));
+  Rng flip_rng(hash_string("train-backbone hflip", o.seed));  // its own stream: --hflip leaves the order's draws as they were
   std::vector<size_t> order(train.images.size());
+  const size_t steps_per_epoch = (train.images.size() + size_t(o.batch) - 1) / size_t(o.batch);
+  const double total_steps = double(steps_per_epoch) * o.epochs;
+  size_t step = 0;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     std::iota(order.begin(), order.end(), size_t(0));
     shuffle(order, rng);
@@ -265,8 +274,19 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
       if (o.freeze_trunk) {
         f = frozen.index_select(0, pick_indices(order, first, n)).to(device);
       } else {
-        f = trunk->forward(batch_of(o.preprocessing, train, order, first, n, device));
+        torch::Tensor x = batch_of(o.preprocessing, train, order, first, n, device);
+        if (o.hflip) {
+          torch::Tensor mirror = torch::empty({int64_t(n)}, torch::kBool);
+          for (size_t i = 0; i < n; ++i) mirror[int64_t(i)] = flip_rng.uniform() < 0.5;
+          mirror = mirror.to(device).view({int64_t(n), 1, 1, 1});
+          x = torch::where(mirror, x.flip({3}), x);
+        }
+        f = trunk->forward(x);
       }
+      if (o.lr_schedule == "cosine")
+        for (auto& group : adam.param_groups())
+          static_cast<torch::optim::AdamOptions&>(group.options()).lr(o.lr * 0.5 * (1 + std::cos(kPi * double(step) / total_steps)));
+      ++step;
       const torch::Tensor loss = loss_of(heads, f, pick_rows(train.room, order, first, n).to(device),
                                          pick_rows(train.wall, order, first, n).to(device),
                                          pick_categories(train, order, first, n).to(device));
@@ -296,6 +316,8 @@ BackboneTrainReport train_backbone(const BackboneTrainOptions& o) {
                                  {"epochs", o.epochs},
                                  {"batch", o.batch},
                                  {"lr", o.lr},
+                                 {"lr_schedule", o.lr_schedule},
+                                 {"hflip", o.hflip},
                                  {"seed", o.seed},
                                  {"views_per_viewpoint", o.views_per_viewpoint},
                                  {"view", {o.view_w, o.view_h, o.vfov_deg}},
@@ -378,6 +400,59 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
   report.train = score(heads, train_f, train, train);
   if (!val.room.empty()) report.val = score(heads, val_f, val, train);
   return report;
+}
+
+int label_feature_dim() {
+  return int(view_room_types().size() + view_wall_patterns().size() + view_categories().size());
+}
+
+size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance) {
+  const FeatureStore like(o.like);
+  like.require_panoramas("label-features");
+  const FeatureStoreInfo& geometry = like.info();
+  FeatureStoreInfo info;
+  info.dim = label_feature_dim();
+  info.dtype = DType::F32;
+  info.image_w = geometry.image_w, info.image_h = geometry.image_h, info.vfov = geometry.vfov;
+  info.model = "labels";
+  const int n_room = int(view_room_types().size()), n_wall = int(view_wall_patterns().size());
+  // The store's keys grouped by scan, in store order (a store holds each scan's viewpoints together).
+  std::vector<std::pair<std::string, std::vector<std::string>>> scans;
+  for (const std::string& key : like.keys()) {
+    std::string scan, viewpoint;
+    if (!split_feature_key(key, &scan, &viewpoint)) throw InputError(o.like, key, "is not a <scan>_<viewpoint> key");
+    if (scans.empty() || scans.back().first != scan) scans.push_back({scan, {}});
+    scans.back().second.push_back(viewpoint);
+  }
+  provenance.inputs.push_back(describe_input(manifest_path(o.like)));
+  FeatureStoreWriter out(o.output, info, 128);
+  for (const auto& [scan, viewpoints] : scans) {
+    const House house = read_house(house_file(o.houses, scan));
+    const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
+    const ViewLabeller labeller(house, mesh);
+    const std::string file = connectivity_file(o.connectivity, scan);
+    const Connectivity c = read_connectivity(file, scan);
+    std::vector<std::vector<float>> rows(viewpoints.size());
+    parallel_for(viewpoints.size(), o.threads, [&](size_t k) {
+      const Viewpoint* v = nullptr;
+      for (auto& w : c.viewpoints) v = w.image_id == viewpoints[k] ? &w : v;
+      if (!v) throw InputError(file, viewpoints[k], "the store's viewpoint is not in the graph");
+      std::vector<float>& row = rows[k];
+      row.assign(size_t(kNumViews * info.dim), 0.f);
+      const std::vector<ViewLabels> labels = labeller.label(v->pose, info.vfov, double(info.image_w) / info.image_h);
+      for (int view = 0; view < kNumViews; ++view) {
+        float* f = &row[size_t(view * info.dim)];
+        const ViewLabels& l = labels[size_t(view)];
+        if (l.room_type >= 0) f[l.room_type] = 1;
+        if (l.wall_pattern >= 0) f[n_room + l.wall_pattern] = 1;
+        for (size_t j = 0; j < l.categories.size(); ++j) f[n_room + n_wall + int(j)] = float(l.categories[j]);
+      }
+    });
+    for (size_t k = 0; k < viewpoints.size(); ++k) out.add(scan, viewpoints[k], rows[k].data());
+  }
+  const size_t written = size_t(out.records());
+  out.finish(std::move(provenance));
+  return written;
 }
 
 }  // namespace navforge

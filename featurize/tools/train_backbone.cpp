@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--epochs", o.epochs, "passes over the training views")->capture_default_str();
   app.add_option("--batch", o.batch, "views a step")->capture_default_str();
   app.add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str();
+  app.add_option("--lr-schedule", o.lr_schedule, "constant, or cosine (decayed to 0 over the run's steps)")->capture_default_str();
+  app.add_flag("--hflip", o.hflip, "mirror a seeded half of each batch's views left-right (augmentation)");
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   add_threads_option(app, &o.threads);
   add_device_option(app, &o.device);

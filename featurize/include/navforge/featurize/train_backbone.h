@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "navforge/featurize/backbone.h"
+#include "navforge/formats/manifest.h"
 
 namespace navforge {
 
@@ -30,6 +31,9 @@ struct BackboneTrainOptions {
   int views_per_viewpoint = 36;   // the first n of a seeded shuffle of each viewpoint's 36
   int epochs = 3, batch = 32;
   double lr = 1e-3;
+  // "constant", or "cosine": Adam's rate decayed over the run's steps as lr * (1 + cos(pi * step / steps)) / 2.
+  std::string lr_schedule = "constant";
+  bool hflip = false;  // mirror a seeded half of each batch's views left-right (every label is unchanged by it)
   uint64_t seed = 0;
   int threads = 1;
   std::string device = "cpu";
@@ -74,6 +78,20 @@ struct FeatureProbeOptions {
   uint64_t seed = 0;
   int threads = 1;
 };
+// The generator's labels as a feature store (label-features): each view's room type (one-hot, 14),
+// wall pattern (one-hot, 7; zeros when the centre ray meets no wall) and object categories
+// (multi-hot, 57), for every viewpoint of the store `like`, at its view geometry and in its key
+// order. What a perfect recogniser of those labels would give a follower: an upper bound on what a
+// backbone trained on them can bring, not a backbone.
+struct LabelFeaturesOptions {
+  std::string connectivity, houses, like;  // mesh-graph's and make-houses' folders, a store of the same viewpoints
+  int threads = 1;
+  std::string output;  // the store folder (written as <output>.partial, then renamed)
+};
+int label_feature_dim();  // view_room_types(), view_wall_patterns() and view_categories() together
+// Returns the viewpoints written. InputError naming the scan's file when a key's scan or viewpoint is missing.
+size_t write_label_features(const LabelFeaturesOptions& options, Provenance provenance);
+
 struct FeatureProbeReport {
   size_t train_views = 0, val_views = 0;
   int dim = 0;  // the probed features' width

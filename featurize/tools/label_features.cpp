@@ -1,0 +1,29 @@
+// label-features: the generator's view labels as a feature store (navforge/featurize/train_backbone.h,
+// docs/featurize.md): the features a perfect recogniser of room type, wall pattern and objects would
+// give a follower, for the viewpoints of an existing store. A bound on what seeing can bring.
+//   label-features --connectivity G --houses H --like STORE -o LABEL_STORE
+#include <cstdio>
+
+#include "navforge/common/options.h"
+#include "navforge/common/provenance_options.h"
+#include "navforge/common/tool.h"
+#include "navforge/featurize/train_backbone.h"
+
+using namespace navforge;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Write the synthetic world's view labels (room type, wall pattern, object categories) as a feature store\n"
+               "of the viewpoints of another store: an upper bound for features learned from those labels.",
+               "label-features"};
+  LabelFeaturesOptions o;
+  ProvenanceOptions recorded(app);
+  recorded.record(add_connectivity_option(app, &o.connectivity), o.connectivity);
+  recorded.add_option("--houses", o.houses, "make-houses' output folder (the labels and meshes)")->required();
+  recorded.add_option("--like", o.like, "a feature store: its viewpoints, in its order, at its view geometry")->required();
+  add_threads_option(app, &o.threads);
+  app.add_option("-o,--output", o.output, "the label store's folder")->required();
+  return tool_main(app, argc, argv, [&] {
+    const size_t n = write_label_features(o, recorded.provenance());
+    std::fprintf(stderr, "label-features: %zu viewpoints, %d labels a view -> %s\n", n, label_feature_dim(), o.output.c_str());
+  });
+}
