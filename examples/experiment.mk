@@ -158,16 +158,25 @@ VAL = $(EXP)/instructions/val_seen.json
 UNSEEN = $(EXP)/instructions/unseen.json
 ITERATIONS ?= 1000
 VAL_EVERY ?= 200
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels
 # EnvDrop's mixing: a human batch, then an augmented one (the aug row draws both as one pool,
 # where 4 of 5 episodes are the speaker's).
 ARGS_aug_alternate = --aug $(AUG) --aug-mixing alternate
 LABEL_aug_alternate = from scratch, templates + speaker aug, alternating batches (EnvDrop's)
+# A bound, not a follower that sees: from scratch on the generator's own labels of each view (room
+# type, wall pattern, objects: label-features), what a perfect backbone of those labels would give.
+LABEL_STORE = $(EXP)/label_features
+$(LABEL_STORE)/manifest.json: $(STORE)/manifest.json
+	rm -rf $(@D)
+	$(BIN)/label-features --connectivity $(GRAPHS) --houses $(WORLD_DIR)/houses --like $(STORE) --threads $(BIG_THREADS) -o $(@D)
+FEATURES_labels = $(LABEL_STORE)
+DEPS_labels = $(LABEL_STORE)/manifest.json
+LABEL_labels = from scratch on the generator's view labels (a bound)
 $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval TRAIN_finetune_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
   $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug, $(p)% of the templates))
 CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune sample aug aug_alternate features \
-  finetune_mlm blind
+  finetune_mlm blind labels
 include $(SRC)/examples/finetune.mk

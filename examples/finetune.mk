@@ -38,7 +38,8 @@ SPLITS = unseen $(if $(VAL),seen)
 split_file = $(if $(filter seen,$(1)),$(VAL),$(UNSEEN))
 # The demo's pipeline has run (an order-only prerequisite: the experiment remakes the report).
 DEMO_READY ?= $(DEMO)/report/index.html
-COMMON = --connectivity $(WORLD) --features $(FEATURES) --threads $(THREADS)
+# A configuration's store: FEATURES_<config> (a bound's label store, say) or FEATURES.
+COMMON = --connectivity $(WORLD) --features $(or $(FEATURES_$(1)),$(FEATURES)) --threads $(THREADS)
 # A configuration's training file: TRAIN_<config> (a learning curve's fraction of it) or TRAIN.
 train_of = $(or $(TRAIN_$(1)),$(TRAIN))
 TRAIN_ARGS = --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
@@ -125,7 +126,7 @@ define trained_rule
 # the rerun resumes from the partial run's last checkpoint (written every --val-every), exactly.
 $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEPS_$(BLIND_OF))) | $(DEMO_READY)
 	@rm -rf $$(@D) && mkdir -p $$(@D).partial
-	$(BIN)/train-follower $(COMMON) --train $(call train_of,$(1)) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
+	$(BIN)/train-follower $(call COMMON,$(1)) --train $(call train_of,$(1)) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
 	  --iterations $(call iterations_of,$(1)) --val-every $(if $(VAL),$(VAL_EVERY),$(call iterations_of,$(1))) \
 	  $(if $(VAL),--val $(VAL)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
 	  $(ARGS_$(1)) --seed $$* $$(if $$(wildcard $$(@D).partial/last.safetensors),--resume $$(@D).partial/last.safetensors) \
@@ -136,7 +137,7 @@ endef
 # navigated_rule CONFIG, SPLIT: the split decoded by the configuration's chosen checkpoint.
 define navigated_rule
 $(OUT)/$(1)/seed%/$(2).json: $(OUT)/$(1)/seed%/last.safetensors
-	$(BIN)/run-follower $(COMMON) $(call RUN_$(1),$(1),$(2)) --follower $$(<D)/$(CHECKPOINT).safetensors \
+	$(BIN)/run-follower $(call COMMON,$(1)) $(call RUN_$(1),$(1),$(2)) --follower $$(<D)/$(CHECKPOINT).safetensors \
 	  --split $(call split_file,$(2)) -o $$@
 
 endef
