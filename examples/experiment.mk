@@ -158,7 +158,10 @@ VAL = $(EXP)/instructions/val_seen.json
 UNSEEN = $(EXP)/instructions/unseen.json
 ITERATIONS ?= 1000
 VAL_EVERY ?= 200
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels
+# The follower's learning rate, chosen on val seen (seed 1, 1,000 iterations; docs/follower.md):
+# 1e-3 against 3e-4 and train-follower's 1e-4 for from scratch, blind and on the labels.
+LR ?= 1e-3
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels predicted
 # EnvDrop's mixing: a human batch, then an augmented one (the aug row draws both as one pool,
 # where 4 of 5 episodes are the speaker's).
 ARGS_aug_alternate = --aug $(AUG) --aug-mixing alternate
@@ -172,11 +175,20 @@ $(LABEL_STORE)/manifest.json: $(STORE)/manifest.json
 FEATURES_labels = $(LABEL_STORE)
 DEPS_labels = $(LABEL_STORE)/manifest.json
 LABEL_labels = from scratch on the generator's view labels (a bound)
+# What the backbone recognised in each view instead of the 512 numbers it recognised it from: its
+# own heads' predictions of those labels (label-features --predict-with), the same 78 a view.
+PREDICTED_STORE = $(EXP)/predicted_features
+$(PREDICTED_STORE)/manifest.json: $(STORE)/manifest.json $(EXP)/backbone.safetensors
+	rm -rf $(@D)
+	$(BIN)/label-features --like $(STORE) --predict-with $(EXP)/backbone.safetensors -o $(@D)
+FEATURES_predicted = $(PREDICTED_STORE)
+DEPS_predicted = $(PREDICTED_STORE)/manifest.json
+LABEL_predicted = from scratch on the backbone's predicted view labels
 $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval TRAIN_finetune_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
   $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug, $(p)% of the templates))
 CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune sample aug aug_alternate features \
-  finetune_mlm blind labels
+  finetune_mlm blind labels predicted
 include $(SRC)/examples/finetune.mk

@@ -43,8 +43,8 @@ COMMON = --connectivity $(WORLD) --features $(or $(FEATURES_$(1)),$(FEATURES)) -
 # A configuration's training file: TRAIN_<config> (a learning curve's fraction of it) or TRAIN.
 train_of = $(or $(TRAIN_$(1)),$(TRAIN))
 TRAIN_ARGS = --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
-# Teacher forcing, ITERATIONS iterations and train-follower's lr (1e-4) unless a configuration names its own
-# (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
+# Teacher forcing, ITERATIONS iterations and LR (empty: train-follower's 1e-4) unless a configuration
+# names its own (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
 # set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
 # at 150 iterations and lr 1e-4 its val-seen SPL is half its SR (it stops late); at three times
 # the iterations and lr 3e-4 its val-seen SR is teacher forcing's or above (2 seeds) and its TL
@@ -53,6 +53,8 @@ FEEDBACK_sample = sample
 ITERATIONS_sample = $(shell echo $$(( 3 * $(ITERATIONS) )))
 LR_sample = 3e-4
 iterations_of = $(or $(ITERATIONS_$(1)),$(ITERATIONS))
+LR ?=
+lr_of = $(or $(LR_$(1)),$(LR))
 
 # The trained configurations: what each adds to the one before, as train-follower arguments.
 ARGS_scratch =
@@ -128,7 +130,7 @@ $(OUT)/$(1)/seed%/last.safetensors: $(DEPS_$(1)) $(if $(filter blind,$(1)),$(DEP
 	@rm -rf $$(@D) && mkdir -p $$(@D).partial
 	$(BIN)/train-follower $(call COMMON,$(1)) --train $(call train_of,$(1)) $(TRAIN_ARGS) --feedback $(or $(FEEDBACK_$(1)),teacher) \
 	  --iterations $(call iterations_of,$(1)) --val-every $(if $(VAL),$(VAL_EVERY),$(call iterations_of,$(1))) \
-	  $(if $(VAL),--val $(VAL)) $(if $(LR_$(1)),--lr $(LR_$(1))) \
+	  $(if $(VAL),--val $(VAL)) $(if $(call lr_of,$(1)),--lr $(call lr_of,$(1))) \
 	  $(ARGS_$(1)) --seed $$* $$(if $$(wildcard $$(@D).partial/last.safetensors),--resume $$(@D).partial/last.safetensors) \
 	  -o $$(@D).partial 2> $$(@D).txt || (cat $$(@D).txt; exit 1)
 	@mv $$(@D).partial $$(@D)

@@ -203,7 +203,8 @@ TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
 // label-features writes, for each of the store's viewpoints in its order, the labeller's labels of
 // each view at the store's geometry as one-hot room type and wall pattern and multi-hot categories;
 // the same bytes whatever the threads; a linear probe reads the room types back;
-// a missing store is named and nothing is written.
+// with --predict-with, a backbone's heads' predictions from the stored features instead; a missing
+// store and a file without heads are named, and nothing is written.
 TEST(LabelFeatures, AreEachViewsLabelsInTheStoresOrder) {
   const World& w = world();
   const std::string like = random_store(), out1 = w.dir.file("labels1"), out2 = w.dir.file("labels2");
@@ -247,6 +248,37 @@ TEST(LabelFeatures, AreEachViewsLabelsInTheStoresOrder) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // On the training house (the held-out one has room types the single training house lacks).
   EXPECT_GT(room_rate(r.output, "train"), 0.95) << r.output;
+
+  // --predict-with: the backbone's heads on each stored view, against torch's own linear, softmax and sigmoid.
+  const std::string model = w.dir.file("random18.safetensors"), predicted = w.dir.file("predicted");
+  r = run(test::tool("label-features") + " --like " + like + " --predict-with " + model + " -o " + predicted);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const FeatureStore guesses(predicted);
+  ASSERT_EQ(guesses.keys(), from.keys());
+  const ShardReader heads(model);
+  auto head = [&](const std::string& name) {
+    const TensorView& t = heads.tensor(name);
+    return torch::from_blob(const_cast<uint8_t*>(t.data), t.shape, torch::kFloat32).clone();
+  };
+  std::vector<float> stored(size_t(36 * from.info().dim));
+  double worst = 0;
+  for (size_t i = 0; i < from.size(); ++i) {
+    from.get(i, stored.data());
+    guesses.get(i, row.data());
+    const torch::Tensor x = torch::from_blob(stored.data(), {36, from.info().dim}, torch::kFloat32);
+    auto apply = [&](const std::string& name) {
+      return torch::addmm(head("head." + name + ".bias"), x, head("head." + name + ".weight").t());
+    };
+    const torch::Tensor want = torch::cat({torch::softmax(apply("room"), 1), torch::softmax(apply("wall"), 1),
+                                           torch::sigmoid(apply("categories"))}, 1);
+    const torch::Tensor got = torch::from_blob(row.data(), {36, labels.info().dim}, torch::kFloat32);
+    worst = std::max(worst, (got - want).abs().max().item<double>());
+  }
+  EXPECT_LT(worst, 1e-5);
+  r = run(test::tool("label-features") + " --like " + like + " --predict-with " + out1 + "/" + feature_shard_name(0) +
+          " -o " + w.dir.file("labels4"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("head.room.weight"), std::string::npos) << r.output;
 
   r = run(test::tool("label-features") + " --connectivity " + w.graphs + " --houses " + w.houses + " --like " +
           w.dir.file("no_store") + " -o " + w.dir.file("labels3"));

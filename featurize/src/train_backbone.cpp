@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <filesystem>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -406,6 +408,64 @@ int label_feature_dim() {
   return int(view_room_types().size() + view_wall_patterns().size() + view_categories().size());
 }
 
+namespace {
+// A train-backbone file's three heads as row-major [classes, in] weights and biases, read without
+// libtorch so that the predictions are the same bytes on any machine and thread count.
+struct LabelHeads {
+  struct Linear {
+    std::vector<float> weight, bias;
+  };
+  Linear room, wall, categories;
+  LabelHeads(const std::string& file, int in) {
+    const ShardReader r(file);
+    auto read = [&](const std::string& name, size_t classes) {
+      Linear l;
+      for (const char* part : {".weight", ".bias"}) {
+        const std::string tensor = "head." + name + part;
+        if (!r.has(tensor)) throw InputError(file, tensor, "is missing: not a train-backbone file");
+        const TensorView& t = r.tensor(tensor);
+        const size_t want = part == std::string(".weight") ? classes * size_t(in) : classes;
+        if (t.dtype != DType::F32 || size_t(t.numel()) != want)
+          throw InputError(file, tensor, "is not " + std::to_string(want) + " float32 values (the store's features are " +
+                                             std::to_string(in) + "-d)");
+        const auto v = t.as<float>();
+        (part == std::string(".weight") ? l.weight : l.bias).assign(v.begin(), v.end());
+      }
+      return l;
+    };
+    room = read("room", view_room_types().size());
+    wall = read("wall", view_wall_patterns().size());
+    categories = read("categories", view_categories().size());
+  }
+  // One view's feature x (in floats) -> its 78 predictions, written to out.
+  void predict(const float* x, int in, float* out) const {
+    auto logits = [&](const Linear& l, float* y) {
+      const size_t classes = l.bias.size();
+      for (size_t c = 0; c < classes; ++c) {
+        double acc = l.bias[c];
+        const float* w = &l.weight[c * size_t(in)];
+        for (int k = 0; k < in; ++k) acc += double(w[k]) * x[k];
+        y[c] = float(acc);
+      }
+      return classes;
+    };
+    auto softmax = [](float* y, size_t n) {
+      const float top = *std::max_element(y, y + n);
+      double sum = 0;
+      for (size_t i = 0; i < n; ++i) sum += y[i] = std::exp(y[i] - top);
+      for (size_t i = 0; i < n; ++i) y[i] = float(y[i] / sum);
+    };
+    const size_t n_room = logits(room, out);
+    softmax(out, n_room);
+    const size_t n_wall = logits(wall, out + n_room);
+    softmax(out + n_room, n_wall);
+    float* cat = out + n_room + n_wall;
+    const size_t n_cat = logits(categories, cat);
+    for (size_t i = 0; i < n_cat; ++i) cat[i] = float(1 / (1 + std::exp(-double(cat[i]))));
+  }
+};
+}  // namespace
+
 size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance) {
   const FeatureStore like(o.like);
   like.require_panoramas("label-features");
@@ -414,7 +474,14 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
   info.dim = label_feature_dim();
   info.dtype = DType::F32;
   info.image_w = geometry.image_w, info.image_h = geometry.image_h, info.vfov = geometry.vfov;
-  info.model = "labels";
+  info.model = o.predict_with.empty() ? "labels" : "labels predicted by " + std::filesystem::path(o.predict_with).filename().string();
+  if (o.predict_with.empty() && (o.houses.empty() || o.connectivity.empty()))
+    throw OptionError("houses", "the generator's labels need the houses and the connectivity (or --predict-with a backbone)");
+  std::optional<LabelHeads> heads;
+  if (!o.predict_with.empty()) {
+    heads.emplace(o.predict_with, geometry.dim);
+    provenance.inputs.push_back(describe_input(o.predict_with));
+  }
   const int n_room = int(view_room_types().size()), n_wall = int(view_wall_patterns().size());
   // The store's keys grouped by scan, in store order (a store holds each scan's viewpoints together).
   std::vector<std::pair<std::string, std::vector<std::string>>> scans;
@@ -427,6 +494,16 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
   provenance.inputs.push_back(describe_input(manifest_path(o.like)));
   FeatureStoreWriter out(o.output, info, 128);
   for (const auto& [scan, viewpoints] : scans) {
+    if (heads) {  // the backbone's predictions from the stored features: no labeller
+      std::vector<float> stored(size_t(kNumViews * geometry.dim)), row(size_t(kNumViews * info.dim));
+      for (const std::string& viewpoint : viewpoints) {
+        like.get(feature_key(scan, viewpoint), stored.data());
+        for (int view = 0; view < kNumViews; ++view)
+          heads->predict(&stored[size_t(view * geometry.dim)], geometry.dim, &row[size_t(view * info.dim)]);
+        out.add(scan, viewpoint, row.data());
+      }
+      continue;
+    }
     const House house = read_house(house_file(o.houses, scan));
     const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
     const ViewLabeller labeller(house, mesh);

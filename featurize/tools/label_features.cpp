@@ -2,6 +2,7 @@
 // docs/featurize.md): the features a perfect recogniser of room type, wall pattern and objects would
 // give a follower, for the viewpoints of an existing store. A bound on what seeing can bring.
 //   label-features --connectivity G --houses H --like STORE -o LABEL_STORE
+//   label-features --like STORE --predict-with backbone.safetensors -o PREDICTED   # what the backbone recognised
 #include <cstdio>
 
 #include "navforge/common/options.h"
@@ -17,8 +18,11 @@ int main(int argc, char** argv) {
                "label-features"};
   LabelFeaturesOptions o;
   ProvenanceOptions recorded(app);
-  recorded.record(add_connectivity_option(app, &o.connectivity), o.connectivity);
-  recorded.add_option("--houses", o.houses, "make-houses' output folder (the labels and meshes)")->required();
+  recorded.add_option("--connectivity", o.connectivity, "folder of <scan>_connectivity.json files (mesh-graph's)");
+  recorded.add_option("--houses", o.houses, "make-houses' output folder (the labels and meshes)");
+  recorded.add_option("--predict-with", o.predict_with,
+                      "a train-backbone file whose trunk made --like: write its heads' predictions (softmax room type and "
+                      "wall pattern, sigmoid categories) instead of the generator's labels");
   recorded.add_option("--like", o.like, "a feature store: its viewpoints, in its order, at its view geometry")->required();
   add_threads_option(app, &o.threads);
   app.add_option("-o,--output", o.output, "the label store's folder")->required();

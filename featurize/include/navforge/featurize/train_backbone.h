@@ -83,8 +83,13 @@ struct FeatureProbeOptions {
 // (multi-hot, 57), for every viewpoint of the store `like`, at its view geometry and in its key
 // order. What a perfect recogniser of those labels would give a follower: an upper bound on what a
 // backbone trained on them can bring, not a backbone.
+// With predict_with (a train-backbone file whose trunk made `like`), the labels are instead that
+// backbone's predictions from each stored view: its heads applied to the view's feature, softmax
+// for room type and wall pattern, sigmoid for each category. The same layout: a follower reads what
+// the backbone recognised in a view rather than the 512 numbers it recognised it from.
 struct LabelFeaturesOptions {
   std::string connectivity, houses, like;  // mesh-graph's and make-houses' folders, a store of the same viewpoints
+  std::string predict_with;                // "" = the generator's labels; else a train-backbone .safetensors
   int threads = 1;
   std::string output;  // the store folder (written as <output>.partial, then renamed)
 };
