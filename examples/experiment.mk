@@ -3,7 +3,8 @@
 #   make -f examples/experiment.mk -j2 EXP=... corpus          # up to the pre-trained encoders
 # The regime, scaled down from R2R + PREVALENT:
 #   - a backbone trained on BACKBONE_HOUSES other houses (the stand-in for ImageNet: none of them is
-#     in the experiment), at 4 views a viewpoint (docs/featurize.md: room type 0.341 on new houses);
+#     in the experiment), at 4 views a viewpoint, 6 epochs of a cosine schedule with mirrored views
+#     (docs/featurize.md: room type 0.356 on 4 new houses);
 #   - TRAIN_HOUSES train houses (R2R: 61 scenes) and UNSEEN_HOUSES held-out ones (R2R val unseen: 11);
 #   - "human" data is scarce: template instructions (3 a path) on HUMAN_PATHS paths of the train
 #     houses (R2R: 14,039 on 4,675 paths); val seen: 3 instructions on each of VAL_SEEN_PATHS other
@@ -26,9 +27,9 @@ PY ?= /usr/bin/python3
 # Threads of the stages that run alone (world, backbone, features); the follower and pre-training
 # runs take one each and run side by side under make -j.
 BIG_THREADS ?= $(shell nproc)
-BACKBONE_HOUSES ?= 124
+BACKBONE_HOUSES ?= 204
 BACKBONE_HOUSE_ARGS ?= --prefix cc --seed 11 --floors 1-2 --rooms 3-4
-BACKBONE_ARGS ?= --views 4 --epochs 5 --batch 32 --lr 1e-3 --seed 1
+BACKBONE_ARGS ?= --views 4 --epochs 6 --batch 32 --lr 1e-3 --lr-schedule cosine --hflip --seed 1
 TRAIN_HOUSES ?= 40
 UNSEEN_HOUSES ?= 8
 HOUSE_ARGS ?= --prefix house --seed 21 --floors 1-2 --rooms 3-4

@@ -148,10 +148,10 @@ $(foreach c,$(TRAINED),$(eval $(call trained_rule,$(c))))
 define baseline_rules
 $(OUT)/random/seed%/$(1).json: | $(DEMO_READY)
 	@mkdir -p $$(@D)
-	$(BIN)/run-follower $(COMMON) --split $(call split_file,$(1)) --policy random --seed $$* -o $$@
+	$(BIN)/run-follower $(call COMMON,) --split $(call split_file,$(1)) --policy random --seed $$* -o $$@
 $(OUT)/shortest/seed%/$(1).json: | $(DEMO_READY)
 	@mkdir -p $$(@D)
-	$(BIN)/run-follower $(COMMON) --split $(call split_file,$(1)) --policy shortest -o $$@
+	$(BIN)/run-follower $(call COMMON,) --split $(call split_file,$(1)) --policy shortest -o $$@
 $(OUT)/%/$(1).metrics.json: $(OUT)/%/$(1).json
 	$(BIN)/eval-nav --connectivity $(WORLD) --split $(1)=$(call split_file,$(1)) --trajectories $$< -o $$@ > $$(@D)/$(1).txt
 
