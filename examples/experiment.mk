@@ -162,11 +162,14 @@ VAL_EVERY ?= 200
 # The follower's learning rate, chosen on val seen (seed 1, 1,000 iterations; docs/follower.md):
 # 1e-3 against 3e-4 and train-follower's 1e-4 for from scratch, blind and on the labels.
 LR ?= 1e-3
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels predicted
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels predicted finetune_noaug
 # EnvDrop's mixing: a human batch, then an augmented one (the aug row draws both as one pool,
 # where 4 of 5 episodes are the speaker's).
 ARGS_aug_alternate = --aug $(AUG) --aug-mixing alternate
 LABEL_aug_alternate = from scratch, templates + speaker aug, alternating batches (EnvDrop's)
+# PREVALENT fine-tuned on the templates alone: pre-training without the augmentation beside it.
+ARGS_finetune_noaug = --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
+LABEL_finetune_noaug = PREVALENT fine-tuned, templates only
 # A bound, not a follower that sees: from scratch on the generator's own labels of each view (room
 # type, wall pattern, objects: label-features), what a perfect backbone of those labels would give.
 LABEL_STORE = $(EXP)/label_features
@@ -191,5 +194,5 @@ $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc
   $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug, $(p)% of the templates))
 CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune sample aug aug_alternate features \
-  finetune_mlm blind labels predicted
+  finetune_mlm blind labels predicted finetune_noaug
 include $(SRC)/examples/finetune.mk
