@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """No executable links a heavy dependency it does not use (docs/README's library layers): only the
-CNN stages (featurize, train-backbone, probe-features) link OpenCV DNN, only the HDF5 format links libhdf5, the model and corpus stages link
-no OpenCV at all, and the readers of navforge's corpus (the report, pretrain, encode, the follower)
+CNN stages (featurize, train-backbone, probe-features, label-features) link OpenCV DNN, only the
+HDF5 format links libhdf5, the model and corpus stages link no OpenCV at all, and the readers of navforge's corpus (the report, pretrain, encode, the follower)
 link corpus/, not the stages that write it (pipeline/). Read from the link lines ninja runs (the build's build.ninja).
 
     test_link_dependencies.py BUILD_DIR
@@ -14,7 +14,7 @@ import unittest
 BUILD = sys.argv.pop(1) if len(sys.argv) > 1 else "build"
 
 # Who may link what; every other output of the build must link none of it.
-OPENCV_DNN = {"bin/featurize", "bin/train-backbone", "bin/probe-features", "bin/bench-featurize", "bin/navforge_tests"}
+OPENCV_DNN = {"bin/featurize", "bin/train-backbone", "bin/probe-features", "bin/label-features", "bin/bench-featurize", "bin/navforge_tests"}
 HDF5 = {"bin/feature-store", "bin/navforge_tests"}
 # The stages that read features and train or run models: no OpenCV of any kind.
 NO_OPENCV = {"bin/" + t for t in ["sample-paths", "train-speaker", "synth-instructions", "eval-speaker", "make-triplets",
