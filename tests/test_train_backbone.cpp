@@ -13,15 +13,15 @@
 #include "navforge/featurize/backbone.h"
 #include "navforge/featurize/train_backbone.h"
 #include "navforge/features/feature_store.h"
-#include "navforge/mesh/mesh.h"
-#include "navforge/world/house.h"
-#include "navforge/world/view_labels.h"
 #include "navforge/formats/atomic_file.h"
 #include "navforge/formats/connectivity.h"
 #include "navforge/formats/shard.h"
+#include "navforge/mesh/mesh.h"
 #include "navforge/nn/resnet.h"
 #include "navforge/nn/torch_io.h"
 #include "navforge/views/skybox.h"
+#include "navforge/world/house.h"
+#include "navforge/world/view_labels.h"
 #include "test_util.h"
 
 using namespace navforge;
@@ -152,10 +152,6 @@ TEST(TrainBackbone, BadInputIsNamed) {
   EXPECT_FALSE(std::filesystem::exists(w.dir.file("y.safetensors")));
 }
 
-// probe-features on a store featurize wrote with a random ResNet-18 and on the orientation
-// features: both run, the same seed prints the same scores, the 512-d features fit the training
-// house's room types better than the 36 orientations can (they see what each view shows; the
-// orientations are the same at every viewpoint), and a missing store is named.
 // A store of every viewpoint of the world by a random ResNet-18 (a probe's heads on its random trunk).
 const std::string& random_store() {
   static const std::string store = [] {
@@ -178,6 +174,10 @@ double room_rate(const std::string& out, const std::string& split) {
   return std::regex_search(out, m, re) ? std::stod(m[1]) : -1;
 }
 
+// probe-features on a store featurize wrote with a random ResNet-18 and on the orientation
+// features: both run, the same seed prints the same scores, the 512-d features fit the training
+// house's room types better than the 36 orientations can (they see what each view shows; the
+// orientations are the same at every viewpoint), and a missing store is named.
 TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
   const World& w = world();
   const std::string store = random_store();

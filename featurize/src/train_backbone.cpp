@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 #include <filesystem>
+#include <numeric>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -53,14 +53,22 @@ void check_training_options(const std::vector<std::string>& train_scans, int epo
   require_positive("lr", lr);
 }
 
+// A scan's house, the mesh written from it, and the labeller that reads both (it keeps references).
+struct ScanLabeller {
+  ScanLabeller(const std::string& houses, const std::string& scan)
+      : house(read_house(house_file(houses, scan))), mesh(load_mesh(find_scan_mesh(houses, scan))), labeller(house, mesh) {}
+  const House house;
+  const TriangleMesh mesh;
+  const ViewLabeller labeller;
+};
+
 ViewSet load_views(const BackboneTrainOptions& o, const std::vector<std::string>& scans) {
   ViewSet out;
   const size_t n_cat = view_categories().size();
   const ViewRenderer renderer(ViewGeometry{o.view_w, o.view_h, o.vfov_deg});
   for (const std::string& scan : scans) {
-    const House house = read_house(house_file(o.houses, scan));
-    const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
-    const ViewLabeller labeller(house, mesh);
+    const ScanLabeller labelled(o.houses, scan);
+    const ViewLabeller& labeller = labelled.labeller;
     const Connectivity c = read_connectivity(connectivity_file(o.connectivity, scan), scan);
     std::vector<size_t> vps;
     for (size_t i = 0; i < c.viewpoints.size(); ++i)
@@ -347,9 +355,8 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
     ViewSet s;
     std::vector<float> rows;
     for (const std::string& scan : scans) {
-      const House house = read_house(house_file(o.houses, scan));
-      const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
-      const ViewLabeller labeller(house, mesh);
+      const ScanLabeller labelled(o.houses, scan);
+      const ViewLabeller& labeller = labelled.labeller;
       const Connectivity c = read_connectivity(connectivity_file(o.connectivity, scan), scan);
       std::vector<const Viewpoint*> vps;
       for (auto& v : c.viewpoints)
@@ -418,20 +425,17 @@ struct LabelHeads {
   Linear room, wall, categories;
   LabelHeads(const std::string& file, int in) {
     const ShardReader r(file);
+    auto floats = [&](const std::string& tensor, size_t want) {
+      if (!r.has(tensor)) throw InputError(file, tensor, "is missing: not a train-backbone file");
+      const TensorView& t = r.tensor(tensor);
+      if (t.dtype != DType::F32 || size_t(t.numel()) != want)
+        throw InputError(file, tensor, "is not " + std::to_string(want) + " float32 values (the store's features are " +
+                                           std::to_string(in) + "-d)");
+      const auto v = t.as<float>();
+      return std::vector<float>(v.begin(), v.end());
+    };
     auto read = [&](const std::string& name, size_t classes) {
-      Linear l;
-      for (const char* part : {".weight", ".bias"}) {
-        const std::string tensor = "head." + name + part;
-        if (!r.has(tensor)) throw InputError(file, tensor, "is missing: not a train-backbone file");
-        const TensorView& t = r.tensor(tensor);
-        const size_t want = part == std::string(".weight") ? classes * size_t(in) : classes;
-        if (t.dtype != DType::F32 || size_t(t.numel()) != want)
-          throw InputError(file, tensor, "is not " + std::to_string(want) + " float32 values (the store's features are " +
-                                             std::to_string(in) + "-d)");
-        const auto v = t.as<float>();
-        (part == std::string(".weight") ? l.weight : l.bias).assign(v.begin(), v.end());
-      }
-      return l;
+      return Linear{floats("head." + name + ".weight", classes * size_t(in)), floats("head." + name + ".bias", classes)};
     };
     room = read("room", view_room_types().size());
     wall = read("wall", view_wall_patterns().size());
@@ -467,6 +471,8 @@ struct LabelHeads {
 }  // namespace
 
 size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance) {
+  if (o.predict_with.empty() && (o.houses.empty() || o.connectivity.empty()))
+    throw OptionError("houses", "the generator's labels need the houses and the connectivity (or --predict-with a backbone)");
   const FeatureStore like(o.like);
   like.require_panoramas("label-features");
   const FeatureStoreInfo& geometry = like.info();
@@ -475,15 +481,14 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
   info.dtype = DType::F32;
   info.image_w = geometry.image_w, info.image_h = geometry.image_h, info.vfov = geometry.vfov;
   info.model = o.predict_with.empty() ? "labels" : "labels predicted by " + std::filesystem::path(o.predict_with).filename().string();
-  if (o.predict_with.empty() && (o.houses.empty() || o.connectivity.empty()))
-    throw OptionError("houses", "the generator's labels need the houses and the connectivity (or --predict-with a backbone)");
   std::optional<LabelHeads> heads;
   if (!o.predict_with.empty()) {
     heads.emplace(o.predict_with, geometry.dim);
     provenance.inputs.push_back(describe_input(o.predict_with));
   }
-  const int n_room = int(view_room_types().size()), n_wall = int(view_wall_patterns().size());
-  // The store's keys grouped by scan, in store order (a store holds each scan's viewpoints together).
+  provenance.inputs.push_back(describe_input(manifest_path(o.like)));
+  // The store's keys split, and grouped by scan in store order (a store holds each scan's
+  // viewpoints together).
   std::vector<std::pair<std::string, std::vector<std::string>>> scans;
   for (const std::string& key : like.keys()) {
     std::string scan, viewpoint;
@@ -491,41 +496,41 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
     if (scans.empty() || scans.back().first != scan) scans.push_back({scan, {}});
     scans.back().second.push_back(viewpoint);
   }
-  provenance.inputs.push_back(describe_input(manifest_path(o.like)));
   FeatureStoreWriter out(o.output, info, 128);
-  for (const auto& [scan, viewpoints] : scans) {
-    if (heads) {  // the backbone's predictions from the stored features: no labeller
-      std::vector<float> stored(size_t(kNumViews * geometry.dim)), row(size_t(kNumViews * info.dim));
+  if (heads) {  // the backbone's predictions from the stored features, record by record: no labeller
+    std::vector<float> stored(size_t(kNumViews * geometry.dim)), row(size_t(kNumViews * info.dim));
+    size_t index = 0;
+    for (const auto& [scan, viewpoints] : scans)
       for (const std::string& viewpoint : viewpoints) {
-        like.get(feature_key(scan, viewpoint), stored.data());
+        like.get(index++, stored.data());
         for (int view = 0; view < kNumViews; ++view)
           heads->predict(&stored[size_t(view * geometry.dim)], geometry.dim, &row[size_t(view * info.dim)]);
         out.add(scan, viewpoint, row.data());
       }
-      continue;
+  } else {
+    const int n_room = int(view_room_types().size()), n_wall = int(view_wall_patterns().size());
+    for (const auto& [scan, viewpoints] : scans) {
+      const ScanLabeller labelled(o.houses, scan);
+      const std::string file = connectivity_file(o.connectivity, scan);
+      const Connectivity c = read_connectivity(file, scan);
+      std::vector<std::vector<float>> rows(viewpoints.size());
+      parallel_for(viewpoints.size(), o.threads, [&](size_t k) {
+        const auto v = std::find_if(c.viewpoints.begin(), c.viewpoints.end(),
+                                    [&](const Viewpoint& w) { return w.image_id == viewpoints[k]; });
+        if (v == c.viewpoints.end()) throw InputError(file, viewpoints[k], "the store's viewpoint is not in the graph");
+        std::vector<float>& row = rows[k];
+        row.assign(size_t(kNumViews * info.dim), 0.f);
+        const std::vector<ViewLabels> labels = labelled.labeller.label(v->pose, info.vfov, double(info.image_w) / info.image_h);
+        for (int view = 0; view < kNumViews; ++view) {
+          float* f = &row[size_t(view * info.dim)];
+          const ViewLabels& l = labels[size_t(view)];
+          if (l.room_type >= 0) f[l.room_type] = 1;
+          if (l.wall_pattern >= 0) f[n_room + l.wall_pattern] = 1;
+          for (size_t j = 0; j < l.categories.size(); ++j) f[n_room + n_wall + int(j)] = float(l.categories[j]);
+        }
+      });
+      for (size_t k = 0; k < viewpoints.size(); ++k) out.add(scan, viewpoints[k], rows[k].data());
     }
-    const House house = read_house(house_file(o.houses, scan));
-    const TriangleMesh mesh = load_mesh(find_scan_mesh(o.houses, scan));
-    const ViewLabeller labeller(house, mesh);
-    const std::string file = connectivity_file(o.connectivity, scan);
-    const Connectivity c = read_connectivity(file, scan);
-    std::vector<std::vector<float>> rows(viewpoints.size());
-    parallel_for(viewpoints.size(), o.threads, [&](size_t k) {
-      const Viewpoint* v = nullptr;
-      for (auto& w : c.viewpoints) v = w.image_id == viewpoints[k] ? &w : v;
-      if (!v) throw InputError(file, viewpoints[k], "the store's viewpoint is not in the graph");
-      std::vector<float>& row = rows[k];
-      row.assign(size_t(kNumViews * info.dim), 0.f);
-      const std::vector<ViewLabels> labels = labeller.label(v->pose, info.vfov, double(info.image_w) / info.image_h);
-      for (int view = 0; view < kNumViews; ++view) {
-        float* f = &row[size_t(view * info.dim)];
-        const ViewLabels& l = labels[size_t(view)];
-        if (l.room_type >= 0) f[l.room_type] = 1;
-        if (l.wall_pattern >= 0) f[n_room + l.wall_pattern] = 1;
-        for (size_t j = 0; j < l.categories.size(); ++j) f[n_room + n_wall + int(j)] = float(l.categories[j]);
-      }
-    });
-    for (size_t k = 0; k < viewpoints.size(); ++k) out.add(scan, viewpoints[k], rows[k].data());
   }
   const size_t written = size_t(out.records());
   out.finish(std::move(provenance));

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """No executable links a heavy dependency it does not use (docs/README's library layers): only the
 CNN stages (featurize, train-backbone, probe-features, label-features) link OpenCV DNN, only the
-HDF5 format links libhdf5, the model and corpus stages link no OpenCV at all, and the readers of navforge's corpus (the report, pretrain, encode, the follower)
-link corpus/, not the stages that write it (pipeline/). Read from the link lines ninja runs (the build's build.ninja).
+HDF5 format links libhdf5, the model and corpus stages link no OpenCV at all, and the readers of
+navforge's corpus (the report, pretrain, encode, the follower) link corpus/, not the stages that
+write it (pipeline/). Read from the link lines ninja runs (the build's build.ninja).
 
     test_link_dependencies.py BUILD_DIR
 """
