@@ -89,6 +89,10 @@ TEST_F(FollowerTraining, BadInputsAreNamed) {
   r = test::run(train_cmd(dir_.file("z"), 5, "--aug-mixing alternate"));  // nothing to alternate with
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("--aug"), std::string::npos) << r.output;
+  r = test::run(train_cmd(dir_.file("z"), 5, "--aug " + train_ + " --aug-mixing first --aug-iterations 5"));  // no human left
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--aug-iterations"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_.file("z")));
 }
 
 // --aug-mixing: pool is the one seeded order over human + aug episodes that training always drew;
@@ -118,6 +122,11 @@ TEST(FollowerBatches, PoolIsOneOrderAlternateTakesTurns) {
   EXPECT_EQ(std::count(seen_human.begin(), seen_human.end(), 1), int64_t(human));
   EXPECT_EQ(std::count(seen_aug.begin(), seen_aug.end(), 1), int64_t(12 * batch));  // 96 of 100: no wrap yet
   EXPECT_EQ(alt.batch(5), FollowerBatches(human, aug, batch, 3, "alternate").batch(5));  // resumable: a function of it
+  // first: 7 aug batches (the aug pool's own order, as alternate's odd batches), then human ones
+  // from the human pool's first batch on.
+  FollowerBatches first(human, aug, batch, 3, "first", 7);
+  for (int64_t it = 0; it < 7; ++it) EXPECT_EQ(first.batch(it), alt.batch(2 * it + 1)) << it;
+  for (int64_t it = 7; it < 20; ++it) EXPECT_EQ(first.batch(it), alt.batch(2 * (it - 7))) << it;
 }
 
 // The follower's dropout (nn/dropout.h) is torch::nn::Dropout's distribution: in training about p

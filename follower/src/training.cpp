@@ -333,6 +333,11 @@ std::vector<std::vector<float>> discounted_returns(const std::vector<std::vector
 namespace {
 using Batch = std::vector<const FollowerEpisode*>;
 
+// --aug-mixing first's aug iterations: the option's, or half of the run's.
+int64_t aug_iterations_of(const FollowerTrainOptions& o) {
+  return o.aug_mixing != "first" ? 0 : o.aug_iterations > 0 ? o.aug_iterations : o.iterations / 2;
+}
+
 // Imitation of the shortest-path teacher: the cross-entropy of the logits against the teacher's
 // action at every live step, summed and divided by the batch size (EnvDrop's `ml_loss / batch_size`:
 // a sum over each episode's steps, so that beside A2C, which is a mean over steps, the imitation
@@ -450,7 +455,7 @@ struct FollowerTrainer : Trainer {
                   bool with_a2c, torch::Device device)
       : o(o), env(env), train(train), val(val), cfg(cfg), words(words), model(model), opt(opt), extra(extra),
         teacher_forcing(teacher_forcing), with_a2c(with_a2c), device(device),
-        batches(human, train.size() - human, o.batch, o.seed, o.aug_mixing) {}
+        batches(human, train.size() - human, o.batch, o.seed, o.aug_mixing, aug_iterations_of(o)) {}
 
   double step(int64_t it) override {
     Batch part;
@@ -509,9 +514,12 @@ void check_follower_options(const FollowerTrainOptions& o) {
   require_positive("log_every", o.log_every);
   require_positive("lr", o.lr);
   require_positive("max_steps", o.max_steps);
-  if (o.aug_mixing != "pool" && o.aug_mixing != "alternate")
-    throw OptionError("aug_mixing", "'" + o.aug_mixing + "' is not pool or alternate");
-  if (o.aug_mixing == "alternate" && o.aug_files.empty()) throw OptionError("aug_mixing", "alternate needs --aug");
+  if (o.aug_mixing != "pool" && o.aug_mixing != "alternate" && o.aug_mixing != "first")
+    throw OptionError("aug_mixing", "'" + o.aug_mixing + "' is not pool, alternate or first");
+  if (o.aug_mixing != "pool" && o.aug_files.empty()) throw OptionError("aug_mixing", o.aug_mixing + " needs --aug");
+  if (o.aug_iterations < 0 || o.aug_iterations >= o.iterations)
+    throw OptionError("aug_iterations", "must be in [0, iterations) (0: half of them)");
+  if (o.aug_iterations > 0 && o.aug_mixing != "first") throw OptionError("aug_iterations", "needs --aug-mixing first");
   if (o.feedback != "teacher" && o.feedback != "sample" && o.feedback != "student")
     throw OptionError("feedback", "'" + o.feedback + "' is not sample, teacher or student");
   if (o.model.hidden < 2 || o.model.hidden % 2) throw OptionError("hidden", "must be an even number of at least 2");
@@ -577,18 +585,24 @@ FollowerData load_follower_data(const FollowerTrainOptions& o) {
 
 }  // namespace
 
-FollowerBatches::FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing)
-    : human_(human), alternate_(mixing == "alternate" && aug > 0),
+FollowerBatches::FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing,
+                                 int64_t aug_iterations)
+    : human_(human), alternate_(mixing == "alternate" && aug > 0), aug_first_(mixing == "first" && aug > 0),
+      aug_iterations_(aug_iterations),
       all_(human + aug, batch, seed, EpochBatches::Short::kWrap),
       human_batches_(human, batch, seed, EpochBatches::Short::kWrap),
       aug_batches_(aug, batch, hash_combine(seed, 0x617567 /* "aug" */), EpochBatches::Short::kWrap) {}
 
-std::vector<size_t> FollowerBatches::batch(int64_t it) {
-  if (!alternate_) return all_.batch(it);
-  if (it % 2 == 0) return human_batches_.batch(it / 2);
-  std::vector<size_t> b = aug_batches_.batch(it / 2);
+std::vector<size_t> FollowerBatches::aug_batch(int64_t k) {
+  std::vector<size_t> b = aug_batches_.batch(k);
   for (size_t& i : b) i += human_;
   return b;
+}
+
+std::vector<size_t> FollowerBatches::batch(int64_t it) {
+  if (aug_first_) return it < aug_iterations_ ? aug_batch(it) : human_batches_.batch(it - aug_iterations_);
+  if (!alternate_) return all_.batch(it);
+  return it % 2 == 0 ? human_batches_.batch(it / 2) : aug_batch(it / 2);
 }
 
 double train_follower(const FollowerTrainOptions& o) {
@@ -659,7 +673,7 @@ double train_follower(const FollowerTrainOptions& o) {
   }
   fs::create_directories(o.output_dir);
   if (vocab) write_file_atomic(o.output_dir + "/vocab.txt", vocab->to_text());
-  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"aug_mixing", o.aug_mixing}, {"val", o.val_file},
+  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"aug_mixing", o.aug_mixing}, {"aug_iterations", aug_iterations_of(o)}, {"val", o.val_file},
                                   {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", with_a2c},
                                   {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps},

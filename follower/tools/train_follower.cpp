@@ -22,8 +22,11 @@ int main(int argc, char** argv) {
   app.add_option("--train", o.train_file, "R2R-format training instructions")->required();
   app.add_option("--aug", o.aug_files, "R2R-format augmentation instructions (e.g. synth-instructions output)");
   app.add_option("--aug-mixing", o.aug_mixing,
-                 "pool (--train and --aug episodes drawn as one pool) or alternate (EnvDrop's: a --train batch, then an "
-                 "--aug batch)")->capture_default_str();
+                 "pool (--train and --aug episodes drawn as one pool), alternate (EnvDrop's: a --train batch, then an "
+                 "--aug batch) or first (Speaker-Follower's: --aug alone for --aug-iterations, then --train alone)")
+      ->capture_default_str();
+  app.add_option("--aug-iterations", o.aug_iterations, "with --aug-mixing first: the --aug iterations (0: half)")
+      ->capture_default_str();
   app.add_option("--val", o.val_file, "R2R-format validation file (SR/SPL every --val-every)");
   app.add_option("--val-episodes", o.val_episodes, "validate on the first N instructions (0: all)")->capture_default_str();
   app.add_option("--features", o.store, "feature store (default: orientation features only)");

@@ -78,8 +78,10 @@ std::vector<FollowerEpisode> episodes_for(const FollowerCheckpoint& info, const 
 struct FollowerTrainOptions {
   std::string connectivity, store, train_file, val_file, vocab_file, output_dir, resume;
   std::vector<std::string> aug_files;  // speaker-synthesized instructions mixed into training
-  // How the aug episodes join the human ones (FollowerBatches): pool or alternate.
+  // How the aug episodes join the human ones (FollowerBatches): pool, alternate or first; with first,
+  // the aug episodes' share of the iterations (0: half of them).
   std::string aug_mixing = "pool";
+  int64_t aug_iterations = 0;
   FollowerConfig model;                // vocab and feature sizes are filled from the data
   // The language input (FollowerConfig::language): `features` reads train_features (and one
   // aug_features per aug file, val_features for val); `prevalent` starts from the encoder of
@@ -110,16 +112,22 @@ struct FollowerTrainOptions {
 //              R2R's simple mixing; with 4x more aug episodes than human, 4 batch rows in 5 are aug);
 //   alternate: EnvDrop's: a batch of human episodes at even iterations and one of aug episodes at
 //              odd ones, each pool with its own epoch orders, so half the batches are human
-//              whatever the files' sizes.
+//              whatever the files' sizes;
+//   first:     Speaker-Follower's schedule: the first `aug_iterations` batches from the aug episodes
+//              alone, then the human ones alone (pre-train on the augmentation, fine-tune on the
+//              original data), each pool with its own epoch orders.
 // Orders are drawn from (seed, epoch): a resumed run draws the same batches.
 class FollowerBatches {
  public:
-  FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing);
+  FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing,
+                  int64_t aug_iterations = 0);
   std::vector<size_t> batch(int64_t it);  // indices into human + aug
 
  private:
+  std::vector<size_t> aug_batch(int64_t k);  // the aug pool's k-th batch, as indices into human + aug
   size_t human_;
-  bool alternate_;
+  bool alternate_, aug_first_;
+  int64_t aug_iterations_;
   EpochBatches all_, human_batches_, aug_batches_;
 };
 
