@@ -328,6 +328,12 @@ TEST_F(SpeakerTraining, OverfitsAndArgmaxReproducesTheInstructions) {
   }
   EXPECT_GE(reproducible, 12);
   EXPECT_EQ(same, reproducible) << "instructions without <UNK> reproduced by argmax";
+  // The validation line counts the distinct argmax instructions: those generated here.
+  std::set<std::vector<int32_t>> distinct;
+  for (auto& g : gen) distinct.insert(g[0].words);
+  EXPECT_GE(distinct.size(), 12u);
+  EXPECT_NE(r.output.find(std::to_string(distinct.size()) + " distinct instructions for " + std::to_string(gen.size()) + " paths"),
+            std::string::npos) << r.output;
 
   // Beam search (no length normalisation) finds sequences at least as likely as argmax's. This
   // is not a theorem (the greedy prefix can be pruned), and on a random, near-uniform model it

@@ -34,9 +34,15 @@ std::pair<torch::Tensor, torch::Tensor> teacher_forcing(const std::vector<const 
   return {in, tgt};
 }
 
-// Validation: teacher-forced loss and argmax BLEU-4 (closest reference length) on the first
-// `limit` paths.
-std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val,
+// Validation on the first `limit` paths: the teacher-forced loss, the argmax BLEU-4 (closest
+// reference length) and how many of the argmax instructions differ (a speaker that has learned
+// the language but not yet to read the path says one instruction for every path, and BLEU-4 alone
+// does not show it).
+struct SpeakerValidation {
+  double loss = 0, bleu4 = -1;
+  size_t distinct = 0, paths = 0;
+};
+SpeakerValidation validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val,
                                    const R2RVocab& vocab, int limit, int batch, int threads, torch::Device device) {
   const size_t n = limit > 0 ? std::min(val.paths.size(), size_t(limit)) : val.paths.size();
   torch::NoGradGuard ng;
@@ -72,7 +78,13 @@ std::pair<double, double> validate(Speaker& model, const SpeakerWorld& world, co
   for (auto& g : gen) hyps.push_back(r2r_split_sentence(vocab.decode(g[0].words)));
   std::vector<std::vector<Tokens>> refs(val.references.begin(), val.references.begin() + long(n));
   model->train();
-  return {tokens ? loss_sum / double(tokens) : 0, corpus_bleu(hyps, refs).bleu[3]};
+  SpeakerValidation v;
+  v.loss = tokens ? loss_sum / double(tokens) : 0;
+  v.bleu4 = corpus_bleu(hyps, refs).bleu[3];
+  v.paths = hyps.size();
+  std::sort(hyps.begin(), hyps.end());
+  v.distinct = size_t(std::unique(hyps.begin(), hyps.end()) - hyps.begin());
+  return v;
 }
 
 // The speaker's step (a teacher-forced batch of an epoch's seeded order), its validation (loss
@@ -108,13 +120,15 @@ struct SpeakerTrainer : Trainer {
   }
   std::string train_columns(double mean_loss) override { return fixed(mean_loss, 5); }
   Validation validate(int64_t) override {
-    double vloss = 0, bleu = -1;
-    if (!o.val_file.empty()) std::tie(vloss, bleu) = navforge::validate(model, world, val, vocab, o.val_paths, 64, o.threads, device);
+    SpeakerValidation s;
+    if (!o.val_file.empty()) s = navforge::validate(model, world, val, vocab, o.val_paths, 64, o.threads, device);
     Validation v;
-    v.columns = fixed(vloss, 5) + "\t" + fixed(bleu, 5);
-    if (!o.val_file.empty()) v.shown = "val loss " + fixed(vloss, 4) + ", val BLEU-4 " + fixed(bleu, 4);
-    v.best = bleu > best || o.val_file.empty();
-    best = std::max(best, bleu);
+    v.columns = fixed(s.loss, 5) + "\t" + fixed(s.bleu4, 5);
+    if (!o.val_file.empty())
+      v.shown = "val loss " + fixed(s.loss, 4) + ", val BLEU-4 " + fixed(s.bleu4, 4) + ", " + std::to_string(s.distinct) +
+                " distinct instructions for " + std::to_string(s.paths) + " paths";
+    v.best = s.bleu4 > best || o.val_file.empty();
+    best = std::max(best, s.bleu4);
     return v;
   }
   void save(int64_t done, bool is_best) override {
