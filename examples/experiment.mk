@@ -29,15 +29,20 @@ PY ?= /usr/bin/python3
 BIG_THREADS ?= $(shell nproc)
 BACKBONE_HOUSES ?= 204
 BACKBONE_HOUSE_ARGS ?= --prefix cc --seed 11 --floors 1-2 --rooms 3-4
-BACKBONE_ARGS ?= --views 4 --epochs 6 --batch 32 --lr 1e-3 --lr-schedule cosine --hflip --seed 1
+BACKBONE_ARGS ?= --views 4 --epochs 4 --batch 32 --lr 1e-3 --lr-schedule cosine --hflip --seed 1
 TRAIN_HOUSES ?= 40
 UNSEEN_HOUSES ?= 8
 HOUSE_ARGS ?= --prefix house --seed 21 --floors 1-2 --rooms 3-4
 HUMAN_PATHS ?= 1500
 VAL_SEEN_PATHS ?= 250
 UNSEEN_PATHS ?= 500
-SPEAKER_ARGS ?= --min-count 1 --iterations 600 --batch 32 --hidden 128 --word-embedding 64 --dropout 0.3 --lr 3e-3 \
-  --val-every 150 --val-paths 100 --log-every 100 --seed 1
+# The speaker's settings and store, chosen on val seen's BLEU-4 (docs/follower.md, "The fourth run"):
+# at dropout 0.3 and 600 iterations it wrote one instruction for every path; without dropout, for
+# 2,000 iterations and on the backbone's predicted labels, 81 different ones for val seen's 250
+# paths. One thread: train-speaker's small products run faster on one than on two.
+SPEAKER_ARGS ?= --min-count 1 --iterations 2000 --batch 32 --hidden 128 --word-embedding 64 --dropout 0 --feature-dropout 0 \
+  --lr 3e-3 --val-every 500 --val-paths 100 --log-every 250 --seed 1
+SPEAKER_STORE ?= $(PREDICTED_STORE)
 PER_PATH ?= 3
 PRETRAIN_ARGS ?= --config tiny --action-head candidates --steps 6000 --batch 32 --lr 1e-3 --eval-every 500 --log-every 250 \
   --seed 1
@@ -73,6 +78,14 @@ $(STORE)/manifest.json: $(EXP)/backbone.safetensors $(WORLD_DIR)/images/.complet
 	$(BIN)/featurize --connectivity $(GRAPHS) --images $(WORLD_DIR)/images --model $< --preset torchvision $(VIEW_ARGS) \
 	  --per-shard 128 --threads $(BIG_THREADS) -o $(STORE)
 
+# What the backbone recognised in each view instead of the 512 numbers it recognised it from: its
+# own heads' predictions of the view's labels (room type, wall pattern, objects: label-features
+# --predict-with), 78 a view. The speaker reads these, and the `predicted` row below.
+PREDICTED_STORE = $(EXP)/predicted_features
+$(PREDICTED_STORE)/manifest.json: $(STORE)/manifest.json $(EXP)/backbone.safetensors
+	rm -rf $(@D)
+	$(BIN)/label-features --like $(STORE) --predict-with $(EXP)/backbone.safetensors -o $(@D)
+
 $(EXP)/train_scans.txt: $(GRAPHS)/scans.txt
 	head -n $(TRAIN_HOUSES) $< > $@
 $(EXP)/unseen_scans.txt: $(GRAPHS)/scans.txt
@@ -104,12 +117,12 @@ $(EXP)/instructions/human_%pc.json: $(EXP)/instructions/human.json
 	$(PY) -c "import json, sys; d = json.load(open(sys.argv[1])); json.dump(d[:len(d) * int(sys.argv[2]) // 100], open(sys.argv[3] + '.tmp', 'w'), indent=1)" \
 	  $< $* $@ && mv $@.tmp $@
 
-$(EXP)/speaker/best.safetensors: $(EXP)/instructions/human.json $(EXP)/instructions/val_seen.json $(STORE)/manifest.json
+$(EXP)/speaker/best.safetensors: $(EXP)/instructions/human.json $(EXP)/instructions/val_seen.json $(SPEAKER_STORE)/manifest.json
 	rm -rf $(@D)
-	$(BIN)/train-speaker --connectivity $(GRAPHS) --features $(STORE) --train $< --val $(EXP)/instructions/val_seen.json \
-	  $(SPEAKER_ARGS) --threads $(BIG_THREADS) -o $(@D) 2> $(EXP)/speaker.txt || (cat $(EXP)/speaker.txt; exit 1)
+	$(BIN)/train-speaker --connectivity $(GRAPHS) --features $(SPEAKER_STORE) --train $< --val $(EXP)/instructions/val_seen.json \
+	  $(SPEAKER_ARGS) --threads 1 -o $(@D) 2> $(EXP)/speaker.txt || (cat $(EXP)/speaker.txt; exit 1)
 
-synth = $(BIN)/synth-instructions --speaker $(EXP)/speaker/best.safetensors --connectivity $(GRAPHS) --features $(STORE) \
+synth = $(BIN)/synth-instructions --speaker $(EXP)/speaker/best.safetensors --connectivity $(GRAPHS) --features $(SPEAKER_STORE) \
   --paths $(EXP)/paths/all.json --threads $(BIG_THREADS)
 $(EXP)/synth/argmax.json: $(EXP)/speaker/best.safetensors $(EXP)/paths/all.json
 	@mkdir -p $(@D)
@@ -162,11 +175,17 @@ VAL_EVERY ?= 200
 # The follower's learning rate, chosen on val seen (seed 1, 1,000 iterations; docs/follower.md):
 # 1e-3 against 3e-4 and train-follower's 1e-4 for from scratch, blind and on the labels.
 LR ?= 1e-3
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate labels predicted finetune_noaug
+# How the speaker's augmentation joins the templates, chosen on val seen (seed 1; docs/follower.md):
+# EnvDrop's alternating batches, against one pool and Speaker-Follower's aug-then-templates.
+AUG_MIXING ?= alternate
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate aug_first labels predicted finetune_noaug
 # EnvDrop's mixing: a human batch, then an augmented one (the aug row draws both as one pool,
 # where 4 of 5 episodes are the speaker's).
 ARGS_aug_alternate = --aug $(AUG) --aug-mixing alternate
 LABEL_aug_alternate = from scratch, templates + speaker aug, alternating batches (EnvDrop's)
+# Speaker-Follower's schedule: the augmentation alone for half the run, then the templates alone.
+ARGS_aug_first = --aug $(AUG) --aug-mixing first
+LABEL_aug_first = from scratch, speaker aug then templates (Speaker-Follower's)
 # PREVALENT fine-tuned on the templates alone: pre-training without the augmentation beside it.
 ARGS_finetune_noaug = --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
 LABEL_finetune_noaug = PREVALENT fine-tuned, templates only
@@ -179,12 +198,7 @@ $(LABEL_STORE)/manifest.json: $(STORE)/manifest.json
 FEATURES_labels = $(LABEL_STORE)
 DEPS_labels = $(LABEL_STORE)/manifest.json
 LABEL_labels = from scratch on the generator's view labels (a bound)
-# What the backbone recognised in each view instead of the 512 numbers it recognised it from: its
-# own heads' predictions of those labels (label-features --predict-with), the same 78 a view.
-PREDICTED_STORE = $(EXP)/predicted_features
-$(PREDICTED_STORE)/manifest.json: $(STORE)/manifest.json $(EXP)/backbone.safetensors
-	rm -rf $(@D)
-	$(BIN)/label-features --like $(STORE) --predict-with $(EXP)/backbone.safetensors -o $(@D)
+# From scratch on the backbone's predicted view labels (PREDICTED_STORE, above).
 FEATURES_predicted = $(PREDICTED_STORE)
 DEPS_predicted = $(PREDICTED_STORE)/manifest.json
 LABEL_predicted = from scratch on the backbone's predicted view labels
@@ -192,7 +206,9 @@ $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc
   $(eval TRAIN_finetune_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
   $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
-  $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug, $(p)% of the templates))
-CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune sample aug aug_alternate features \
-  finetune_mlm blind labels predicted finetune_noaug
+  $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates))
+# The table's rows (EnvDrop's feedback, `sample`, and the other mixings, aug_alternate and aug_first,
+# are left out of it: docs/follower.md measures them).
+CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug features finetune_mlm \
+  blind predicted labels finetune_noaug
 include $(SRC)/examples/finetune.mk

@@ -57,13 +57,17 @@ LR ?=
 lr_of = $(or $(LR_$(1)),$(LR))
 
 # The trained configurations: what each adds to the one before, as train-follower arguments.
+# AUG_MIXING: how the augmentation joins the human set (train-follower --aug-mixing; empty: pool).
+AUG_MIXING ?=
+WITH_AUG = --aug $(AUG) $(if $(AUG_MIXING),--aug-mixing $(AUG_MIXING))
+AUG_NOTE = $(if $(AUG_MIXING), ($(AUG_MIXING) mixing))
 ARGS_scratch =
 ARGS_sample =
-ARGS_aug = --aug $(AUG)
-ARGS_features = --aug $(AUG) --language features --train-features $(OUT)/words/train.safetensors \
+ARGS_aug = $(WITH_AUG)
+ARGS_features = $(WITH_AUG) --language features --train-features $(OUT)/words/train.safetensors \
                 --aug-features $(OUT)/words/aug.safetensors $(if $(VAL),--val-features $(OUT)/words/seen.safetensors)
-ARGS_finetune = --aug $(AUG) --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
-ARGS_finetune_mlm = --aug $(AUG) --language prevalent --prevalent $(PREVALENT_MLM) --bert-vocab $(BERT_VOCAB)
+ARGS_finetune = $(WITH_AUG) --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
+ARGS_finetune_mlm = $(WITH_AUG) --language prevalent --prevalent $(PREVALENT_MLM) --bert-vocab $(BERT_VOCAB)
 # "Does vision matter?": the best configuration (on the 3-seed run in docs/follower.md: from
 # scratch) with the store's features read as zeros, in training and navigation.
 BLIND_OF ?= scratch
@@ -82,10 +86,10 @@ LABEL_random = random walk (5 moves)
 LABEL_shortest = shortest-path oracle
 LABEL_scratch = follower from scratch, templates
 LABEL_sample = from scratch, EnvDrop's feedback (imitation + A2C)
-LABEL_aug = from scratch, templates + speaker aug
-LABEL_features = PREVALENT feature-based, + aug
-LABEL_finetune = PREVALENT fine-tuned, + aug
-LABEL_finetune_mlm = PREVALENT fine-tuned (MLM-only pre-training), + aug
+LABEL_aug = from scratch, templates + speaker aug$(AUG_NOTE)
+LABEL_features = PREVALENT feature-based, + aug$(AUG_NOTE)
+LABEL_finetune = PREVALENT fine-tuned, + aug$(AUG_NOTE)
+LABEL_finetune_mlm = PREVALENT fine-tuned (MLM-only pre-training), + aug$(AUG_NOTE)
 LABEL_blind = $(LABEL_$(BLIND_OF)), all-zero image features
 
 metrics = $(foreach s,$(SEEDS),$(OUT)/$(1)/seed$(s)/$(or $(2),unseen).metrics.json)
