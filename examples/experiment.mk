@@ -3,15 +3,15 @@
 #   make -f examples/experiment.mk -j2 EXP=... corpus          # up to the pre-trained encoders
 # The regime, scaled down from R2R + PREVALENT:
 #   - a backbone trained on BACKBONE_HOUSES other houses (the stand-in for ImageNet: none of them is
-#     in the experiment), at 4 views a viewpoint, 6 epochs of a cosine schedule with mirrored views
-#     (docs/featurize.md: room type 0.356 on 4 new houses);
+#     in the experiment), at 4 views a viewpoint, 4 epochs of a cosine schedule with mirrored views
+#     (room type 0.330 on 4 new houses; 0.356 at 6 epochs, docs/featurize.md);
 #   - TRAIN_HOUSES train houses (R2R: 61 scenes) and UNSEEN_HOUSES held-out ones (R2R val unseen: 11);
 #   - "human" data is scarce: template instructions (3 a path) on HUMAN_PATHS paths of the train
 #     houses (R2R: 14,039 on 4,675 paths); val seen: 3 instructions on each of VAL_SEEN_PATHS other
 #     paths of the train houses; val unseen: UNSEEN_PATHS paths of the held-out houses;
 #   - synthesized data is plentiful: the speaker, trained on the human set alone, writes for every
 #     R2R-like path of the train houses (sample-paths --all, val seen's pairs left out) its argmax
-#     instruction (the follower's augmentation, as EnvDrop's) and PER_PATH sampled ones; with the
+#     instruction (the follower's augmentation, mixed as AUG_MIXING says) and PER_PATH sampled ones; with the
 #     human set these are the pre-training triplets (PREVALENT: 178K paths, 1,020K instructions);
 #   - the encoder pre-trained PRETRAIN_STEPS steps with both losses and with MLM alone, its
 #     checkpoint chosen on val seen's triplets;
