@@ -304,17 +304,19 @@ std::vector<std::vector<GeneratedInstruction>> generate_instructions(Speaker& mo
   if (o.mode == SpeakerDecodeOptions::Mode::kBeam && o.per_path > o.beam)
     throw OptionError("per_path", "beam search gives at most beam instructions per path");
   model->eval();
-  const SpeakerDecodingWeights dw = [&] {
-    torch::NoGradGuard no_grad;
-    return model->decoding_weights();
-  }();
   // Workers decode whole batches, each with a single-threaded BLAS: a batch's numbers then do
   // not depend on --threads (a multi-threaded GEMM rounds differently with its thread count),
-  // and small per-step products run without synchronisation.
+  // and small per-step products run without synchronisation. The decoding weights' products
+  // (the word table) are made single-threaded too: on a 2-core AMD EPYC a two-thread GEMM there
+  // changed the output's bytes with --threads.
   const size_t batches = (paths.size() + size_t(o.batch) - 1) / size_t(o.batch);
   std::vector<std::vector<std::vector<GeneratedInstruction>>> parts(batches);
   {
     ScopedBlasThreads single(1);
+    const SpeakerDecodingWeights dw = [&] {
+      torch::NoGradGuard no_grad;
+      return model->decoding_weights();
+    }();
     const ActionVisualTable visual(model, dw, world, paths, o.threads, device);
     parallel_for(batches, device.is_cpu() ? std::max(1, o.threads) : 1, [&](size_t bi) {
       torch::NoGradGuard no_grad;
