@@ -178,9 +178,13 @@ LR ?= 1e-3
 # How the speaker's augmentation joins the templates, chosen on val seen (seed 1; docs/follower.md):
 # EnvDrop's alternating batches, against one pool and Speaker-Follower's aug-then-templates.
 AUG_MIXING ?= alternate
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_alternate aug_first labels predicted finetune_noaug
-# EnvDrop's mixing: a human batch, then an augmented one (the aug row draws both as one pool,
-# where 4 of 5 episodes are the speaker's).
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_pool aug_alternate aug_first labels predicted \
+  finetune_noaug
+# The three mixings side by side (the aug row is the one AUG_MIXING names). One pool: 4 of 5
+# episodes are the speaker's.
+ARGS_aug_pool = --aug $(AUG) --aug-mixing pool
+LABEL_aug_pool = from scratch, templates + speaker aug, one pool
+# EnvDrop's mixing: a human batch, then an augmented one.
 ARGS_aug_alternate = --aug $(AUG) --aug-mixing alternate
 LABEL_aug_alternate = from scratch, templates + speaker aug, alternating batches (EnvDrop's)
 # Speaker-Follower's schedule: the augmentation alone for half the run, then the templates alone.
@@ -207,8 +211,8 @@ $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc
   $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
   $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates))
-# The table's rows (EnvDrop's feedback, `sample`, and the other mixings, aug_alternate and aug_first,
-# are left out of it: docs/follower.md measures them).
+# The table's rows (EnvDrop's feedback, `sample`, and the three mixings, aug_pool, aug_alternate and
+# aug_first, are left out of it: docs/follower.md measures them).
 CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug features finetune_mlm \
   blind predicted labels finetune_noaug
 include $(SRC)/examples/finetune.mk

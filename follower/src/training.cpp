@@ -673,7 +673,8 @@ double train_follower(const FollowerTrainOptions& o) {
   }
   fs::create_directories(o.output_dir);
   if (vocab) write_file_atomic(o.output_dir + "/vocab.txt", vocab->to_text());
-  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"aug_mixing", o.aug_mixing}, {"aug_iterations", aug_iterations_of(o)}, {"val", o.val_file},
+  nlohmann::ordered_json extra = {{"train", o.train_file}, {"aug", o.aug_files}, {"aug_mixing", o.aug_mixing},
+                                  {"aug_iterations", aug_iterations_of(o)}, {"val", o.val_file},
                                   {"store", o.store}, {"blind", o.blind}, {"feedback", o.feedback}, {"a2c", with_a2c},
                                   {"ml_weight", o.ml_weight}, {"gamma", o.gamma}, {"entropy_weight", o.entropy_weight},
                                   {"batch", o.batch}, {"lr", o.lr}, {"clip", o.clip}, {"max_steps", o.max_steps},

@@ -42,8 +42,8 @@ struct SpeakerValidation {
   double loss = 0, bleu4 = -1;
   size_t distinct = 0, paths = 0;
 };
-SpeakerValidation validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val,
-                                   const R2RVocab& vocab, int limit, int batch, int threads, torch::Device device) {
+SpeakerValidation validate(Speaker& model, const SpeakerWorld& world, const SpeakerCorpus& val, const R2RVocab& vocab,
+                           int limit, int batch, int threads, torch::Device device) {
   const size_t n = limit > 0 ? std::min(val.paths.size(), size_t(limit)) : val.paths.size();
   torch::NoGradGuard ng;
   model->eval();
