@@ -243,9 +243,12 @@ std::vector<std::vector<GeneratedInstruction>> beam_search(Speaker& model, const
 // The first bi-LSTM's visual products (SpeakerImpl::action_visual_products) of every (viewpoint,
 // view) the paths take an action towards, computed once for a decoding run: PREVALENT's 178,300
 // paths take about a million actions towards some 30,000 (viewpoint, view) pairs. Rows are
-// computed 64 at a time, the last group padded with zeros, so every product has the same shape,
-// [64, D] x [D, 4H], on a single-threaded BLAS: a row's numbers do not depend on which rows
-// share its product, and so neither on the paths decoded beside it nor on the sharding (tested).
+// computed 64 at a time, as products of one shape, [64, D] x [D, 4H], on a single-threaded BLAS.
+// A GEMM kernel rounds a row by its position in the product (OpenBLAS on a 2-core AMD EPYC: rows
+// 0-5, 6-11 and 12-15 of every 16 sum in three orders), so each (viewpoint, view) sits at the
+// slot its key names, key % 64, in the next group with that slot free; the others are zeros. A
+// row's numbers then depend on its key alone, not on the paths decoded beside it nor on the
+// sharding (tested).
 class ActionVisualTable {
  public:
   ActionVisualTable(Speaker& model, const SpeakerDecodingWeights& w, const SpeakerWorld& world,
@@ -253,23 +256,26 @@ class ActionVisualTable {
       : world_(world) {
     const int64_t d = world.store_dim();
     if (d == 0) return;
-    std::vector<SpeakerWorld::ActionView> order;
+    std::vector<std::vector<SpeakerWorld::ActionView>> slots(kGroup);  // by key % kGroup, in first-use order
     for (const SpeakerPath& p : paths)
       for (size_t t = 0; t < p.steps.size(); ++t) {
         const SpeakerWorld::ActionView a = world.action_view(p, t);
-        if (a.record >= 0 && row_of_.emplace(key(a), int64_t(order.size())).second) order.push_back(a);
+        if (a.record < 0) continue;
+        auto& slot = slots[key(a) % kGroup];
+        if (row_of_.emplace(key(a), int64_t(slot.size()) * kGroup + int64_t(key(a) % kGroup)).second) slot.push_back(a);
       }
-    const int64_t n = int64_t(order.size()), groups = (n + kGroup - 1) / kGroup;
-    std::vector<torch::Tensor> parts(static_cast<size_t>(groups));
-    parallel_for(size_t(groups), device.is_cpu() ? std::max(1, threads) : 1, [&](size_t gi) {
+    size_t groups = 0;
+    for (const auto& slot : slots) groups = std::max(groups, slot.size());
+    std::vector<torch::Tensor> parts(groups);
+    parallel_for(groups, device.is_cpu() ? std::max(1, threads) : 1, [&](size_t gi) {
       torch::NoGradGuard no_grad;
       auto visual = torch::zeros({kGroup, d});
-      for (int64_t r = 0; r < kGroup && int64_t(gi) * kGroup + r < n; ++r)
-        world.read_view(order[gi * size_t(kGroup) + size_t(r)], visual[r].data_ptr<float>());
+      for (int64_t r = 0; r < kGroup; ++r)
+        if (gi < slots[size_t(r)].size()) world.read_view(slots[size_t(r)][gi], visual[r].data_ptr<float>());
       parts[gi] = model->action_visual_products(w, visual.to(device));
     });
     parts.push_back(torch::zeros({1, 4 * int64_t(model->config().hidden)}, device));  // for STOP and padding
-    zero_row_ = groups * kGroup;
+    zero_row_ = int64_t(groups) * kGroup;
     rows_ = torch::cat(parts, 0);
   }
   // [B, T, 4H] for a batch of paths padded to T steps; undefined without a store.
