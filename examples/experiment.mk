@@ -113,6 +113,9 @@ $(EXP)/instructions/%.json: $(EXP)/paths/%.json $(WORLD_DIR)/houses/scans.txt
 	@mkdir -p $(@D)
 	$(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) --paths $< -k 3 \
 	  --seed $(if $(filter human,$*),1,$(if $(filter val_seen,$*),2,3)) -o $@
+# The generator's templates on the speaker's paths, one a path as the speaker's argmax (the aug_oracle bound).
+$(EXP)/instructions/all.json: $(EXP)/paths/all.json $(WORLD_DIR)/houses/scans.txt
+	$(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) --paths $< -k 1 --seed 6 -o $@
 $(EXP)/instructions/human_%pc.json: $(EXP)/instructions/human.json
 	$(PY) -c "import json, sys; d = json.load(open(sys.argv[1])); json.dump(d[:len(d) * int(sys.argv[2]) // 100], open(sys.argv[3] + '.tmp', 'w'), indent=1)" \
 	  $< $* $@ && mv $@.tmp $@
@@ -175,11 +178,15 @@ VAL_EVERY ?= 200
 # The follower's learning rate, chosen on val seen (seed 1, 1,000 iterations; docs/follower.md):
 # 1e-3 against 3e-4 and train-follower's 1e-4 for from scratch, blind and on the labels.
 LR ?= 1e-3
+# The follower's dropout and feature dropout, chosen on val seen (seed 1; docs/follower.md, "The fifth
+# run"): at EnvDrop's 0.5 and 0.3 it underfits (val seen SR 0.303 at 1,000 iterations), at 0 it does not (0.444).
+DROPOUT ?= 0
+FEATURE_DROPOUT ?= 0
 # How the speaker's augmentation joins the templates, chosen on val seen (seed 1; docs/follower.md):
 # EnvDrop's alternating batches, against one pool and Speaker-Follower's aug-then-templates.
 AUG_MIXING ?= alternate
-EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_pool aug_alternate aug_first labels predicted \
-  finetune_noaug
+EXTRA_TRAINED = scratch_10pc scratch_30pc finetune_10pc finetune_30pc aug_pool aug_alternate aug_first aug_oracle labels \
+  predicted finetune_noaug
 # The three mixings side by side (the aug row is the one AUG_MIXING names). One pool: 4 of 5
 # episodes are the speaker's.
 ARGS_aug_pool = --aug $(AUG) --aug-mixing pool
@@ -193,6 +200,11 @@ LABEL_aug_first = from scratch, speaker aug then templates (Speaker-Follower's)
 # PREVALENT fine-tuned on the templates alone: pre-training without the augmentation beside it.
 ARGS_finetune_noaug = --language prevalent --prevalent $(PREVALENT_BOTH) --bert-vocab $(BERT_VOCAB)
 LABEL_finetune_noaug = PREVALENT fine-tuned, templates only
+# A bound, not a speaker: the augmentation a perfect speaker would write, the generator's own
+# templates for the speaker's paths (one a path), mixed as the aug row is.
+ARGS_aug_oracle = --aug $(EXP)/instructions/all.json $(if $(AUG_MIXING),--aug-mixing $(AUG_MIXING))
+DEPS_aug_oracle = $(EXP)/instructions/all.json
+LABEL_aug_oracle = from scratch, templates + the generator's templates on the speaker's paths (a bound)
 # A bound, not a follower that sees: from scratch on the generator's own labels of each view (room
 # type, wall pattern, objects: label-features), what a perfect backbone of those labels would give.
 LABEL_STORE = $(EXP)/label_features
@@ -213,6 +225,6 @@ $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates))
 # The table's rows (EnvDrop's feedback, `sample`, and the three mixings, aug_pool, aug_alternate and
 # aug_first, are left out of it: docs/follower.md measures them).
-CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug features finetune_mlm \
-  blind predicted labels finetune_noaug
+CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug aug_oracle features \
+  finetune_mlm blind predicted labels finetune_noaug
 include $(SRC)/examples/finetune.mk

@@ -42,7 +42,12 @@ DEMO_READY ?= $(DEMO)/report/index.html
 COMMON = --connectivity $(WORLD) --features $(or $(FEATURES_$(1)),$(FEATURES)) --threads $(THREADS)
 # A configuration's training file: TRAIN_<config> (a learning curve's fraction of it) or TRAIN.
 train_of = $(or $(TRAIN_$(1)),$(TRAIN))
-TRAIN_ARGS = --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100
+# The follower's dropout and dropout on the visual features (empty: train-follower's, EnvDrop's 0.5
+# and 0.3; examples/experiment.mk sets its own).
+DROPOUT ?=
+FEATURE_DROPOUT ?=
+TRAIN_ARGS = --min-count 1 --batch 32 --hidden 128 --word-embedding 64 --log-every 100 \
+  $(if $(DROPOUT),--dropout $(DROPOUT)) $(if $(FEATURE_DROPOUT),--feature-dropout $(FEATURE_DROPOUT))
 # Teacher forcing, ITERATIONS iterations and LR (empty: train-follower's 1e-4) unless a configuration
 # names its own (FEEDBACK_<config>, ITERATIONS_<config>, LR_<config>). EnvDrop's feedback (imitation + A2C) was
 # set on a val-seen split of the train houses (an eighth of their paths held out; docs/follower.md):
