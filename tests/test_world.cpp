@@ -710,6 +710,31 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
       EXPECT_EQ(text.back(), '.');
     }
   }
+  // eval-speaker --houses reads the same rooms out of the templates: the first named is where a
+  // path starts, the last where it ends (all but a path that starts or ends outside every room's
+  // floor); given each path another's instructions, it finds far fewer.
+  const auto rooms_line = [&](const std::string& predictions) {
+    auto e = run(test::tool("eval-speaker") + " --predictions " + predictions + " --references " + dir.file("instr.json") +
+                 " --houses " + houses + " --connectivity " + graphs);
+    EXPECT_EQ(e.exit_code, 0) << e.output;
+    double start = 0, goal = 0;
+    const size_t at = e.output.find("rooms: ");
+    EXPECT_NE(at, std::string::npos) << e.output;
+    if (at != std::string::npos) {
+      EXPECT_EQ(std::sscanf(e.output.c_str() + at, "rooms: the start room named first %lf, the goal room named last %lf",
+                            &start, &goal), 2) << e.output;
+    }
+    return std::make_pair(start, goal);
+  };
+  const auto [start, goal] = rooms_line(dir.file("instr.json"));
+  EXPECT_GE(start, 0.9);
+  EXPECT_GE(goal, 0.9);
+  std::vector<R2RPath> swapped = paths;
+  for (size_t i = 0; i < swapped.size(); ++i) swapped[i].instructions = paths[(i + 1) % paths.size()].instructions;
+  write_r2r(dir.file("swapped.json"), swapped);
+  const auto [start_swapped, goal_swapped] = rooms_line(dir.file("swapped.json"));
+  EXPECT_LT(start_swapped, start - 0.3);
+  EXPECT_LT(goal_swapped, goal - 0.3);
   // Bad input names the file.
   write_file_atomic(dir.file("broken.obj"), "this is not a mesh\n");
   r = run(test::tool("mesh-graph") + " --mesh " + dir.file("broken.obj") + " --scan x -o " + dir.file("g2"));
@@ -718,6 +743,17 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
   write_file_atomic(dir.file("bad_house.json"), R"({"schema": "navforge.house", "version": 1, "scan": "x", "ceiling": 2.7,
     "wall_thickness": 0.1, "door_height": 2.1, "rooms": [{"type": "hall"}], "walls": [], "doors": [], "objects": []})");
   EXPECT_THROW(read_house(dir.file("bad_house.json")), InputError);
+}
+
+// named_room_types reads a room type by each of its names, longest name first, and skips the
+// objects whose names hold a room's ("the kitchen counter", "the study table").
+TEST(HouseInstructions, NamedRoomTypesReadEveryNameAndNoObject) {
+  EXPECT_EQ(named_room_types("Leave the Lounge, walk past the kitchen counter and the study table, then stop in the stairwell."),
+            (std::vector<std::string>{"living room", "staircase"}));
+  EXPECT_EQ(named_room_types("exit the sleeping quarters into the passageway ; wait by the laundry area"),
+            (std::vector<std::string>{"bedroom", "hallway", "laundry room"}));
+  EXPECT_EQ(named_room_types("the studio's kitchenette. the officer"), (std::vector<std::string>{"music room", "kitchen"}));
+  EXPECT_TRUE(named_room_types("turn left and stop by the sofa").empty());
 }
 
 // Every number of a house file is typed and range-checked: the old reader narrowed with

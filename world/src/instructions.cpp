@@ -1,6 +1,7 @@
 #include "navforge/world/instructions.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 
@@ -42,7 +43,7 @@ std::vector<std::string> names_in(const NameTable& table, const std::string& key
 }
 
 // Other names a category goes by ("couch" for "sofa"), its own name when none: an instruction draws one.
-std::vector<std::string> category_names(const std::string& category) {
+const NameTable& category_table() {
   static const NameTable names = {
       {"sofa", {"sofa", "couch", "settee"}}, {"armchair", {"armchair", "easy chair"}},
       {"tv", {"tv", "television", "tv screen", "flat screen"}}, {"plant", {"plant", "potted plant", "houseplant"}},
@@ -70,7 +71,10 @@ std::vector<std::string> category_names(const std::string& category) {
       {"piano bench", {"piano bench", "piano stool"}}, {"guitar", {"guitar", "acoustic guitar"}},
       {"music stand", {"music stand", "sheet music stand"}}, {"mirror", {"mirror", "wall mirror", "looking glass"}},
       {"dishwasher", {"dishwasher", "dish washer"}}, {"ironing board", {"ironing board", "ironing table"}}};
-  return names_in(names, category, {category});
+  return names;
+}
+std::vector<std::string> category_names(const std::string& category) {
+  return names_in(category_table(), category, {category});
 }
 // A colour's names, all naming that one palette entry (furniture.cpp's kObjectColours and
 // house_layout.cpp's kWallColours share the names).
@@ -125,7 +129,7 @@ std::vector<std::string> floor_words(const std::string& material) {
 }
 // Other names of a room type ("lounge" for "living room"); no name is another type's or a prefix
 // of one, so each names its type alone. A type not listed goes by its own name.
-std::vector<std::string> room_type_names(const std::string& type) {
+const NameTable& room_type_table() {
   static const NameTable names = {
       {"living room", {"living room", "lounge", "sitting room", "family room"}},
       {"kitchen", {"kitchen", "kitchenette"}},
@@ -140,8 +144,11 @@ std::vector<std::string> room_type_names(const std::string& type) {
       {"gym", {"gym", "exercise room", "workout room", "fitness room"}},
       {"library", {"library", "reading room", "book room"}},
       {"music room", {"music room", "practice room", "studio", "band room"}}};
-  return names_in(names, type, {type});
+  return names;
 }
+std::vector<std::string> room_type_names(const std::string& type) { return names_in(room_type_table(), type, {type}); }
+// The stairwell's names (room_description_groups): a room type that has no other.
+const std::vector<std::string> kStaircaseNames = {"staircase", "stairwell"};
 // A rug's texture (furniture.cpp's kRugPatterns) as an adjective.
 std::string rug_pattern_word(const HouseObject& rug) {
   const std::string t = rug.parts.empty() ? "" : rug.parts.front().texture;
@@ -179,7 +186,7 @@ namespace {
 // crowds out the others by having more synonyms.
 std::vector<std::vector<std::string>> room_description_groups(const House& house, int r) {
   const HouseRoom& room = house.rooms[size_t(r)];
-  if (room.type == "staircase") return {{"the staircase", "the stairwell"}};
+  if (room.type == "staircase") return {{the(kStaircaseNames[0]), the(kStaircaseNames[1])}};
   const std::vector<std::string> types = room_type_names(room.type);
   std::vector<std::vector<std::string>> out;
   auto group = [&](const std::vector<std::string>& landmarks) {  // "the <type> with the <landmark>"
@@ -234,6 +241,76 @@ std::vector<std::string> room_descriptions(const House& house, int r) {
 int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint) {
   const Vec3& p = g.position(viewpoint);
   return house.room_at(p[0], p[1], p[2] - kCameraHeight);
+}
+
+std::vector<std::string> named_room_types(const std::string& instruction) {
+  // Every name an instruction may say, longest first so that "kitchen counter" (a counter) and
+  // "study table" (a table) are read as the objects they are, not as a kitchen and an office.
+  static const std::vector<std::pair<std::string, std::string>> names = [] {
+    std::vector<std::pair<std::string, std::string>> v;  // (name, room type; "" for an object)
+    for (const auto& [type, list] : room_type_table())
+      for (const auto& n : list) v.emplace_back(n, type);
+    for (const auto& n : kStaircaseNames) v.emplace_back(n, "staircase");
+    for (const auto& [category, list] : category_table())
+      for (const auto& n : list) v.emplace_back(n, "");
+    std::stable_sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+    return v;
+  }();
+  std::string text = instruction;
+  for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const auto letter = [&](size_t i) { return i < text.size() && std::isalpha(static_cast<unsigned char>(text[i])); };
+  std::vector<std::string> types;
+  for (size_t i = 0; i < text.size();) {
+    if (!letter(i) || (i > 0 && letter(i - 1))) {  // not at a word's start
+      ++i;
+      continue;
+    }
+    size_t advance = 1;
+    for (const auto& [name, type] : names)
+      if (text.compare(i, name.size(), name) == 0 && !letter(i + name.size())) {
+        if (!type.empty()) types.push_back(type);
+        advance = name.size();
+        break;
+      }
+    i += advance;
+  }
+  return types;
+}
+
+RoomNaming score_room_naming(const std::string& houses_dir, const std::string& connectivity_dir,
+                             const std::vector<std::pair<const R2RPath*, std::string>>& instructions) {
+  struct Scan {
+    House house;
+    HouseGraph graph;
+  };
+  std::map<std::string, Scan> scans;
+  const auto room_type = [&](const R2RPath& p, const std::string& viewpoint) -> std::string {
+    auto it = scans.find(p.scan);
+    if (it == scans.end())
+      it = scans.emplace(p.scan, Scan{read_house(house_file(houses_dir, p.scan)), HouseGraph::load(connectivity_dir, p.scan)}).first;
+    const int v = it->second.graph.index(viewpoint);
+    if (v < 0)
+      throw InputError(connectivity_dir, "path_id " + std::to_string(p.path_id), "viewpoint " + viewpoint + " is not in scan " + p.scan);
+    const int r = viewpoint_room(it->second.house, it->second.graph, v);
+    return r < 0 ? "" : it->second.house.rooms[size_t(r)].type;
+  };
+  RoomNaming score;
+  std::map<std::string, size_t> starts, goals;
+  for (const auto& [path, text] : instructions) {
+    ++score.instructions;
+    if (path->path.empty()) throw InputError("", "path_id " + std::to_string(path->path_id), "has no viewpoints");
+    const std::vector<std::string> named = named_room_types(text);
+    if (named.empty()) continue;
+    ++score.naming;
+    const std::string start = room_type(*path, path->path.front()), goal = room_type(*path, path->path.back());
+    score.start_named += named.front() == start;
+    score.goal_named += named.back() == goal;
+    ++starts[start];
+    ++goals[goal];
+  }
+  for (const auto& [type, n] : starts) score.start_majority = std::max(score.start_majority, n);
+  for (const auto& [type, n] : goals) score.goal_majority = std::max(score.goal_majority, n);
+  return score;
 }
 
 namespace {

@@ -28,6 +28,25 @@ std::vector<std::string> room_descriptions(const House& house, int r);
 // The room a viewpoint stands in (by its floor position), -1 outside every room.
 int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint);
 
+// The room types an instruction names, in its order, by the names house_instruction gives them
+// ("the lounge": "living room"; "the stairwell": "staircase"); an object's name ("the kitchen
+// counter") names no room. How a speaker's instructions are scored against the rooms a path
+// really starts and ends in (eval-speaker --houses).
+std::vector<std::string> named_room_types(const std::string& instruction);
+
+// How often instructions name the rooms their paths start and end in: the first room type each
+// names against its path's start viewpoint's room, the last against the goal's. Counted over the
+// instructions that name a room, beside what always naming the most common start (goal) type of
+// those paths would score. InputError naming a path whose viewpoint is not in its scan's graph.
+struct RoomNaming {
+  size_t instructions = 0;  // scored
+  size_t naming = 0;        // of them, naming a room
+  size_t start_named = 0, goal_named = 0;        // of those, first (last) named type right
+  size_t start_majority = 0, goal_majority = 0;  // the most common start (goal) type's count among those
+};
+RoomNaming score_room_naming(const std::string& houses_dir, const std::string& connectivity_dir,
+                             const std::vector<std::pair<const R2RPath*, std::string>>& instructions);
+
 // One instruction for the walk (graph indices) whose steps are trajectory_actions(g, walk, heading).
 // rng picks among phrasings: the same rng state gives the same text. name_turns false: no turn
 // words at all; the rooms, objects and floors along the way say where to go.
