@@ -134,6 +134,12 @@ $(EXP)/synth/sample.json: $(EXP)/speaker/best.safetensors $(EXP)/paths/all.json
 	@mkdir -p $(@D)
 	$(synth) --mode sample -k $(PER_PATH) --seed 1 -o $@
 
+# The speaker's argmax instructions against the generator's templates of the same paths: BLEU,
+# CIDEr-D, and how often they name the rooms the paths start and end in (eval-speaker --houses).
+$(EXP)/speaker_eval.txt: $(EXP)/synth/argmax.json $(EXP)/instructions/all.json
+	$(BIN)/eval-speaker --predictions $< --references $(EXP)/instructions/all.json --houses $(WORLD_DIR)/houses \
+	  --connectivity $(GRAPHS) > $@.tmp && mv $@.tmp $@
+
 # Triplets and pre-training shards: the train houses' (human + synthesized, repeats dropped), val seen's.
 $(EXP)/triplets/manifest.json: $(EXP)/instructions/human.json $(EXP)/synth/argmax.json $(EXP)/synth/sample.json
 	@if [ -f $@ ]; then rm -rf $(@D); fi
@@ -159,7 +165,7 @@ $(EXP)/prevalent_%/best.safetensors: $(EXP)/pretrain/manifest.json $(EXP)/pretra
 	  --threads 1 -o $(@D).partial > $(EXP)/prevalent_$*.txt 2>&1 || (cat $(EXP)/prevalent_$*.txt; exit 1)
 	@mv $(@D).partial $(@D)
 
-$(CORPUS_READY): $(EXP)/prevalent_both/best.safetensors $(EXP)/prevalent_mlm/best.safetensors \
+$(CORPUS_READY): $(EXP)/prevalent_both/best.safetensors $(EXP)/prevalent_mlm/best.safetensors $(EXP)/speaker_eval.txt \
                  $(EXP)/instructions/unseen.json $(EXP)/instructions/human_10pc.json $(EXP)/instructions/human_30pc.json
 	touch $@
 
