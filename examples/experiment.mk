@@ -134,11 +134,12 @@ $(EXP)/synth/sample.json: $(EXP)/speaker/best.safetensors $(EXP)/paths/all.json
 	@mkdir -p $(@D)
 	$(synth) --mode sample -k $(PER_PATH) --seed 1 -o $@
 
-# The speaker's argmax instructions against the generator's templates of the same paths: BLEU,
-# CIDEr-D, and how often they name the rooms the paths start and end in (eval-speaker --houses).
+# The speaker's argmax instructions against the generator's templates of the same paths (BLEU,
+# CIDEr-D), and how often they name the rooms the paths start and end in (eval-house-instructions).
 $(EXP)/speaker_eval.txt: $(EXP)/synth/argmax.json $(EXP)/instructions/all.json
-	$(BIN)/eval-speaker --predictions $< --references $(EXP)/instructions/all.json --houses $(WORLD_DIR)/houses \
-	  --connectivity $(GRAPHS) > $@.tmp && mv $@.tmp $@
+	$(BIN)/eval-speaker --predictions $< --references $(EXP)/instructions/all.json > $@.tmp
+	$(BIN)/eval-house-instructions --instructions $< --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) >> $@.tmp
+	mv $@.tmp $@
 
 # Triplets and pre-training shards: the train houses' (human + synthesized, repeats dropped), val seen's.
 $(EXP)/triplets/manifest.json: $(EXP)/instructions/human.json $(EXP)/synth/argmax.json $(EXP)/synth/sample.json

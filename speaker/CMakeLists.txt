@@ -24,4 +24,4 @@ navforge_library(navforge_speaker)
 
 navforge_tool(train-speaker tools/train_speaker.cpp navforge_speaker navforge_dist TORCH)
 navforge_tool(synth-instructions tools/synth_instructions.cpp navforge_speaker navforge_dist TORCH)
-navforge_tool(eval-speaker tools/eval_speaker.cpp navforge_speaker navforge_world navforge_dist)  # reads no model
+navforge_tool(eval-speaker tools/eval_speaker.cpp navforge_speaker navforge_dist)  # reads no model

@@ -710,12 +710,12 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
       EXPECT_EQ(text.back(), '.');
     }
   }
-  // eval-speaker --houses reads the same rooms out of the templates: the first named is where a
+  // eval-house-instructions reads the same rooms out of the templates: the first named is where a
   // path starts, the last where it ends (all but a path that starts or ends outside every room's
   // floor); given each path another's instructions, it finds far fewer.
   const auto rooms_line = [&](const std::string& predictions) {
-    auto e = run(test::tool("eval-speaker") + " --predictions " + predictions + " --references " + dir.file("instr.json") +
-                 " --houses " + houses + " --connectivity " + graphs);
+    auto e = run(test::tool("eval-house-instructions") + " --instructions " + predictions + " --houses " + houses +
+                 " --connectivity " + graphs);
     EXPECT_EQ(e.exit_code, 0) << e.output;
     double start = 0, goal = 0;
     const size_t at = e.output.find("rooms: ");

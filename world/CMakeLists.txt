@@ -11,7 +11,7 @@ target_include_directories(navforge_world PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRE
 target_link_libraries(navforge_world PUBLIC navforge_mesh navforge_sampler)
 navforge_library(navforge_world)
 
-foreach(tool make-houses make-house-instructions make-grid-world make-grid-instructions)
+foreach(tool make-houses make-house-instructions eval-house-instructions make-grid-world make-grid-instructions)
   string(REPLACE "-" "_" source ${tool})
   navforge_tool(${tool} tools/${source}.cpp navforge_world navforge_common)
 endforeach()

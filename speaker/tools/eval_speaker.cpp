@@ -1,6 +1,5 @@
 // eval-speaker: BLEU-1..4 (closest and shortest reference length), CIDEr-D and length of
-// generated instructions against the references of an R2R-format file, matched by path_id; on
-// synthetic houses (--houses), how often they name the rooms their paths start and end in.
+// generated instructions against the references of an R2R-format file, matched by path_id.
 #include <map>
 
 #include "navforge/common/tool.h"
@@ -8,7 +7,6 @@
 #include "navforge/formats/r2r.h"
 #include "navforge/formats/tokenizer.h"
 #include "navforge/speaker/metrics.h"
-#include "navforge/world/instructions.h"
 
 using namespace navforge;
 
@@ -22,23 +20,13 @@ int main(int argc, char** argv) {
       ->excludes(pred_opt);
   app.add_option("--references", ref, "R2R file with the reference instructions (e.g. R2R_val_seen.json)")->required();
   app.add_flag("--all", all, "score every generated instruction of a path, not only the first");
-  std::string houses, connectivity;
-  auto* houses_opt = app.add_option("--houses", houses,
-                                    "make-houses' output folder: also score the rooms the instructions name against "
-                                    "the rooms each path starts and ends in");
-  app.add_option("--connectivity", connectivity, "with --houses: the houses' connectivity folder")->needs(houses_opt);
-  houses_opt->needs("--connectivity");
   return tool_main(app, argc, argv, [&] {
     std::map<int64_t, std::vector<Tokens>> refs;
-    const std::vector<R2RPath> ref_paths = read_r2r(ref);
-    std::map<int64_t, const R2RPath*> path_of;
-    for (auto& p : ref_paths) {
-      path_of.emplace(p.path_id, &p);
+    for (auto& p : read_r2r(ref)) {
       auto& v = refs[p.path_id];
       for (auto& s : p.instructions) v.push_back(r2r_split_sentence(s));
     }
     std::vector<Tokens> hyps;
-    std::vector<std::pair<const R2RPath*, std::string>> spoken;  // for --houses: each hypothesis's path and text
     std::vector<std::vector<Tokens>> hrefs;
     if (pred.empty() && baseline.empty()) throw InputError("", "--predictions", "give --predictions or --baseline-most-common");
     if (!baseline.empty()) {
@@ -64,7 +52,6 @@ int main(int argc, char** argv) {
         if (rs.empty()) continue;
         hyps.push_back(best->first);
         hrefs.push_back(rs);
-        spoken.emplace_back(path_of.at(id), text);
       }
     }
     size_t i = 0;
@@ -76,7 +63,6 @@ int main(int argc, char** argv) {
       for (size_t k = 0; k < (all ? p.instructions.size() : 1); ++k) {
         hyps.push_back(r2r_split_sentence(p.instructions[k]));
         hrefs.push_back(it->second);
-        spoken.emplace_back(path_of.at(p.path_id), p.instructions[k]);
       }
     }
     if (hyps.empty()) throw InputError(pred, "", "holds no paths");
@@ -90,14 +76,5 @@ int main(int argc, char** argv) {
     for (auto& h : hyps) len += double(h.size());
     std::printf("CIDEr-D %.4f   average length %.2f words   %zu instructions\n", corpus_cider_d(hyps, hrefs),
                 len / double(hyps.size()), hyps.size());
-    if (!houses.empty()) {
-      // The references' paths (the same path_id's), so a baseline is scored on them too.
-      const RoomNaming r = score_room_naming(houses, connectivity, spoken);
-      const auto rate = [&](size_t n) { return r.naming ? double(n) / double(r.naming) : 0.0; };
-      std::printf("rooms: the start room named first %.4f, the goal room named last %.4f (%zu of %zu instructions name a "
-                  "room; always the most common type: start %.4f, goal %.4f)\n",
-                  rate(r.start_named), rate(r.goal_named), r.naming, r.instructions, rate(r.start_majority),
-                  rate(r.goal_majority));
-    }
   });
 }

@@ -31,7 +31,7 @@ int viewpoint_room(const House& house, const HouseGraph& g, int viewpoint);
 // The room types an instruction names, in its order, by the names house_instruction gives them
 // ("the lounge": "living room"; "the stairwell": "staircase"); an object's name ("the kitchen
 // counter") names no room. How a speaker's instructions are scored against the rooms a path
-// really starts and ends in (eval-speaker --houses).
+// really starts and ends in (eval-house-instructions).
 std::vector<std::string> named_room_types(const std::string& instruction);
 
 // How often instructions name the rooms their paths start and end in: the first room type each
