@@ -587,7 +587,11 @@ FollowerData load_follower_data(const FollowerTrainOptions& o) {
 
 FollowerBatches::FollowerBatches(size_t human, size_t aug, int64_t batch, uint64_t seed, const std::string& mixing,
                                  int64_t aug_iterations)
-    : human_(human), alternate_(mixing == "alternate" && aug > 0), aug_first_(mixing == "first" && aug > 0),
+    : human_(human),
+      mixing_(aug == 0                 ? Mixing::kPool
+              : mixing == "alternate" ? Mixing::kAlternate
+              : mixing == "first"     ? Mixing::kFirst
+                                      : Mixing::kPool),
       aug_iterations_(aug_iterations),
       all_(human + aug, batch, seed, EpochBatches::Short::kWrap),
       human_batches_(human, batch, seed, EpochBatches::Short::kWrap),
@@ -600,9 +604,12 @@ std::vector<size_t> FollowerBatches::aug_batch(int64_t k) {
 }
 
 std::vector<size_t> FollowerBatches::batch(int64_t it) {
-  if (aug_first_) return it < aug_iterations_ ? aug_batch(it) : human_batches_.batch(it - aug_iterations_);
-  if (!alternate_) return all_.batch(it);
-  return it % 2 == 0 ? human_batches_.batch(it / 2) : aug_batch(it / 2);
+  switch (mixing_) {
+    case Mixing::kFirst: return it < aug_iterations_ ? aug_batch(it) : human_batches_.batch(it - aug_iterations_);
+    case Mixing::kAlternate: return it % 2 == 0 ? human_batches_.batch(it / 2) : aug_batch(it / 2);
+    case Mixing::kPool: break;
+  }
+  return all_.batch(it);
 }
 
 double train_follower(const FollowerTrainOptions& o) {

@@ -125,8 +125,9 @@ class FollowerBatches {
 
  private:
   std::vector<size_t> aug_batch(int64_t k);  // the aug pool's k-th batch, as indices into human + aug
+  enum class Mixing { kPool, kAlternate, kFirst };  // the three above; kPool when there are no aug episodes
   size_t human_;
-  bool alternate_, aug_first_;
+  Mixing mixing_;
   int64_t aug_iterations_;
   EpochBatches all_, human_batches_, aug_batches_;
 };
