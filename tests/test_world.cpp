@@ -735,6 +735,14 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
   const auto [start_swapped, goal_swapped] = rooms_line(dir.file("swapped.json"));
   EXPECT_LT(start_swapped, start - 0.3);
   EXPECT_LT(goal_swapped, goal - 0.3);
+  // A viewpoint its scan lacks is named with its path.
+  swapped[3].path.front() = "no_such_viewpoint";
+  write_r2r(dir.file("unknown.json"), swapped);
+  auto bad = run(test::tool("eval-house-instructions") + " --instructions " + dir.file("unknown.json") + " --houses " +
+                 houses + " --connectivity " + graphs);
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("no_such_viewpoint"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("path_id " + std::to_string(swapped[3].path_id)), std::string::npos) << bad.output;
   // Bad input names the file.
   write_file_atomic(dir.file("broken.obj"), "this is not a mesh\n");
   r = run(test::tool("mesh-graph") + " --mesh " + dir.file("broken.obj") + " --scan x -o " + dir.file("g2"));
