@@ -742,6 +742,7 @@ TEST(HouseInstructions, NameTheRoomsThePathPassesInOrder) {
                  houses + " --connectivity " + graphs);
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_NE(bad.output.find("no_such_viewpoint"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("unknown.json"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("path_id " + std::to_string(swapped[3].path_id)), std::string::npos) << bad.output;
   // Bad input names the file.
   write_file_atomic(dir.file("broken.obj"), "this is not a mesh\n");

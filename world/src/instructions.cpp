@@ -278,6 +278,7 @@ std::vector<std::string> named_room_types(const std::string& instruction) {
 }
 
 RoomNaming score_room_naming(const std::string& houses_dir, const std::string& connectivity_dir,
+                             const std::string& instructions_file,
                              const std::vector<std::pair<const R2RPath*, std::string>>& instructions) {
   struct Scan {
     House house;
@@ -290,7 +291,8 @@ RoomNaming score_room_naming(const std::string& houses_dir, const std::string& c
       it = scans.emplace(p.scan, Scan{read_house(house_file(houses_dir, p.scan)), HouseGraph::load(connectivity_dir, p.scan)}).first;
     const int v = it->second.graph.index(viewpoint);
     if (v < 0)
-      throw InputError(connectivity_dir, "path_id " + std::to_string(p.path_id), "viewpoint " + viewpoint + " is not in scan " + p.scan);
+      throw InputError(instructions_file, "path_id " + std::to_string(p.path_id),
+                       "viewpoint " + viewpoint + " is not in scan " + p.scan + " of " + connectivity_dir);
     const int r = viewpoint_room(it->second.house, it->second.graph, v);
     return r < 0 ? "" : it->second.house.rooms[size_t(r)].type;
   };
@@ -298,7 +300,7 @@ RoomNaming score_room_naming(const std::string& houses_dir, const std::string& c
   std::map<std::string, size_t> starts, goals;
   for (const auto& [path, text] : instructions) {
     ++score.instructions;
-    if (path->path.empty()) throw InputError("", "path_id " + std::to_string(path->path_id), "has no viewpoints");
+    if (path->path.empty()) throw InputError(instructions_file, "path_id " + std::to_string(path->path_id), "has no viewpoints");
     const std::vector<std::string> named = named_room_types(text);
     if (named.empty()) continue;
     ++score.naming;

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
       for (size_t k = 0; k < (first_only ? std::min<size_t>(1, p.instructions.size()) : p.instructions.size()); ++k)
         spoken.emplace_back(&p, p.instructions[k]);
     if (spoken.empty()) throw InputError(instructions, "", "holds no instructions");
-    const RoomNaming r = score_room_naming(houses, connectivity, spoken);
+    const RoomNaming r = score_room_naming(houses, connectivity, instructions, spoken);
     const auto rate = [&](size_t n) { return r.naming ? double(n) / double(r.naming) : 0.0; };
     std::printf("rooms: the start room named first %.4f, the goal room named last %.4f (%zu of %zu instructions name a "
                 "room; always the most common type: start %.4f, goal %.4f)\n",

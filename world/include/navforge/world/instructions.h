@@ -37,7 +37,8 @@ std::vector<std::string> named_room_types(const std::string& instruction);
 // How often instructions name the rooms their paths start and end in: the first room type each
 // names against its path's start viewpoint's room, the last against the goal's. Counted over the
 // instructions that name a room, beside what always naming the most common start (goal) type of
-// those paths would score. InputError naming a path whose viewpoint is not in its scan's graph.
+// those paths would score. InputError naming `instructions_file` and the path whose viewpoint is
+// not in its scan's graph.
 struct RoomNaming {
   size_t instructions = 0;  // scored
   size_t naming = 0;        // of them, naming a room
@@ -45,6 +46,7 @@ struct RoomNaming {
   size_t start_majority = 0, goal_majority = 0;  // the most common start (goal) type's count among those
 };
 RoomNaming score_room_naming(const std::string& houses_dir, const std::string& connectivity_dir,
+                             const std::string& instructions_file,
                              const std::vector<std::pair<const R2RPath*, std::string>>& instructions);
 
 // One instruction for the walk (graph indices) whose steps are trajectory_actions(g, walk, heading).
