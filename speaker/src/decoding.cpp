@@ -261,8 +261,9 @@ class ActionVisualTable {
       for (size_t t = 0; t < p.steps.size(); ++t) {
         const SpeakerWorld::ActionView a = world.action_view(p, t);
         if (a.record < 0) continue;
-        auto& slot = slots[key(a) % kGroup];
-        if (row_of_.emplace(key(a), int64_t(slot.size()) * kGroup + int64_t(key(a) % kGroup)).second) slot.push_back(a);
+        const uint64_t k = key(a);
+        auto& slot = slots[k % kGroup];
+        if (row_of_.emplace(k, int64_t(slot.size()) * kGroup + int64_t(k % kGroup)).second) slot.push_back(a);
       }
     size_t groups = 0;
     for (const auto& slot : slots) groups = std::max(groups, slot.size());
