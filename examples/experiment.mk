@@ -109,13 +109,13 @@ $(EXP)/paths/all.json: $(EXP)/train_scans.txt $(EXP)/paths/val_seen.json
 
 # Template ("human") instructions, 3 a path; the learning curve's 10% and 30% (the first paths:
 # the sample is in random order).
+templates = $(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS)
 $(EXP)/instructions/%.json: $(EXP)/paths/%.json $(WORLD_DIR)/houses/scans.txt
 	@mkdir -p $(@D)
-	$(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) --paths $< -k 3 \
-	  --seed $(if $(filter human,$*),1,$(if $(filter val_seen,$*),2,3)) -o $@
+	$(templates) --paths $< -k 3 --seed $(if $(filter human,$*),1,$(if $(filter val_seen,$*),2,3)) -o $@
 # The generator's templates on the speaker's paths, one a path as the speaker's argmax (the aug_oracle bound).
 $(EXP)/instructions/all.json: $(EXP)/paths/all.json $(WORLD_DIR)/houses/scans.txt
-	$(BIN)/make-house-instructions --houses $(WORLD_DIR)/houses --connectivity $(GRAPHS) --paths $< -k 1 --seed 6 -o $@
+	$(templates) --paths $< -k 1 --seed 6 -o $@
 $(EXP)/instructions/human_%pc.json: $(EXP)/instructions/human.json
 	$(PY) -c "import json, sys; d = json.load(open(sys.argv[1])); json.dump(d[:len(d) * int(sys.argv[2]) // 100], open(sys.argv[3] + '.tmp', 'w'), indent=1)" \
 	  $< $* $@ && mv $@.tmp $@
@@ -209,7 +209,7 @@ ARGS_finetune_noaug = --language prevalent --prevalent $(PREVALENT_BOTH) --bert-
 LABEL_finetune_noaug = PREVALENT fine-tuned, templates only
 # A bound, not a speaker: the augmentation a perfect speaker would write, the generator's own
 # templates for the speaker's paths (one a path), mixed as the aug row is.
-ARGS_aug_oracle = --aug $(EXP)/instructions/all.json $(if $(AUG_MIXING),--aug-mixing $(AUG_MIXING))
+ARGS_aug_oracle = --aug $(EXP)/instructions/all.json $(AUG_MIXING_ARG)
 DEPS_aug_oracle = $(EXP)/instructions/all.json
 LABEL_aug_oracle = from scratch, templates + the generator's templates on the speaker's paths (a bound)
 # A bound, not a follower that sees: from scratch on the generator's own labels of each view (room

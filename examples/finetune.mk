@@ -64,7 +64,8 @@ lr_of = $(or $(LR_$(1)),$(LR))
 # The trained configurations: what each adds to the one before, as train-follower arguments.
 # AUG_MIXING: how the augmentation joins the human set (train-follower --aug-mixing; empty: pool).
 AUG_MIXING ?=
-WITH_AUG = --aug $(AUG) $(if $(AUG_MIXING),--aug-mixing $(AUG_MIXING))
+AUG_MIXING_ARG = $(if $(AUG_MIXING),--aug-mixing $(AUG_MIXING))
+WITH_AUG = --aug $(AUG) $(AUG_MIXING_ARG)
 AUG_NOTE = $(if $(AUG_MIXING), ($(AUG_MIXING) mixing))
 ARGS_scratch =
 ARGS_sample =
