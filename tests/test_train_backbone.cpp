@@ -203,7 +203,8 @@ TEST(ProbeFeatures, ProbesAStoreAndTheOrientationBaseline) {
 // label-features writes, for each of the store's viewpoints in its order, the labeller's labels of
 // each view at the store's geometry as one-hot room type and wall pattern and multi-hot categories;
 // the same bytes whatever the threads; a linear probe reads the room types back;
-// with --predict-with, a backbone's heads' predictions from the stored features instead; a missing
+// with --predict-with, a backbone's heads' predictions from the stored features instead; with
+// --pool-room-types, each view's viewpoint's room types after its labels; a missing
 // store and a file without heads are named, and nothing is written.
 TEST(LabelFeatures, AreEachViewsLabelsInTheStoresOrder) {
   const World& w = world();
@@ -275,6 +276,32 @@ TEST(LabelFeatures, AreEachViewsLabelsInTheStoresOrder) {
     worst = std::max(worst, (got - want).abs().max().item<double>());
   }
   EXPECT_LT(worst, 1e-5);
+
+  // --pool-room-types: the same numbers, then each view's viewpoint's room types (the mean of its
+  // views' room-type blocks, from the generator's labels: the share of views whose centre ray lands
+  // in each room type; from the predictions: torch's mean of them).
+  const std::string pooled = w.dir.file("pooled"), pooled_guesses = w.dir.file("pooled_predicted");
+  r = run(cmd + " --pool-room-types --threads 2 -o " + pooled);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(test::tool("label-features") + " --like " + like + " --predict-with " + model + " --pool-room-types -o " + pooled_guesses);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const int dim = labels.info().dim;
+  for (const std::string& store : {pooled, pooled_guesses}) {
+    const FeatureStore with(store), without(store == pooled ? out1 : predicted);
+    ASSERT_EQ(with.info().dim, dim + n_room) << store;
+    ASSERT_EQ(with.keys(), from.keys());
+    std::vector<float> wide(size_t(36 * (dim + n_room)));
+    for (size_t i = 0; i < from.size(); ++i) {
+      with.get(i, wide.data());
+      without.get(i, row.data());
+      const torch::Tensor narrow = torch::from_blob(row.data(), {36, dim}, torch::kFloat32);
+      const torch::Tensor got = torch::from_blob(wide.data(), {36, dim + n_room}, torch::kFloat32);
+      EXPECT_TRUE(torch::equal(got.slice(1, 0, dim), narrow)) << store << " record " << i;
+      const torch::Tensor share = narrow.slice(1, 0, n_room).to(torch::kFloat64).mean(0).to(torch::kFloat32);
+      EXPECT_LT((got.slice(1, dim) - share.expand({36, n_room})).abs().max().item<double>(), 1e-6) << store << " record " << i;
+      EXPECT_LE(share.sum().item<double>(), 1 + 1e-6);  // a share, or a mean of softmaxes
+    }
+  }
   r = run(test::tool("label-features") + " --like " + like + " --predict-with " + out1 + "/" + feature_shard_name(0) +
           " -o " + w.dir.file("labels4"));
   EXPECT_EQ(r.exit_code, 1) << r.output;

@@ -411,8 +411,9 @@ FeatureProbeReport probe_features(const FeatureProbeOptions& o) {
   return report;
 }
 
-int label_feature_dim() {
-  return int(view_room_types().size() + view_wall_patterns().size() + view_categories().size());
+int label_feature_dim(bool pool_room_types) {
+  const size_t rooms = view_room_types().size();
+  return int(rooms + view_wall_patterns().size() + view_categories().size() + (pool_room_types ? rooms : 0));
 }
 
 namespace {
@@ -468,6 +469,19 @@ struct LabelHeads {
     for (size_t i = 0; i < n_cat; ++i) cat[i] = float(1 / (1 + std::exp(-double(cat[i]))));
   }
 };
+
+// A viewpoint's row of kNumViews views of `dim` numbers, the first label_feature_dim() of each
+// filled: writes the viewpoint's room types (the mean of the views' room-type blocks, summed in
+// double in view order) after every view's labels.
+void append_viewpoint_room_types(float* row, int dim) {
+  const int rooms = int(view_room_types().size()), labels = label_feature_dim();
+  for (int r = 0; r < rooms; ++r) {
+    double sum = 0;
+    for (int view = 0; view < kNumViews; ++view) sum += row[size_t(view * dim + r)];
+    const float mean = float(sum / kNumViews);
+    for (int view = 0; view < kNumViews; ++view) row[size_t(view * dim + labels + r)] = mean;
+  }
+}
 }  // namespace
 
 size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance) {
@@ -477,7 +491,7 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
   like.require_panoramas("label-features");
   const FeatureStoreInfo& geometry = like.info();
   FeatureStoreInfo info;
-  info.dim = label_feature_dim();
+  info.dim = label_feature_dim(o.pool_room_types);
   info.dtype = DType::F32;
   info.image_w = geometry.image_w, info.image_h = geometry.image_h, info.vfov = geometry.vfov;
   info.model = o.predict_with.empty() ? "labels" : "labels predicted by " + std::filesystem::path(o.predict_with).filename().string();
@@ -505,6 +519,7 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
         like.get(index++, stored.data());
         for (int view = 0; view < kNumViews; ++view)
           heads->predict(&stored[size_t(view * geometry.dim)], geometry.dim, &row[size_t(view * info.dim)]);
+        if (o.pool_room_types) append_viewpoint_room_types(row.data(), info.dim);
         out.add(scan, viewpoint, row.data());
       }
   } else {
@@ -528,6 +543,7 @@ size_t write_label_features(const LabelFeaturesOptions& o, Provenance provenance
           if (l.wall_pattern >= 0) f[n_room + l.wall_pattern] = 1;
           for (size_t j = 0; j < l.categories.size(); ++j) f[n_room + n_wall + int(j)] = float(l.categories[j]);
         }
+        if (o.pool_room_types) append_viewpoint_room_types(row.data(), info.dim);
       });
       for (size_t k = 0; k < viewpoints.size(); ++k) out.add(scan, viewpoints[k], rows[k].data());
     }

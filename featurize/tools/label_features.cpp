@@ -23,11 +23,14 @@ int main(int argc, char** argv) {
   recorded.add_option("--predict-with", o.predict_with,
                       "a train-backbone file whose trunk made --like: write its heads' predictions (softmax room type and "
                       "wall pattern, sigmoid categories) instead of the generator's labels");
+  recorded.add_flag("--pool-room-types", o.pool_room_types,
+                    "after each view's labels, its viewpoint's room types: their mean over the viewpoint's 36 views (14 more "
+                    "numbers a view)");
   recorded.add_option("--like", o.like, "a feature store: its viewpoints, in its order, at its view geometry")->required();
   add_threads_option(app, &o.threads);
   app.add_option("-o,--output", o.output, "the label store's folder")->required();
   return tool_main(app, argc, argv, [&] {
     const size_t n = write_label_features(o, recorded.provenance());
-    std::fprintf(stderr, "label-features: %zu viewpoints, %d labels a view -> %s\n", n, label_feature_dim(), o.output.c_str());
+    std::fprintf(stderr, "label-features: %zu viewpoints, %d labels a view -> %s\n", n, label_feature_dim(o.pool_room_types), o.output.c_str());
   });
 }

@@ -87,13 +87,19 @@ struct FeatureProbeOptions {
 // backbone's predictions from each stored view: its heads applied to the view's feature, softmax
 // for room type and wall pattern, sigmoid for each category. The same layout: a follower reads what
 // the backbone recognised in a view rather than the 512 numbers it recognised it from.
+// With pool_room_types, each view's numbers are followed by its viewpoint's room type: the mean of
+// the room-type block over the viewpoint's 36 views (view_room_types().size() more numbers, the same
+// for every view of a viewpoint). The room a viewpoint is in is what an instruction names ("stop in
+// the kitchen"), and a backbone tells it better from the whole panorama than from one view.
 struct LabelFeaturesOptions {
   std::string connectivity, houses, like;  // mesh-graph's and make-houses' folders, a store of the same viewpoints
   std::string predict_with;                // "" = the generator's labels; else a train-backbone .safetensors
+  bool pool_room_types = false;
   int threads = 1;
   std::string output;  // the store folder (written as <output>.partial, then renamed)
 };
-int label_feature_dim();  // view_room_types(), view_wall_patterns() and view_categories() together
+int label_feature_dim(bool pool_room_types = false);  // view_room_types(), view_wall_patterns() and view_categories()
+                                                      // together, then the viewpoint's room types when pooled
 // Returns the viewpoints written. InputError naming the scan's file when a key's scan or viewpoint is missing.
 size_t write_label_features(const LabelFeaturesOptions& options, Provenance provenance);
 
