@@ -36,13 +36,13 @@ HOUSE_ARGS ?= --prefix house --seed 21 --floors 1-2 --rooms 3-4
 HUMAN_PATHS ?= 1500
 VAL_SEEN_PATHS ?= 250
 UNSEEN_PATHS ?= 500
-# The speaker's settings and store, chosen on val seen's BLEU-4 (docs/follower.md, "The fourth run"):
-# at dropout 0.3 and 600 iterations it wrote one instruction for every path; without dropout, for
-# 2,000 iterations and on the backbone's predicted labels, 81 different ones for val seen's 250
-# paths. One thread: train-speaker's small products run faster on one than on two.
-SPEAKER_ARGS ?= --min-count 1 --iterations 2000 --batch 32 --hidden 128 --word-embedding 64 --dropout 0 --feature-dropout 0 \
-  --lr 3e-3 --val-every 500 --val-paths 100 --log-every 250 --seed 1
-SPEAKER_STORE ?= $(PREDICTED_STORE)
+# The speaker's settings and store, chosen on val seen (docs/follower.md, "The sixth run"): without
+# dropout (at 0.3 and 600 iterations it wrote one instruction for every path), lr 1e-3 for 4,000
+# iterations (val seen BLEU-4 0.268 against 0.259 at 3e-3 for 2,000), on the backbone's predicted
+# labels with each viewpoint's pooled room type (SPEAKER_STORE, below). One thread: train-speaker's
+# small products run faster on one than on two.
+SPEAKER_ARGS ?= --min-count 1 --iterations 4000 --batch 32 --hidden 128 --word-embedding 64 --dropout 0 --feature-dropout 0 \
+  --lr 1e-3 --val-every 500 --val-paths 100 --log-every 250 --seed 1
 PER_PATH ?= 3
 PRETRAIN_ARGS ?= --config tiny --action-head candidates --steps 6000 --batch 32 --lr 1e-3 --eval-every 500 --log-every 250 \
   --seed 1
@@ -80,11 +80,19 @@ $(STORE)/manifest.json: $(EXP)/backbone.safetensors $(WORLD_DIR)/images/.complet
 
 # What the backbone recognised in each view instead of the 512 numbers it recognised it from: its
 # own heads' predictions of the view's labels (room type, wall pattern, objects: label-features
-# --predict-with), 78 a view. The speaker reads these, and the `predicted` row below.
+# --predict-with), 78 a view; the `predicted` row below reads these. The speaker's store adds each
+# viewpoint's room type, the predictions' mean over its 36 views (--pool-room-types, 92 a view):
+# instructions name the room a path starts and stops in, which the whole panorama tells better
+# than one view (0.445 against 0.313 right on held-out houses).
 PREDICTED_STORE = $(EXP)/predicted_features
+SPEAKER_STORE ?= $(EXP)/speaker_features
+predict_labels = $(BIN)/label-features --like $(STORE) --predict-with $(EXP)/backbone.safetensors
 $(PREDICTED_STORE)/manifest.json: $(STORE)/manifest.json $(EXP)/backbone.safetensors
 	rm -rf $(@D)
-	$(BIN)/label-features --like $(STORE) --predict-with $(EXP)/backbone.safetensors -o $(@D)
+	$(predict_labels) -o $(@D)
+$(EXP)/speaker_features/manifest.json: $(STORE)/manifest.json $(EXP)/backbone.safetensors
+	rm -rf $(@D)
+	$(predict_labels) --pool-room-types -o $(@D)
 
 $(EXP)/train_scans.txt: $(GRAPHS)/scans.txt
 	head -n $(TRAIN_HOUSES) $< > $@
@@ -180,7 +188,13 @@ TRAIN = $(EXP)/instructions/human.json
 AUG = $(EXP)/synth/argmax.json
 VAL = $(EXP)/instructions/val_seen.json
 UNSEEN = $(EXP)/instructions/unseen.json
-ITERATIONS ?= 1000
+# 2,000 iterations, chosen on val seen (docs/follower.md, "The sixth run"): every configuration's
+# val-seen SR still rises after 1,000, and the speaker's augmentation helps only once the follower
+# has seen it for longer. The learning curve's 10% and 30% rows train for CURVE_ITERATIONS: they
+# have seen their data 71 and 24 times by 1,000 (batch 32), and their checkpoints are chosen on val
+# seen as every row's are.
+ITERATIONS ?= 2000
+CURVE_ITERATIONS ?= 1000
 VAL_EVERY ?= 200
 # The follower's learning rate, chosen on val seen (seed 1, 1,000 iterations; docs/follower.md):
 # 1e-3 against 3e-4 and train-follower's 1e-4 for from scratch, blind and on the labels.
@@ -227,11 +241,13 @@ DEPS_predicted = $(PREDICTED_STORE)/manifest.json
 LABEL_predicted = from scratch on the backbone's predicted view labels
 $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
   $(eval TRAIN_finetune_$(p)pc = $(EXP)/instructions/human_$(p)pc.json) \
+  $(eval ITERATIONS_scratch_$(p)pc = $(CURVE_ITERATIONS)) $(eval ITERATIONS_finetune_$(p)pc = $(CURVE_ITERATIONS)) \
   $(eval ARGS_finetune_$(p)pc = $$(ARGS_finetune)) \
-  $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates) \
-  $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates))
-# The table's rows (EnvDrop's feedback, `sample`, and the three mixings, aug_pool, aug_alternate and
-# aug_first, are left out of it: docs/follower.md measures them).
+  $(eval LABEL_scratch_$(p)pc = follower from scratch, $(p)% of the templates, $(CURVE_ITERATIONS) iterations) \
+  $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates, $(CURVE_ITERATIONS) iterations))
+# The table's rows. Left out, to keep the run in its 2 hours (docs/follower.md measures them; name
+# them in CONFIGS to run them): EnvDrop's feedback, `sample`; the three mixings, aug_pool,
+# aug_alternate and aug_first; the followers on view labels, `predicted` and the `labels` bound.
 CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug aug_oracle features \
-  finetune_mlm blind predicted labels finetune_noaug
+  finetune_mlm blind finetune_noaug
 include $(SRC)/examples/finetune.mk
