@@ -15,10 +15,11 @@
 #     human set these are the pre-training triplets (PREVALENT: 178K paths, 1,020K instructions);
 #   - the encoder pre-trained PRETRAIN_STEPS steps with both losses and with MLM alone, its
 #     checkpoint chosen on val seen's triplets;
-#   - the follower fine-tuned in each configuration of examples/finetune.mk, 3 seeds, its checkpoint
-#     chosen on val seen, then val seen and val unseen navigated and scored; the learning-curve rows
-#     train from scratch and PREVALENT fine-tuned on 10% and 30% of the human set.
-# Nothing is chosen on the held-out houses. Resumable: every stage's target is written last, and the
+#   - the follower fine-tuned in each configuration of examples/finetune.mk, 3 seeds, ITERATIONS
+#     iterations, its checkpoint chosen on val seen, then val seen and val unseen navigated and
+#     scored; the learning-curve rows train from scratch and PREVALENT fine-tuned on 10% and 30% of
+#     the human set, for CURVE_ITERATIONS.
+# About 107 minutes from a clean folder on 2 cores (docs/follower.md, "The sixth run"). Nothing is chosen on the held-out houses. Resumable: every stage's target is written last, and the
 # trainings (pretrain, train-follower) resume a killed run from its last checkpoint.
 SRC := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
 BIN ?= $(SRC)/build/bin
