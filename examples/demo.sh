@@ -155,10 +155,12 @@ echo "       then without the action loss (the paper's ablation); encode the hel
 # Section 12's follower runs (examples/finetune.mk), one per core, each on one thread: these models
 # are too small for two threads to halve a run. The longest (EnvDrop's feedback, three times the
 # iterations) needs no encoder, so it starts now on one core while the encoder trains on the other.
+# The follower as examples/experiment.mk trains it: no dropout, lr 1e-3 (chosen there on val seen).
 finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
-          ITERATIONS=150 CONFIGS="random shortest scratch sample finetune" THREADS=1)
+          ITERATIONS=150 CONFIGS="random shortest scratch sample aug finetune blind" THREADS=1
+          DROPOUT=0 FEATURE_DROPOUT=0 LR=1e-3)
 # Reused followers: their folders are there, so make runs only run-follower and eval-nav on them.
-for c in scratch sample finetune; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
+for c in scratch sample aug finetune blind; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
 "${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
 sample_run=$!
 trap 'kill $sample_run 2>/dev/null || true' EXIT
@@ -175,11 +177,11 @@ done
   -o "$out/exports/instruction_features_unseen.safetensors"
 
 section "12. the follower (examples/finetune.mk, one seed): from scratch on the train houses' templates (teacher"
-echo "       forcing, and EnvDrop's --feedback sample: imitation + A2C), and with speaker augmentation and PREVALENT's"
-echo "       encoder fine-tuned; the held-out houses navigated by each (last"
+echo "       forcing, and EnvDrop's --feedback sample: imitation + A2C), with speaker augmentation, with PREVALENT's"
+echo "       encoder fine-tuned, and blind (features read as zeros); the held-out houses navigated by each (last"
 echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
 # The other runs beside the one started in section 11 (on the cores it leaves), then the table.
-"${finetune[@]}" -j "$pretrain_threads" $(for c in random shortest scratch finetune; do echo "$out/navigation/$c/seed1/unseen.metrics.json"; done)
+"${finetune[@]}" -j "$pretrain_threads" $(for c in random shortest scratch aug finetune blind; do echo "$out/navigation/$c/seed1/unseen.metrics.json"; done)
 wait $sample_run
 "${finetune[@]}" -j "$threads" "$out/navigation/experiment.tsv"
 cat "$out/navigation/experiment.md"
