@@ -19,8 +19,9 @@
 #     iterations, its checkpoint chosen on val seen, then val seen and val unseen navigated and
 #     scored; the learning-curve rows train from scratch and PREVALENT fine-tuned on 10% and 30% of
 #     the human set, for CURVE_ITERATIONS.
-# About 107 minutes from a clean folder on 2 cores (docs/follower.md, "The sixth run"). Nothing is chosen on the held-out houses. Resumable: every stage's target is written last, and the
-# trainings (pretrain, train-follower) resume a killed run from its last checkpoint.
+# About 107 minutes from a clean folder on 2 cores (docs/follower.md, "The sixth run"). Nothing is
+# chosen on the held-out houses. Resumable: every stage's target is written last, and the trainings
+# (pretrain, train-follower) resume a killed run from its last checkpoint.
 SRC := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
 BIN ?= $(SRC)/build/bin
 EXP ?= experiment
@@ -189,9 +190,9 @@ TRAIN = $(EXP)/instructions/human.json
 AUG = $(EXP)/synth/argmax.json
 VAL = $(EXP)/instructions/val_seen.json
 UNSEEN = $(EXP)/instructions/unseen.json
-# 2,000 iterations, chosen on val seen (docs/follower.md, "The sixth run"): every configuration's
-# val-seen SR still rises after 1,000, and the speaker's augmentation helps only once the follower
-# has seen it for longer. The learning curve's 10% and 30% rows train for CURVE_ITERATIONS: they
+# 2,000 iterations, chosen on val seen (docs/follower.md, "The sixth run"): the seeing followers'
+# val-seen SR still rises after 1,000 (from scratch 0.448 to 0.487, 3 seeds), and the speaker's
+# augmentation helps only once the follower has seen it for longer. The learning curve's 10% and 30% rows train for CURVE_ITERATIONS: they
 # have seen their data 71 and 24 times by 1,000 (batch 32), and their checkpoints are chosen on val
 # seen as every row's are.
 ITERATIONS ?= 2000
