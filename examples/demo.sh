@@ -107,17 +107,21 @@ section "5. template instructions (rooms, turns, furniture) for 900 train and 15
 "$bin/make-house-instructions" --houses "$out/world/houses" --connectivity "$world" \
   --paths "$out/speaker_unseen_paths.json" -k 3 --seed 2 -o "$out/instructions_unseen.json"
 
-section "6. train-speaker on the train houses (features from the store), validated on the held-out houses"
+section "6. train-speaker on the train houses (features from the store), scored on the held-out houses"
+# The demo has no val-seen split, so nothing is chosen on validation: the speaker, the encoders and
+# the followers are used as their last checkpoints, and the held-out houses' validations only score
+# them (best.safetensors is chosen on the held-out houses here, and nothing reads it).
+speaker="$out/speaker/last.safetensors"
 reused "$out/speaker" ||
 "$bin/train-speaker" --connectivity "$world" --features "$out/features" --train "$out/instructions_train.json" \
   --val "$out/instructions_unseen.json" --min-count 1 --iterations 300 --batch 32 --hidden 128 --word-embedding 64 \
   --dropout 0.3 --lr 3e-3 --val-every 150 --log-every 100 --threads "$threads" --seed 1 -o "$out/speaker"
 
 section "7. synth-instructions on the held-out paths (argmax and beam 3), scored against the templates"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
+"$bin/synth-instructions" --speaker "$speaker" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_unseen_argmax.json"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
+"$bin/synth-instructions" --speaker "$speaker" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_unseen_paths.json" --mode beam --beam 3 --threads "$threads" \
   -o "$out/synth_unseen_beam.json"
 "$bin/eval-speaker" --predictions "$out/synth_unseen_argmax.json" --references "$out/instructions_unseen.json" \
@@ -126,7 +130,7 @@ section "7. synth-instructions on the held-out paths (argmax and beam 3), scored
   > "$out/speaker_eval_beam.txt"
 
 section "8. make-triplets: the train houses' template + synthesized instructions (merged per path_id), and the held-out houses'"
-"$bin/synth-instructions" --speaker "$out/speaker/best.safetensors" --connectivity "$world" \
+"$bin/synth-instructions" --speaker "$speaker" --connectivity "$world" \
   --features "$out/features" --paths "$out/speaker_train_paths.json" --mode argmax --threads "$threads" \
   -o "$out/synth_train_argmax.json"
 "$bin/make-triplets" --instructions "$out/instructions_train.json" "$out/synth_train_argmax.json" \
@@ -150,7 +154,7 @@ for f in prevalent enc duet hamt; do
 done
 "$bin/export-candviews" --connectivity "$world" -o "$out/exports/scanvp_candview_relangles.json"
 
-section "11. pretrain: the tiny PREVALENT encoder on the train houses, validated on the held-out houses;"
+section "11. pretrain: the tiny PREVALENT encoder on the train houses, scored on the held-out houses;"
 echo "       then without the action loss (the paper's ablation); encode the held-out instructions"
 # Section 12's follower runs (examples/finetune.mk), one per core, each on one thread: these models
 # are too small for two threads to halve a run. The longest (EnvDrop's feedback, three times the
@@ -158,7 +162,8 @@ echo "       then without the action loss (the paper's ablation); encode the hel
 # The follower as examples/experiment.mk trains it: no dropout, lr 1e-3 (chosen there on val seen).
 finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
           ITERATIONS=150 CONFIGS="random shortest scratch sample aug finetune blind" THREADS=1
-          DROPOUT=0 FEATURE_DROPOUT=0 LR=1e-3)
+          DROPOUT=0 FEATURE_DROPOUT=0 LR=1e-3
+          PREVALENT_BOTH="$out/prevalent_both/last.safetensors" PREVALENT_MLM="$out/prevalent_mlm/last.safetensors")
 # Reused followers: their folders are there, so make runs only run-follower and eval-nav on them.
 for c in scratch sample aug finetune blind; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
 "${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
@@ -172,7 +177,7 @@ for loss in both mlm; do
     --threads "$pretrain_threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
-"$bin/encode" --checkpoint "$out/prevalent_both/best.safetensors" --instructions "$out/instructions_unseen.json" \
+"$bin/encode" --checkpoint "$out/prevalent_both/last.safetensors" --instructions "$out/instructions_unseen.json" \
   --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" --threads "$threads" \
   -o "$out/exports/instruction_features_unseen.safetensors"
 
