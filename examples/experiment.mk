@@ -19,7 +19,7 @@
 #     iterations, its checkpoint chosen on val seen, then val seen and val unseen navigated and
 #     scored; the learning-curve rows train from scratch and PREVALENT fine-tuned on 10% and 30% of
 #     the human set, for CURVE_ITERATIONS.
-# About 107 minutes from a clean folder on 2 cores (docs/follower.md, "The sixth run"). Nothing is
+# 113 minutes measured from a clean folder on 2 cores (docs/follower.md, "The sixth run"). Nothing is
 # chosen on the held-out houses. Resumable: every stage's target is written last, and the trainings
 # (pretrain, train-follower) resume a killed run from its last checkpoint.
 SRC := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
@@ -249,7 +249,10 @@ $(foreach p,10 30,$(eval TRAIN_scratch_$(p)pc = $(EXP)/instructions/human_$(p)pc
   $(eval LABEL_finetune_$(p)pc = PREVALENT fine-tuned, + aug$$(AUG_NOTE), $(p)% of the templates, $(CURVE_ITERATIONS) iterations))
 # The table's rows. Left out, to keep the run in its 2 hours (docs/follower.md measures them; name
 # them in CONFIGS to run them): EnvDrop's feedback, `sample`; the three mixings, aug_pool,
-# aug_alternate and aug_first; the followers on view labels, `predicted` and the `labels` bound.
-CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug aug_oracle features \
-  finetune_mlm blind finetune_noaug
+# aug_alternate and aug_first; the followers on view labels, `predicted` and the `labels` bound;
+# and, since the clean run's followers ran about a quarter slower than the sixth run's (which
+# estimated 107 minutes; docs/follower.md), the perfect speaker's bound `aug_oracle` and
+# pre-training without the augmentation, `finetune_noaug`: six trainings, 10 to 14 minutes.
+CONFIGS ?= random shortest scratch_10pc scratch_30pc scratch finetune_10pc finetune_30pc finetune aug features \
+  finetune_mlm blind
 include $(SRC)/examples/finetune.mk
