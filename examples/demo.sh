@@ -160,12 +160,14 @@ echo "       then without the action loss (the paper's ablation); encode the hel
 # are too small for two threads to halve a run. The longest (EnvDrop's feedback, three times the
 # iterations) needs no encoder, so it starts now on one core while the encoder trains on the other.
 # The follower as examples/experiment.mk trains it: no dropout, lr 1e-3 (chosen there on val seen).
+# The trained followers (one list for the table, the reuse and section 12), and the two baselines.
+followers=(scratch sample aug finetune blind)
 finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
-          ITERATIONS=150 CONFIGS="random shortest scratch sample aug finetune blind" THREADS=1
+          ITERATIONS=150 CONFIGS="random shortest ${followers[*]}" THREADS=1
           DROPOUT=0 FEATURE_DROPOUT=0 LR=1e-3
           PREVALENT_BOTH="$out/prevalent_both/last.safetensors" PREVALENT_MLM="$out/prevalent_mlm/last.safetensors")
 # Reused followers: their folders are there, so make runs only run-follower and eval-nav on them.
-for c in scratch sample aug finetune blind; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
+for c in "${followers[@]}"; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
 "${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
 sample_run=$!
 trap 'kill $sample_run 2>/dev/null || true' EXIT
@@ -186,7 +188,8 @@ echo "       forcing, and EnvDrop's --feedback sample: imitation + A2C), with sp
 echo "       encoder fine-tuned, and blind (features read as zeros); the held-out houses navigated by each (last"
 echo "       checkpoint: nothing is selected on them), by a random walk and by the shortest-path oracle, scored by eval-nav"
 # The other runs beside the one started in section 11 (on the cores it leaves), then the table.
-"${finetune[@]}" -j "$pretrain_threads" $(for c in random shortest scratch aug finetune blind; do echo "$out/navigation/$c/seed1/unseen.metrics.json"; done)
+"${finetune[@]}" -j "$pretrain_threads" $(for c in random shortest "${followers[@]}"; do
+  [[ $c == sample ]] || echo "$out/navigation/$c/seed1/unseen.metrics.json"; done)
 wait $sample_run
 "${finetune[@]}" -j "$threads" "$out/navigation/experiment.tsv"
 cat "$out/navigation/experiment.md"
