@@ -192,9 +192,9 @@ VAL = $(EXP)/instructions/val_seen.json
 UNSEEN = $(EXP)/instructions/unseen.json
 # 2,000 iterations, chosen on val seen (docs/follower.md, "The sixth run"): the seeing followers'
 # val-seen SR still rises after 1,000 (from scratch 0.448 to 0.487, 3 seeds), and the speaker's
-# augmentation helps only once the follower has seen it for longer. The learning curve's 10% and 30% rows train for CURVE_ITERATIONS: they
-# have seen their data 71 and 24 times by 1,000 (batch 32), and their checkpoints are chosen on val
-# seen as every row's are.
+# augmentation helps only once the follower has seen it for longer. The learning curve's 10% and
+# 30% rows train for CURVE_ITERATIONS: they have seen their data 71 and 24 times by 1,000 (batch
+# 32), and their checkpoints are chosen on val seen as every row's are.
 ITERATIONS ?= 2000
 CURVE_ITERATIONS ?= 1000
 VAL_EVERY ?= 200

@@ -4,7 +4,7 @@ both losses and with MLM alone, 150 steps each), read from its output: on the he
 runs predict masked words better than always answering the held-out instructions' most common
 word piece (a unigram predictor, ~0.12 here: "the"; chance is 1 in 30,522), the action head (the
 candidates head, which scores each candidate's view: docs/pretrain.md) trained with both losses does
-better than always answering the held-out set's most common action (0.494 against 0.459 at 150
+better than always answering the held-out set's most common action (0.497 against 0.459 at 150
 steps; the release's head, which sees no candidates, stays at the majority), and without the
 action loss the action accuracy stays well below it (the paper's ablation).
 
