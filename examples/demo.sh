@@ -172,10 +172,13 @@ for c in "${followers[@]}"; do reused "$out/navigation/$c/seed1" "$out/navigatio
 sample_run=$!
 trap 'kill $sample_run 2>/dev/null || true' EXIT
 pretrain_threads=$(( threads > 1 ? threads - 1 : 1 ))
+# lr 3e-3, set on a val-seen split of the train houses (150 other paths; docs/pretrain.md): after
+# 150 steps the masked-word accuracy there is 0.160 (both losses) and 0.167 (MLM only) against
+# 0.139 at 1e-3, where the unigram predictor gets 0.14; 5e-3 gives 0.139.
 for loss in both mlm; do
   reused "$out/prevalent_$loss" "$out/prevalent_$loss.txt" ||
   "$bin/pretrain" --config tiny --data "$out/pretrain" --val-data "$out/pretrain_unseen" --features "$out/features" \
-    --loss $loss --action-head candidates --steps 150 --batch 32 --lr 1e-3 --eval-every 75 --log-every 50 --seed 1 \
+    --loss $loss --action-head candidates --steps 150 --batch 32 --lr 3e-3 --eval-every 75 --log-every 50 --seed 1 \
     --threads "$pretrain_threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
