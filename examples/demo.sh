@@ -162,10 +162,11 @@ echo "       then without the action loss (the paper's ablation); encode the hel
 # The follower as examples/experiment.mk trains it: no dropout, lr 1e-3 (chosen there on val seen).
 # The trained followers (one list for the table, the reuse and section 12), and the two baselines.
 followers=(scratch sample aug finetune blind)
+encoder="$out/prevalent_both/last.safetensors"  # both losses: the fine-tuned row and encode read it
 finetune=(make -s -f "$src/examples/finetune.mk" BIN="$bin" DEMO="$out" OUT="$out/navigation" DEMO_READY= SEEDS=1
           ITERATIONS=150 CONFIGS="random shortest ${followers[*]}" THREADS=1
           DROPOUT=0 FEATURE_DROPOUT=0 LR=1e-3
-          PREVALENT_BOTH="$out/prevalent_both/last.safetensors" PREVALENT_MLM="$out/prevalent_mlm/last.safetensors")
+          PREVALENT_BOTH="$encoder" PREVALENT_MLM="$out/prevalent_mlm/last.safetensors")
 # Reused followers: their folders are there, so make runs only run-follower and eval-nav on them.
 for c in "${followers[@]}"; do reused "$out/navigation/$c/seed1" "$out/navigation/$c/seed1.txt" || true; done
 "${finetune[@]}" "$out/navigation/sample/seed1/last.safetensors" &
@@ -182,7 +183,7 @@ for loss in both mlm; do
     --threads "$pretrain_threads" \
     -o "$out/prevalent_$loss" | tee "$out/prevalent_$loss.txt"
 done
-"$bin/encode" --checkpoint "$out/prevalent_both/last.safetensors" --instructions "$out/instructions_unseen.json" \
+"$bin/encode" --checkpoint "$encoder" --instructions "$out/instructions_unseen.json" \
   --bert-vocab "$src/examples/data/bert-base-uncased-vocab.txt" --threads "$threads" \
   -o "$out/exports/instruction_features_unseen.safetensors"
 

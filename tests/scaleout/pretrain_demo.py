@@ -66,7 +66,8 @@ def main():
     checks = [
         (float(both["val_mlm_acc"]) > unigram + 0.01,
          "both losses: MLM accuracy not 0.01 above the unigram predictor's"),
-        (float(mlm["val_mlm_acc"]) > unigram + 0.01, "MLM only: MLM accuracy not 0.01 above the unigram predictor's"),
+        (float(mlm["val_mlm_acc"]) > unigram + 0.01,
+         "MLM only: MLM accuracy not 0.01 above the unigram predictor's"),
         (float(both["val_action_acc"]) > majority + 0.02,
          "both losses: action accuracy not 0.02 above the majority action's"),
         (float(both["val_action_acc"]) > float(mlm["val_action_acc"]) + 0.05,
